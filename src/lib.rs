@@ -1,0 +1,7 @@
+//! EPS test-bed simulator blocks (Nehaoua, Djemaï, Pudlo 2013) as FMI 2.0 / 3.0
+//! co-simulation FMUs.
+//!
+//! * [`models`]: the blocks as plain safe Rust.
+//! * [`fmi`]: the FMI export layer, written once for all models (the only `unsafe` code).
+
+pub mod models;

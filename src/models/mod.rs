@@ -1,0 +1,381 @@
+//! The simulator blocks as plain Rust models, and the single variable declaration from
+//! which the FMI layer derives model descriptions and get/set dispatch.
+//!
+//! A model module declares its variables once with [`declare_variables!`], implements
+//! [`Model`] and exposes a [`ModelType`]; adding it to [`MODEL_TYPES`] is all the FMI layer
+//! and the packaging command need.
+
+use std::fmt;
+use std::path::Path;
+
+pub mod eps_plant;
+pub mod units;
+
+pub use units::Unit;
+
+/// Every model that is exported as an FMU.
+pub static MODEL_TYPES: &[&ModelType] = &[&eps_plant::MODEL_TYPE];
+
+/// Looks a model up by its FMI model identifier.
+pub fn model_type(name: &str) -> Option<&'static ModelType> {
+    MODEL_TYPES.iter().copied().find(|m| m.name == name)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Independent,
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// One item of an enumeration type.
+#[derive(Debug)]
+pub struct EnumItem {
+    pub name: &'static str,
+    pub value: i32,
+    pub description: &'static str,
+}
+
+#[derive(Debug)]
+pub struct EnumType {
+    pub name: &'static str,
+    pub items: &'static [EnumItem],
+}
+
+impl EnumType {
+    pub fn item(&self, value: i64) -> Option<&EnumItem> {
+        self.items.iter().find(|i| i64::from(i.value) == value)
+    }
+
+    /// "1 (loadMotor), 2 (external)" for error messages.
+    pub fn allowed(&self) -> String {
+        let list: Vec<String> = self
+            .items
+            .iter()
+            .map(|i| format!("{} ({})", i.value, i.name))
+            .collect();
+        list.join(", ")
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    Enumeration(&'static EnumType),
+    String,
+}
+
+impl VarType {
+    pub fn name(&self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::Enumeration(_) => "Enumeration",
+            VarType::String => "String",
+        }
+    }
+}
+
+/// The declaration of one model variable. Its value reference is its index in the
+/// model's variable list (the first variable is `time`, value reference 0).
+#[derive(Debug)]
+pub struct Var {
+    pub name: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub ty: VarType,
+    pub unit: Option<&'static Unit>,
+    pub display_unit: Option<&'static str>,
+    /// Start value for numeric variables (enumerations and booleans as numbers).
+    pub start: f64,
+    pub start_string: &'static str,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub description: &'static str,
+    /// For outputs: the inputs this output depends on directly (feedthrough), by name.
+    pub depends_on: &'static [&'static str],
+}
+
+impl Var {
+    const fn base(
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+        ty: VarType,
+        description: &'static str,
+    ) -> Var {
+        Var {
+            name,
+            causality,
+            variability,
+            ty,
+            unit: None,
+            display_unit: None,
+            start: 0.0,
+            start_string: "",
+            min: None,
+            max: None,
+            description,
+            depends_on: &[],
+        }
+    }
+
+    pub const fn time() -> Var {
+        Var::base(
+            "time",
+            Causality::Independent,
+            Variability::Continuous,
+            VarType::Real,
+            "Simulation time",
+        )
+        .unit(&units::S)
+    }
+
+    /// A real parameter, fixed after initialisation.
+    pub const fn parameter(name: &'static str, start: f64, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            VarType::Real,
+            description,
+        )
+        .start(start)
+    }
+
+    pub const fn enum_parameter(
+        name: &'static str,
+        ty: &'static EnumType,
+        start: i32,
+        description: &'static str,
+    ) -> Var {
+        Var::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            VarType::Enumeration(ty),
+            description,
+        )
+        .start(start as f64)
+    }
+
+    pub const fn input(name: &'static str, start: f64, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::Input,
+            Variability::Continuous,
+            VarType::Real,
+            description,
+        )
+        .start(start)
+    }
+
+    pub const fn output(name: &'static str, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::Output,
+            Variability::Continuous,
+            VarType::Real,
+            description,
+        )
+    }
+
+    pub const fn bool_output(name: &'static str, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::Output,
+            Variability::Discrete,
+            VarType::Boolean,
+            description,
+        )
+    }
+
+    pub const fn unit(mut self, unit: &'static Unit) -> Var {
+        self.unit = Some(unit);
+        self
+    }
+
+    pub const fn display(mut self, display_unit: &'static str) -> Var {
+        self.display_unit = Some(display_unit);
+        self
+    }
+
+    pub const fn start(mut self, start: f64) -> Var {
+        self.start = start;
+        self
+    }
+
+    pub const fn range(mut self, min: f64, max: f64) -> Var {
+        self.min = Some(min);
+        self.max = Some(max);
+        self
+    }
+
+    pub const fn min(mut self, min: f64) -> Var {
+        self.min = Some(min);
+        self
+    }
+
+    pub const fn depends_on(mut self, inputs: &'static [&'static str]) -> Var {
+        self.depends_on = inputs;
+        self
+    }
+
+    /// Whether the variable carries a start value in the model description.
+    pub fn has_start(&self) -> bool {
+        matches!(self.causality, Causality::Parameter | Causality::Input)
+    }
+
+    /// Allowed range, including the implicit range of the type.
+    pub fn bounds(&self) -> (f64, f64) {
+        let (tmin, tmax) = match self.ty {
+            VarType::Integer => (f64::from(i32::MIN), f64::from(i32::MAX)),
+            _ => (f64::NEG_INFINITY, f64::INFINITY),
+        };
+        (self.min.unwrap_or(tmin), self.max.unwrap_or(tmax))
+    }
+}
+
+/// Generates `enum Vr` (variable indices = value references) and `VARIABLES` from one list.
+#[macro_export]
+macro_rules! declare_variables {
+    ($($id:ident = $decl:expr),* $(,)?) => {
+        /// Value references of this model's variables (index into `VARIABLES`).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        #[repr(usize)]
+        pub enum Vr { $($id),* }
+        /// The model's variables, in value-reference order.
+        pub static VARIABLES: &[$crate::models::Var] = &[$($decl),*];
+    };
+}
+
+/// Severity of a message a model reports while stepping.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    Info,
+    Warning,
+    Error,
+}
+
+/// Where a model sends messages; implementations must not allocate, so that `step` can log.
+pub trait Log {
+    fn log(&mut self, severity: Severity, message: fmt::Arguments<'_>);
+}
+
+/// A failed step: the model has logged why.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepError {
+    /// The step could not be completed; the master may retry with other inputs/steps.
+    Discard,
+    /// The model state is no longer usable.
+    Error,
+}
+
+/// Parameter values and resources a model is configured from.
+pub struct Config<'a> {
+    pub values: &'a [f64],
+    pub strings: &'a [String],
+    pub resources: Option<&'a Path>,
+}
+
+impl Config<'_> {
+    pub fn real(&self, vr: usize) -> f64 {
+        self.values[vr]
+    }
+}
+
+/// A running model instance.
+pub trait Model: Send {
+    /// Advances the model from `t` by `h` using the inputs in `values`, then writes its
+    /// outputs into `values`. Must not allocate.
+    fn step(&mut self, values: &mut [f64], t: f64, h: f64, log: &mut dyn Log)
+    -> Result<(), StepError>;
+
+    /// Writes the outputs computed from the current state and the inputs in `values`
+    /// (needed after an input is set, for outputs with direct feedthrough).
+    fn update_outputs(&self, values: &mut [f64]);
+
+    /// The internal state (beyond the variable values) for FMU-state save/restore.
+    fn save_state(&self, out: &mut Vec<f64>);
+
+    /// Restores what `save_state` wrote; the length has been checked by the caller.
+    fn restore_state(&mut self, data: &[f64]) -> Result<(), String>;
+
+    /// Number of values `save_state` writes.
+    fn state_len(&self) -> usize;
+}
+
+/// A model as the FMI layer and the packaging see it.
+pub struct ModelType {
+    /// FMI model identifier (also the FMU file name).
+    pub name: &'static str,
+    pub description: &'static str,
+    pub variables: &'static [Var],
+    /// start, stop, step size
+    pub default_experiment: (f64, f64, f64),
+    /// Extra documentation (HTML fragment) for the FMU's documentation page.
+    pub documentation: &'static str,
+    /// Builds an instance from validated parameters; errors name the parameter and value.
+    pub create: fn(&Config<'_>) -> Result<Box<dyn Model>, String>,
+}
+
+impl ModelType {
+    pub fn var_index(&self, name: &str) -> Option<usize> {
+        self.variables.iter().position(|v| v.name == name)
+    }
+
+    pub fn start_values(&self) -> Vec<f64> {
+        self.variables.iter().map(|v| v.start).collect()
+    }
+
+    pub fn start_strings(&self) -> Vec<String> {
+        self.variables
+            .iter()
+            .map(|v| v.start_string.to_string())
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn declarations_are_consistent() {
+        for m in MODEL_TYPES {
+            assert_eq!(m.variables[0].name, "time", "{}", m.name);
+            let mut names = std::collections::HashSet::new();
+            for v in m.variables {
+                assert!(names.insert(v.name), "{}: duplicate {}", m.name, v.name);
+                assert!(!v.description.is_empty(), "{}: {} undocumented", m.name, v.name);
+                for d in v.depends_on {
+                    let i = m.var_index(d).unwrap_or_else(|| panic!("{}: unknown {d}", v.name));
+                    assert_eq!(m.variables[i].causality, Causality::Input);
+                }
+                if v.has_start() {
+                    let (lo, hi) = v.bounds();
+                    assert!(v.start >= lo && v.start <= hi, "{}: start out of range", v.name);
+                }
+                if let Some(d) = v.display_unit {
+                    let u = v.unit.expect("display unit without unit");
+                    assert!(u.display.iter().any(|x| x.name == d), "{}: {d}", v.name);
+                }
+            }
+        }
+    }
+}
