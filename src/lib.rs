@@ -4,4 +4,5 @@
 //! * [`models`]: the blocks as plain safe Rust.
 //! * [`fmi`]: the FMI export layer, written once for all models (the only `unsafe` code).
 
+pub mod fmi;
 pub mod models;

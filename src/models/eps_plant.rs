@@ -543,7 +543,10 @@ mod tests {
         assert!(close(e[1].0, -4.361, 1e-3) && close(e[1].1.abs(), 71.068, 1e-4));
         assert!(e[3].0.abs() < 1e-9, "{e:?}");
         let (m2, b2) = p.simulator_equivalent();
-        assert!(close(m2, 3.9172, 1e-4) && close(b2, 27.560, 1e-4), "{m2} {b2}");
+        assert!(
+            close(m2, 3.9172, 1e-4) && close(b2, 27.560, 1e-4),
+            "{m2} {b2}"
+        );
     }
 
     /// Eq (24) must follow from eliminating Fr between eq (19) and eq (22): the rack force
@@ -618,7 +621,11 @@ mod tests {
         plant.update_outputs(&mut v);
         assert_eq!(v[Vr::RackForce as usize], 1000.0);
         let (meq, _) = plant.params.rack_equivalent();
-        assert!(close(v[Vr::RackAcceleration as usize], -1000.0 / meq, 1e-12));
+        assert!(close(
+            v[Vr::RackAcceleration as usize],
+            -1000.0 / meq,
+            1e-12
+        ));
     }
 
     #[test]

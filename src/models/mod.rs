@@ -303,8 +303,13 @@ impl Config<'_> {
 pub trait Model: Send {
     /// Advances the model from `t` by `h` using the inputs in `values`, then writes its
     /// outputs into `values`. Must not allocate.
-    fn step(&mut self, values: &mut [f64], t: f64, h: f64, log: &mut dyn Log)
-    -> Result<(), StepError>;
+    fn step(
+        &mut self,
+        values: &mut [f64],
+        t: f64,
+        h: f64,
+        log: &mut dyn Log,
+    ) -> Result<(), StepError>;
 
     /// Writes the outputs computed from the current state and the inputs in `values`
     /// (needed after an input is set, for outputs with direct feedthrough).
@@ -362,14 +367,25 @@ mod tests {
             let mut names = std::collections::HashSet::new();
             for v in m.variables {
                 assert!(names.insert(v.name), "{}: duplicate {}", m.name, v.name);
-                assert!(!v.description.is_empty(), "{}: {} undocumented", m.name, v.name);
+                assert!(
+                    !v.description.is_empty(),
+                    "{}: {} undocumented",
+                    m.name,
+                    v.name
+                );
                 for d in v.depends_on {
-                    let i = m.var_index(d).unwrap_or_else(|| panic!("{}: unknown {d}", v.name));
+                    let i = m
+                        .var_index(d)
+                        .unwrap_or_else(|| panic!("{}: unknown {d}", v.name));
                     assert_eq!(m.variables[i].causality, Causality::Input);
                 }
                 if v.has_start() {
                     let (lo, hi) = v.bounds();
-                    assert!(v.start >= lo && v.start <= hi, "{}: start out of range", v.name);
+                    assert!(
+                        v.start >= lo && v.start <= hi,
+                        "{}: start out of range",
+                        v.name
+                    );
                 }
                 if let Some(d) = v.display_unit {
                     let u = v.unit.expect("display unit without unit");

@@ -46,7 +46,10 @@ pub static RAD: Unit = unit("rad", [0, 0, 0, 0, 0, 0, 0, 1], &[du("deg", DEG)]);
 pub static RAD_PER_S: Unit = unit(
     "rad/s",
     [0, 0, -1, 0, 0, 0, 0, 1],
-    &[du("deg/s", DEG), du("rpm", 60.0 / (2.0 * std::f64::consts::PI))],
+    &[
+        du("deg/s", DEG),
+        du("rpm", 60.0 / (2.0 * std::f64::consts::PI)),
+    ],
 );
 pub static M: Unit = unit("m", [0, 1, 0, 0, 0, 0, 0, 0], &[du("mm", 1e3)]);
 pub static M_PER_S: Unit = unit(

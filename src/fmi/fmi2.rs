@@ -1,0 +1,916 @@
+//! FMI 2.0 C entry points (Co-Simulation; Model-Exchange functions report that they are
+//! not supported). Each function checks its pointers, then delegates to [`Instance`].
+#![allow(non_snake_case)]
+#![allow(clippy::missing_safety_doc)]
+
+use std::ffi::{c_char, c_void};
+
+use fmi_sys::fmi2::*;
+
+use super::instance::{Access, Instance, Phase, READABLE, STATE_ACCESS, Version};
+use super::logger::{CATEGORIES, Callback, Logger, opt_str};
+use super::{Status, guard, model_for_token, resource_dir_from_uri, with_instance};
+
+type C = fmi2Component;
+
+fn st(s: Status) -> fmi2Status {
+    s as fmi2Status
+}
+
+/// Builds a slice from an FMI array argument; `None` for a NULL pointer with n > 0.
+///
+/// # Safety
+/// A non-null `p` points to `n` valid elements.
+unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and, per the FMI contract, `n` elements long.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// # Safety
+/// A non-null `p` points to `n` writable elements.
+unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and, per the FMI contract, `n` writable elements.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+fn null_arg(inst: &Instance, func: &str, what: &str) -> Status {
+    inst.error(format_args!("{func}: argument '{what}' is NULL"))
+}
+
+fn unsupported(c: C, func: &str, why: &str) -> fmi2Status {
+    // SAFETY: `c` comes from the importer; `with_instance` checks NULL and the magic tag.
+    st(unsafe {
+        with_instance(c, func, |inst| {
+            inst.error(format_args!("{func} is not supported: {why}"))
+        })
+    })
+}
+
+const CS_ONLY: &str = "this FMU implements FMI 2.0 Co-Simulation only";
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    guard(std::ptr::null_mut(), || {
+        // SAFETY: a non-null callback struct is provided by the importer and valid for the
+        // lifetime of the instance (FMI 2.0 §2.1.5).
+        let callback = match unsafe { functions.as_ref() } {
+            Some(f) => Callback::Fmi2 {
+                logger: f.logger,
+                env: f.componentEnvironment,
+            },
+            None => Callback::None,
+        };
+        // SAFETY: FMI strings are NULL or NUL-terminated.
+        let name = unsafe { opt_str(instanceName) };
+        let cname = std::ffi::CString::new(name.unwrap_or("(null)")).unwrap_or_default();
+        let logger = Logger::new(callback, cname, loggingOn != 0);
+        let fail = |msg: std::fmt::Arguments<'_>| {
+            logger.log(Status::Error, format_args!("fmi2Instantiate: {msg}"));
+            std::ptr::null_mut()
+        };
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        if name.is_none() {
+            return fail(format_args!("instanceName is NULL or not UTF-8"));
+        }
+        if fmuType != fmi2Type_fmi2CoSimulation {
+            return fail(format_args!(
+                "fmuType = {fmuType} (Model Exchange) is not supported; {CS_ONLY}"
+            ));
+        }
+        // SAFETY: as above.
+        let Some(guid) = (unsafe { opt_str(fmuGUID) }) else {
+            return fail(format_args!("fmuGUID is NULL"));
+        };
+        let Some(model) = model_for_token(Version::Fmi2, guid) else {
+            return fail(format_args!(
+                "fmuGUID '{guid}' does not match any model of this binary: the modelDescription.xml and the binary come from different builds"
+            ));
+        };
+        // SAFETY: as above.
+        let resources = match unsafe { opt_str(fmuResourceLocation) } {
+            None | Some("") => None,
+            Some(uri) => match resource_dir_from_uri(uri) {
+                Ok(p) => Some(p),
+                Err(e) => {
+                    logger.log(
+                        Status::Warning,
+                        format_args!("fmi2Instantiate: {e}; resources are unavailable"),
+                    );
+                    None
+                }
+            },
+        };
+        let inst = Box::new(Instance::new(Version::Fmi2, model, logger, resources));
+        Box::into_raw(inst) as fmi2Component
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    guard((), || {
+        if c.is_null() {
+            return;
+        }
+        // SAFETY: a non-null `c` was returned by `fmi2Instantiate` (Box::into_raw) and is
+        // freed once; the magic check rejects an already freed or foreign pointer in most
+        // cases.
+        let mut inst = unsafe { Box::from_raw(c as *mut Instance) };
+        if !inst.is_valid() {
+            std::mem::forget(inst);
+            return;
+        }
+        inst.invalidate();
+        for p in inst.fmu_states.drain(..) {
+            // SAFETY: every pointer in `fmu_states` came from Box::into_raw and is live.
+            drop(unsafe { Box::from_raw(p) });
+        }
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetDebugLogging";
+    // SAFETY: see `with_instance`; the categories array has `nCategories` entries.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            if inst.phase == Phase::Fatal {
+                return Status::Fatal;
+            }
+            let Some(cats) = arr(categories, nCategories) else {
+                return null_arg(inst, F, "categories");
+            };
+            let mut enabled = [nCategories == 0; 5];
+            for &p in cats {
+                let name = opt_str(p).unwrap_or("(null)");
+                match CATEGORIES.iter().position(|(n, _)| *n == name) {
+                    Some(i) => enabled[i] = true,
+                    None => {
+                        let known: Vec<&str> = CATEGORIES.iter().map(|c| c.0).collect();
+                        return inst.error(format_args!(
+                            "{F}: unknown log category '{name}'; known: {}",
+                            known.join(", ")
+                        ));
+                    }
+                }
+            }
+            inst.logger.debug_logging = loggingOn != 0;
+            inst.logger.enabled = if loggingOn != 0 { enabled } else { [true; 5] };
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    _toleranceDefined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2SetupExperiment";
+    // SAFETY: see `with_instance`.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            if let Err(s) = inst.require(F, &[Phase::Instantiated]) {
+                return s;
+            }
+            inst.setup_experiment(startTime, (stopTimeDefined != 0).then_some(stopTime))
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2EnterInitializationMode";
+    // SAFETY: see `with_instance`.
+    st(unsafe { with_instance(c, F, |inst| inst.enter_initialization(F)) })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2ExitInitializationMode";
+    // SAFETY: see `with_instance`.
+    st(unsafe { with_instance(c, F, |inst| inst.exit_initialization(F)) })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2Terminate";
+    // SAFETY: see `with_instance`.
+    st(unsafe { with_instance(c, F, |inst| inst.terminate(F)) })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2Reset";
+    // SAFETY: see `with_instance`.
+    st(unsafe { with_instance(c, F, |inst| inst.reset(F)) })
+}
+
+/// Shared body of the numeric getters.
+///
+/// # Safety
+/// `vr` and `value` point to `nvr` elements (or are NULL, which is reported).
+unsafe fn get_num<T>(
+    c: C,
+    func: &str,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    access: Access,
+    conv: impl Fn(f64) -> T,
+) -> fmi2Status {
+    // SAFETY: see `with_instance`; arrays as per this function's contract.
+    st(unsafe {
+        with_instance(c, func, |inst| {
+            let Some(vrs) = arr(vr, nvr) else {
+                return null_arg(inst, func, "vr");
+            };
+            let Some(out) = arr_mut(value, nvr) else {
+                return null_arg(inst, func, "value");
+            };
+            inst.get_numeric(func, vrs, access, |i, x| out[i] = conv(x))
+        })
+    })
+}
+
+/// Shared body of the numeric setters.
+///
+/// # Safety
+/// `vr` and `value` point to `nvr` elements (or are NULL, which is reported).
+unsafe fn set_num<T: Copy>(
+    c: C,
+    func: &str,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    access: Access,
+    conv: impl Fn(T) -> f64,
+) -> fmi2Status {
+    // SAFETY: see `with_instance`; arrays as per this function's contract.
+    st(unsafe {
+        with_instance(c, func, |inst| {
+            let Some(vrs) = arr(vr, nvr) else {
+                return null_arg(inst, func, "vr");
+            };
+            let Some(vals) = arr(value, nvr) else {
+                return null_arg(inst, func, "value");
+            };
+            inst.set_numeric(func, vrs, access, |i| conv(vals[i]))
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe { get_num(c, "fmi2GetReal", vr, nvr, value, Access::Real, |x| x) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        get_num(
+            c,
+            "fmi2GetInteger",
+            vr,
+            nvr,
+            value,
+            Access::IntegerOrEnum,
+            |x| x as fmi2Integer,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        get_num(c, "fmi2GetBoolean", vr, nvr, value, Access::Boolean, |x| {
+            (x != 0.0) as fmi2Boolean
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2GetString";
+    // SAFETY: see `with_instance`; arrays of `nvr` elements. The returned pointers stay
+    // valid until the next GetString call on this instance.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            let Some(vrs) = arr(vr, nvr) else {
+                return null_arg(inst, F, "vr");
+            };
+            let Some(out) = arr_mut(value, nvr) else {
+                return null_arg(inst, F, "value");
+            };
+            match inst.get_strings(F, vrs) {
+                Ok(strings) => {
+                    for (o, s) in out.iter_mut().zip(strings) {
+                        *o = s.as_ptr();
+                    }
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe { set_num(c, "fmi2SetReal", vr, nvr, value, Access::Real, |x| x) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        set_num(
+            c,
+            "fmi2SetInteger",
+            vr,
+            nvr,
+            value,
+            Access::IntegerOrEnum,
+            f64::from,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        set_num(c, "fmi2SetBoolean", vr, nvr, value, Access::Boolean, |b| {
+            if b != 0 { 1.0 } else { 0.0 }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetString";
+    // SAFETY: see `with_instance`; arrays of `nvr` elements of NUL-terminated strings.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            let Some(vrs) = arr(vr, nvr) else {
+                return null_arg(inst, F, "vr");
+            };
+            let Some(vals) = arr(value, nvr) else {
+                return null_arg(inst, F, "value");
+            };
+            let strs: Vec<Option<&str>> = vals.iter().map(|&p| opt_str(p)).collect();
+            inst.set_strings(F, vrs, &strs)
+        })
+    })
+}
+
+// ---- FMU state -----------------------------------------------------------------------
+
+fn owned_state(inst: &Instance, p: *mut c_void) -> Option<*mut Vec<u8>> {
+    let p = p as *mut Vec<u8>;
+    inst.fmu_states.contains(&p).then_some(p)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2GetFMUstate";
+    // SAFETY: see `with_instance`; `FMUstate` is a writable pointer slot.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            if let Err(s) = inst.require(F, STATE_ACCESS) {
+                return s;
+            }
+            let Some(slot) = FMUstate.as_mut() else {
+                return null_arg(inst, F, "FMUstate");
+            };
+            let bytes = inst.save();
+            if let Some(p) = owned_state(inst, *slot) {
+                // Overwrite a state this instance handed out before.
+                *p = bytes;
+            } else {
+                let p = Box::into_raw(Box::new(bytes));
+                inst.fmu_states.push(p);
+                *slot = p as fmi2FMUstate;
+            }
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2SetFMUstate";
+    // SAFETY: see `with_instance`; the state pointer is only dereferenced when this
+    // instance handed it out and has not freed it.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            if let Err(s) = inst.require(F, STATE_ACCESS) {
+                return s;
+            }
+            let Some(p) = owned_state(inst, FMUstate) else {
+                return inst.error(format_args!(
+                    "{F}: FMUstate {FMUstate:p} was not created by this instance with fmi2GetFMUstate (or was freed)"
+                ));
+            };
+            let bytes = (*p).clone();
+            inst.restore(F, &bytes)
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
+    // SAFETY: see `with_instance`; only states owned by this instance are freed.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            let Some(slot) = FMUstate.as_mut() else {
+                return null_arg(inst, F, "FMUstate");
+            };
+            if slot.is_null() {
+                return Status::Ok;
+            }
+            let Some(p) = owned_state(inst, *slot) else {
+                return inst.error(format_args!(
+                    "{F}: FMUstate {:p} is not owned by this instance",
+                    *slot
+                ));
+            };
+            inst.fmu_states.retain(|&q| q != p);
+            drop(Box::from_raw(p));
+            *slot = std::ptr::null_mut();
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    // SAFETY: see `with_instance`; the state is validated as owned before use.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            let Some(p) = owned_state(inst, FMUstate) else {
+                return inst.error(format_args!("{F}: FMUstate is not owned by this instance"));
+            };
+            let Some(size) = size.as_mut() else {
+                return null_arg(inst, F, "size");
+            };
+            *size = (*p).len();
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    // SAFETY: see `with_instance`; the buffer has `size` writable bytes.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            let Some(p) = owned_state(inst, FMUstate) else {
+                return inst.error(format_args!("{F}: FMUstate is not owned by this instance"));
+            };
+            let bytes = &*p;
+            if size != bytes.len() {
+                return inst.error(format_args!(
+                    "{F}: buffer size {size} differs from fmi2SerializedFMUstateSize = {}",
+                    bytes.len()
+                ));
+            }
+            let Some(out) = arr_mut(serializedState as *mut u8, size) else {
+                return null_arg(inst, F, "serializedState");
+            };
+            out.copy_from_slice(bytes);
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    // SAFETY: see `with_instance`; the buffer has `size` readable bytes.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            let Some(bytes) = arr(serializedState as *const u8, size) else {
+                return null_arg(inst, F, "serializedState");
+            };
+            let Some(slot) = FMUstate.as_mut() else {
+                return null_arg(inst, F, "FMUstate");
+            };
+            // Validate by restoring into a scratch copy of this instance's view.
+            if let Err(why) = inst.check_state(bytes) {
+                return inst.error(format_args!("{F}: rejected serialized state: {why}"));
+            }
+            let p = Box::into_raw(Box::new(bytes.to_vec()));
+            inst.fmu_states.push(p);
+            *slot = p as fmi2FMUstate;
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _vUnknown_ref: *const fmi2ValueReference,
+    _nUnknown: usize,
+    _vKnown_ref: *const fmi2ValueReference,
+    _nKnown: usize,
+    _dvKnown: *const fmi2Real,
+    _dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    unsupported(
+        c,
+        "fmi2GetDirectionalDerivative",
+        "providesDirectionalDerivative is false",
+    )
+}
+
+// ---- Model Exchange (not supported) -------------------------------------------------
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+    unsupported(c, "fmi2EnterEventMode", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
+    c: fmi2Component,
+    _info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    unsupported(c, "fmi2NewDiscreteStates", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+    unsupported(c, "fmi2EnterContinuousTimeMode", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: fmi2Component,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    _enterEventMode: *mut fmi2Boolean,
+    _terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsupported(c, "fmi2CompletedIntegratorStep", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2Status {
+    unsupported(c, "fmi2SetTime", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: fmi2Component,
+    _x: *const fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
+    unsupported(c, "fmi2SetContinuousStates", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDerivatives(
+    c: fmi2Component,
+    _dx: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
+    unsupported(c, "fmi2GetDerivatives", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: fmi2Component,
+    _ind: *mut fmi2Real,
+    _ni: usize,
+) -> fmi2Status {
+    unsupported(c, "fmi2GetEventIndicators", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: fmi2Component,
+    _x: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
+    unsupported(c, "fmi2GetContinuousStates", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    _x_nominal: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
+    unsupported(c, "fmi2GetNominalsOfContinuousStates", CS_ONLY)
+}
+
+// ---- Co-Simulation ------------------------------------------------------------------
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    unsupported(
+        c,
+        "fmi2SetRealInputDerivatives",
+        "canInterpolateInputs is false",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    unsupported(
+        c,
+        "fmi2GetRealOutputDerivatives",
+        "maxOutputDerivativeOrder is 0",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    const F: &str = "fmi2DoStep";
+    // SAFETY: see `with_instance`.
+    st(unsafe {
+        with_instance(c, F, |inst| {
+            inst.do_step(F, currentCommunicationPoint, communicationStepSize)
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    unsupported(c, "fmi2CancelStep", "doStep never returns fmi2Pending")
+}
+
+/// # Safety
+/// `value` is NULL or writable.
+unsafe fn status_query<T>(
+    c: C,
+    func: &str,
+    kind: fmi2StatusKind,
+    value: *mut T,
+    get: impl Fn(&Instance, fmi2StatusKind) -> Option<T>,
+) -> fmi2Status {
+    // SAFETY: see `with_instance`; `value` is checked for NULL.
+    st(unsafe {
+        with_instance(c, func, |inst| {
+            if let Err(s) = inst.require(func, READABLE) {
+                return s;
+            }
+            let Some(out) = value.as_mut() else {
+                return null_arg(inst, func, "value");
+            };
+            match get(inst, kind) {
+                Some(v) => {
+                    *out = v;
+                    Status::Ok
+                }
+                None => {
+                    inst.logger.log(
+                        Status::Discard,
+                        format_args!("{func}: status kind {kind} is not available for this FMU"),
+                    );
+                    Status::Discard
+                }
+            }
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        status_query(c, "fmi2GetStatus", s, value, |inst, k| {
+            (k == fmi2StatusKind_fmi2DoStepStatus).then_some(if inst.phase == Phase::Error {
+                fmi2Status_fmi2Error
+            } else {
+                fmi2Status_fmi2OK
+            })
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        status_query(c, "fmi2GetRealStatus", s, value, |inst, k| {
+            (k == fmi2StatusKind_fmi2LastSuccessfulTime).then_some(inst.time)
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe { status_query(c, "fmi2GetIntegerStatus", s, value, |_, _| None) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        status_query(c, "fmi2GetBooleanStatus", s, value, |inst, k| {
+            (k == fmi2StatusKind_fmi2Terminated)
+                .then_some((inst.phase == Phase::Terminated) as fmi2Boolean)
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe { status_query(c, "fmi2GetStringStatus", s, value, |_, _| None) }
+}
+
+// The signatures above must match the standard's headers exactly.
+const _: () = {
+    let _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+    let _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
+    let _: fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
+    let _: fmi2InstantiateTYPE = Some(fmi2Instantiate);
+    let _: fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
+    let _: fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
+    let _: fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
+    let _: fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
+    let _: fmi2TerminateTYPE = Some(fmi2Terminate);
+    let _: fmi2ResetTYPE = Some(fmi2Reset);
+    let _: fmi2GetRealTYPE = Some(fmi2GetReal);
+    let _: fmi2GetIntegerTYPE = Some(fmi2GetInteger);
+    let _: fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
+    let _: fmi2GetStringTYPE = Some(fmi2GetString);
+    let _: fmi2SetRealTYPE = Some(fmi2SetReal);
+    let _: fmi2SetIntegerTYPE = Some(fmi2SetInteger);
+    let _: fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
+    let _: fmi2SetStringTYPE = Some(fmi2SetString);
+    let _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
+    let _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
+    let _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
+    let _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
+    let _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
+    let _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
+    let _: fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+    let _: fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+    let _: fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
+    let _: fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+    let _: fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
+    let _: fmi2SetTimeTYPE = Some(fmi2SetTime);
+    let _: fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+    let _: fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+    let _: fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+    let _: fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+    let _: fmi2GetNominalsOfContinuousStatesTYPE = Some(fmi2GetNominalsOfContinuousStates);
+    let _: fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
+    let _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
+    let _: fmi2DoStepTYPE = Some(fmi2DoStep);
+    let _: fmi2CancelStepTYPE = Some(fmi2CancelStep);
+    let _: fmi2GetStatusTYPE = Some(fmi2GetStatus);
+    let _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
+    let _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
+    let _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
+    let _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+};

@@ -1,0 +1,1380 @@
+//! FMI 3.0 C entry points (Co-Simulation; Model-Exchange and Scheduled-Execution
+//! functions report that they are not supported).
+#![allow(non_snake_case)]
+#![allow(clippy::missing_safety_doc)]
+#![allow(clippy::too_many_arguments)]
+
+use std::ffi::{c_char, c_void};
+
+use fmi_sys::fmi3::*;
+
+use super::instance::{Access, Instance, Phase, READABLE, STATE_ACCESS, Version};
+use super::logger::{CATEGORIES, Callback, Logger, opt_str};
+use super::{Status, guard, model_for_token, with_instance};
+use crate::models::Causality;
+
+type I = fmi3Instance;
+
+fn st(s: Status) -> fmi3Status {
+    s as fmi3Status
+}
+
+/// # Safety
+/// A non-null `p` points to `n` valid elements.
+unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and, per the FMI contract, `n` elements long.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// # Safety
+/// A non-null `p` points to `n` writable elements.
+unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and, per the FMI contract, `n` writable elements.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+fn null_arg(inst: &Instance, func: &str, what: &str) -> Status {
+    inst.error(format_args!("{func}: argument '{what}' is NULL"))
+}
+
+fn unsupported(c: I, func: &str, why: &str) -> fmi3Status {
+    // SAFETY: `c` comes from the importer; `with_instance` checks NULL and the magic tag.
+    st(unsafe {
+        with_instance(c, func, |inst| {
+            inst.error(format_args!("{func} is not supported: {why}"))
+        })
+    })
+}
+
+const CS_ONLY: &str = "this FMU implements FMI 3.0 Co-Simulation only";
+const NO_EVENT_MODE: &str = "hasEventMode is false and there are no clocks";
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3GetVersion() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+fn log_only(
+    env: fmi3InstanceEnvironment,
+    cb: fmi3LogMessageCallback,
+    name: fmi3String,
+    msg: std::fmt::Arguments<'_>,
+) {
+    // SAFETY: FMI strings are NULL or NUL-terminated.
+    let n = unsafe { opt_str(name) }.unwrap_or("(null)");
+    let logger = Logger::new(
+        Callback::Fmi3 { logger: cb, env },
+        std::ffi::CString::new(n).unwrap_or_default(),
+        true,
+    );
+    logger.log(Status::Error, msg);
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    instanceName: fmi3String,
+    _instantiationToken: fmi3String,
+    _resourcePath: fmi3String,
+    _visible: fmi3Boolean,
+    _loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    guard(std::ptr::null_mut(), || {
+        log_only(
+            instanceEnvironment,
+            logMessage,
+            instanceName,
+            format_args!("fmi3InstantiateModelExchange is not supported: {CS_ONLY}"),
+        );
+        std::ptr::null_mut()
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+    instanceName: fmi3String,
+    _instantiationToken: fmi3String,
+    _resourcePath: fmi3String,
+    _visible: fmi3Boolean,
+    _loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+    _clockUpdate: fmi3ClockUpdateCallback,
+    _lockPreemption: fmi3LockPreemptionCallback,
+    _unlockPreemption: fmi3UnlockPreemptionCallback,
+) -> fmi3Instance {
+    guard(std::ptr::null_mut(), || {
+        log_only(
+            instanceEnvironment,
+            logMessage,
+            instanceName,
+            format_args!("fmi3InstantiateScheduledExecution is not supported: {CS_ONLY}"),
+        );
+        std::ptr::null_mut()
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    _visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    eventModeUsed: fmi3Boolean,
+    _earlyReturnAllowed: fmi3Boolean,
+    _requiredIntermediateVariables: *const fmi3ValueReference,
+    _nRequiredIntermediateVariables: usize,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+    _intermediateUpdate: fmi3IntermediateUpdateCallback,
+) -> fmi3Instance {
+    guard(std::ptr::null_mut(), || {
+        // SAFETY: FMI strings are NULL or NUL-terminated.
+        let name = unsafe { opt_str(instanceName) };
+        let cname = std::ffi::CString::new(name.unwrap_or("(null)")).unwrap_or_default();
+        let callback = Callback::Fmi3 {
+            logger: logMessage,
+            env: instanceEnvironment,
+        };
+        let logger = Logger::new(callback, cname, loggingOn);
+        let fail = |msg: std::fmt::Arguments<'_>| {
+            logger.log(
+                Status::Error,
+                format_args!("fmi3InstantiateCoSimulation: {msg}"),
+            );
+            std::ptr::null_mut()
+        };
+        if name.is_none() {
+            return fail(format_args!("instanceName is NULL or not UTF-8"));
+        }
+        if eventModeUsed {
+            return fail(format_args!("eventModeUsed = true, but {NO_EVENT_MODE}"));
+        }
+        // SAFETY: as above.
+        let Some(token) = (unsafe { opt_str(instantiationToken) }) else {
+            return fail(format_args!("instantiationToken is NULL"));
+        };
+        let Some(model) = model_for_token(Version::Fmi3, token) else {
+            return fail(format_args!(
+                "instantiationToken '{token}' does not match any model of this binary: the modelDescription.xml and the binary come from different builds"
+            ));
+        };
+        // FMI 3 resource paths are native paths, with or without a trailing separator.
+        // SAFETY: as above.
+        let resources = unsafe { opt_str(resourcePath) }
+            .filter(|p| !p.is_empty())
+            .map(std::path::PathBuf::from);
+        let inst = Box::new(Instance::new(Version::Fmi3, model, logger, resources));
+        Box::into_raw(inst) as fmi3Instance
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
+    guard((), || {
+        if instance.is_null() {
+            return;
+        }
+        // SAFETY: a non-null pointer was returned by fmi3InstantiateCoSimulation
+        // (Box::into_raw) and is freed once; the magic check rejects most stale pointers.
+        let mut inst = unsafe { Box::from_raw(instance as *mut Instance) };
+        if !inst.is_valid() {
+            std::mem::forget(inst);
+            return;
+        }
+        inst.invalidate();
+        for p in inst.fmu_states.drain(..) {
+            // SAFETY: every pointer in `fmu_states` came from Box::into_raw and is live.
+            drop(unsafe { Box::from_raw(p) });
+        }
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetDebugLogging(
+    instance: fmi3Instance,
+    loggingOn: fmi3Boolean,
+    nCategories: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
+    const F: &str = "fmi3SetDebugLogging";
+    // SAFETY: see `with_instance`; `categories` has `nCategories` entries.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            if inst.phase == Phase::Fatal {
+                return Status::Fatal;
+            }
+            let Some(cats) = arr(categories, nCategories) else {
+                return null_arg(inst, F, "categories");
+            };
+            let mut enabled = [nCategories == 0; 5];
+            for &p in cats {
+                let name = opt_str(p).unwrap_or("(null)");
+                match CATEGORIES.iter().position(|(n, _)| *n == name) {
+                    Some(i) => enabled[i] = true,
+                    None => {
+                        let known: Vec<&str> = CATEGORIES.iter().map(|c| c.0).collect();
+                        return inst.error(format_args!(
+                            "{F}: unknown log category '{name}'; known: {}",
+                            known.join(", ")
+                        ));
+                    }
+                }
+            }
+            inst.logger.debug_logging = loggingOn;
+            inst.logger.enabled = if loggingOn { enabled } else { [true; 5] };
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterInitializationMode(
+    instance: fmi3Instance,
+    _toleranceDefined: fmi3Boolean,
+    _tolerance: fmi3Float64,
+    startTime: fmi3Float64,
+    stopTimeDefined: fmi3Boolean,
+    stopTime: fmi3Float64,
+) -> fmi3Status {
+    const F: &str = "fmi3EnterInitializationMode";
+    // SAFETY: see `with_instance`.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            if let Err(s) = inst.require(F, &[Phase::Instantiated]) {
+                return s;
+            }
+            let s = inst.setup_experiment(startTime, stopTimeDefined.then_some(stopTime));
+            if s != Status::Ok {
+                return s;
+            }
+            inst.enter_initialization(F)
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
+    const F: &str = "fmi3ExitInitializationMode";
+    // SAFETY: see `with_instance`.
+    st(unsafe { with_instance(instance, F, |inst| inst.exit_initialization(F)) })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
+    unsupported(instance, "fmi3EnterEventMode", NO_EVENT_MODE)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
+    const F: &str = "fmi3Terminate";
+    // SAFETY: see `with_instance`.
+    st(unsafe { with_instance(instance, F, |inst| inst.terminate(F)) })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
+    const F: &str = "fmi3Reset";
+    // SAFETY: see `with_instance`.
+    st(unsafe { with_instance(instance, F, |inst| inst.reset(F)) })
+}
+
+/// # Safety
+/// `vr` has `nvr` elements and `values` `nValues` writable elements (NULL is reported).
+unsafe fn get_num<T>(
+    c: I,
+    func: &str,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *mut T,
+    n_values: usize,
+    access: Access,
+    conv: impl Fn(f64) -> T,
+) -> fmi3Status {
+    // SAFETY: see `with_instance`; arrays as per this function's contract.
+    st(unsafe {
+        with_instance(c, func, |inst| {
+            let Some(vrs) = arr(vr, nvr) else {
+                return null_arg(inst, func, "valueReferences");
+            };
+            if n_values != nvr {
+                return inst.error(format_args!(
+                    "{func}: nValues = {n_values} but the {nvr} scalar variables need {nvr}"
+                ));
+            }
+            let Some(out) = arr_mut(values, n_values) else {
+                return null_arg(inst, func, "values");
+            };
+            inst.get_numeric(func, vrs, access, |i, x| out[i] = conv(x))
+        })
+    })
+}
+
+/// # Safety
+/// `vr` has `nvr` elements and `values` `nValues` elements (NULL is reported).
+unsafe fn set_num<T: Copy>(
+    c: I,
+    func: &str,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const T,
+    n_values: usize,
+    access: Access,
+    conv: impl Fn(T) -> f64,
+) -> fmi3Status {
+    // SAFETY: see `with_instance`; arrays as per this function's contract.
+    st(unsafe {
+        with_instance(c, func, |inst| {
+            let Some(vrs) = arr(vr, nvr) else {
+                return null_arg(inst, func, "valueReferences");
+            };
+            if n_values != nvr {
+                return inst.error(format_args!(
+                    "{func}: nValues = {n_values} but the {nvr} scalar variables need {nvr}"
+                ));
+            }
+            let Some(vals) = arr(values, n_values) else {
+                return null_arg(inst, func, "values");
+            };
+            inst.set_numeric(func, vrs, access, |i| conv(vals[i]))
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFloat64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        get_num(
+            instance,
+            "fmi3GetFloat64",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Real,
+            |x| x,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFloat64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        set_num(
+            instance,
+            "fmi3SetFloat64",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Real,
+            |x| x,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        get_num(
+            instance,
+            "fmi3GetInt32",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Integer,
+            |x| x as i32,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        set_num(
+            instance,
+            "fmi3SetInt32",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Integer,
+            f64::from,
+        )
+    }
+}
+
+/// Enumerations are read and written as Int64 in FMI 3.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int64,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        get_num(
+            instance,
+            "fmi3GetInt64",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Enumeration,
+            |x| x as i64,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int64,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        set_num(
+            instance,
+            "fmi3SetInt64",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Enumeration,
+            |x| x as f64,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBoolean(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Boolean,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments.
+    unsafe {
+        get_num(
+            instance,
+            "fmi3GetBoolean",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Boolean,
+            |x| x != 0.0,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBoolean(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Boolean,
+    nValues: usize,
+) -> fmi3Status {
+    // A C caller may pass any byte as a bool: read bytes, not Rust bools.
+    // SAFETY: forwarded FMI arguments; fmi3Boolean is one byte.
+    unsafe {
+        set_num(
+            instance,
+            "fmi3SetBoolean",
+            valueReferences,
+            nValueReferences,
+            values as *const u8,
+            nValues,
+            Access::Boolean,
+            |b| {
+                if b != 0 { 1.0 } else { 0.0 }
+            },
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3String,
+    nValues: usize,
+) -> fmi3Status {
+    const F: &str = "fmi3GetString";
+    // SAFETY: see `with_instance`; arrays as given. Returned pointers stay valid until
+    // the next GetString call on this instance.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            let Some(vrs) = arr(valueReferences, nValueReferences) else {
+                return null_arg(inst, F, "valueReferences");
+            };
+            if nValues != nValueReferences {
+                return inst.error(format_args!(
+                    "{F}: nValues = {nValues} differs from nValueReferences = {nValueReferences}"
+                ));
+            }
+            let Some(out) = arr_mut(values, nValues) else {
+                return null_arg(inst, F, "values");
+            };
+            match inst.get_strings(F, vrs) {
+                Ok(strings) => {
+                    for (o, s) in out.iter_mut().zip(strings) {
+                        *o = s.as_ptr();
+                    }
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3String,
+    nValues: usize,
+) -> fmi3Status {
+    const F: &str = "fmi3SetString";
+    // SAFETY: see `with_instance`; arrays as given, strings NUL-terminated.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            let Some(vrs) = arr(valueReferences, nValueReferences) else {
+                return null_arg(inst, F, "valueReferences");
+            };
+            if nValues != nValueReferences {
+                return inst.error(format_args!(
+                    "{F}: nValues = {nValues} differs from nValueReferences = {nValueReferences}"
+                ));
+            }
+            let Some(vals) = arr(values, nValues) else {
+                return null_arg(inst, F, "values");
+            };
+            let strs: Vec<Option<&str>> = vals.iter().map(|&p| opt_str(p)).collect();
+            inst.set_strings(F, vrs, &strs)
+        })
+    })
+}
+
+/// Getters and setters of types no variable of these models has: any value reference is
+/// an error naming the variable's real type; an empty request succeeds.
+macro_rules! unused_type_accessors {
+    ($( $get:ident, $set:ident, $t:ty; )*) => {$(
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $get(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: *mut $t,
+            nValues: usize,
+        ) -> fmi3Status {
+            // SAFETY: forwarded FMI arguments.
+            unsafe { get_num(instance, stringify!($get), valueReferences, nValueReferences, values, nValues, Access::Unused, |_| Default::default()) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $set(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: *const $t,
+            nValues: usize,
+        ) -> fmi3Status {
+            // SAFETY: forwarded FMI arguments.
+            unsafe { set_num(instance, stringify!($set), valueReferences, nValueReferences, values, nValues, Access::Unused, |_| 0.0) }
+        }
+    )*};
+}
+
+unused_type_accessors! {
+    fmi3GetFloat32, fmi3SetFloat32, fmi3Float32;
+    fmi3GetInt8, fmi3SetInt8, fmi3Int8;
+    fmi3GetUInt8, fmi3SetUInt8, fmi3UInt8;
+    fmi3GetInt16, fmi3SetInt16, fmi3Int16;
+    fmi3GetUInt16, fmi3SetUInt16, fmi3UInt16;
+    fmi3GetUInt32, fmi3SetUInt32, fmi3UInt32;
+    fmi3GetUInt64, fmi3SetUInt64, fmi3UInt64;
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBinary(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    _valueSizes: *mut usize,
+    values: *mut fmi3Binary,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments; nothing is written (no Binary variables).
+    unsafe {
+        get_num(
+            instance,
+            "fmi3GetBinary",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Unused,
+            |_| std::ptr::null(),
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBinary(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    _valueSizes: *const usize,
+    values: *const fmi3Binary,
+    nValues: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded FMI arguments; no Binary variables exist, so nothing is read.
+    unsafe {
+        set_num(
+            instance,
+            "fmi3SetBinary",
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            Access::Unused,
+            |_| 0.0,
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetClock(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _values: *mut fmi3Clock,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetClock", "this FMU has no clocks")
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetClock(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _values: *const fmi3Clock,
+) -> fmi3Status {
+    unsupported(instance, "fmi3SetClock", "this FMU has no clocks")
+}
+
+/// The declared direct dependencies of an output, as value references.
+fn output_dependencies(
+    inst: &Instance,
+    func: &str,
+    vr: fmi3ValueReference,
+) -> Result<Vec<u32>, Status> {
+    let m = inst.model_type;
+    match m.variables.get(vr as usize) {
+        Some(v) if v.causality == Causality::Output => Ok(v
+            .depends_on
+            .iter()
+            .filter_map(|d| m.var_index(d))
+            .map(|i| i as u32)
+            .collect()),
+        Some(v) => Err(inst.error(format_args!(
+            "{func}: '{}' (value reference {vr}) is not an output; dependencies are declared for outputs only",
+            v.name
+        ))),
+        None => Err(inst.error(format_args!("{func}: unknown value reference {vr}"))),
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+    instance: fmi3Instance,
+    valueReference: fmi3ValueReference,
+    nDependencies: *mut usize,
+) -> fmi3Status {
+    const F: &str = "fmi3GetNumberOfVariableDependencies";
+    // SAFETY: see `with_instance`; `nDependencies` is checked for NULL.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            if let Err(s) = inst.require(F, READABLE) {
+                return s;
+            }
+            let Some(out) = nDependencies.as_mut() else {
+                return null_arg(inst, F, "nDependencies");
+            };
+            match output_dependencies(inst, F, valueReference) {
+                Ok(d) => {
+                    *out = d.len();
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetVariableDependencies(
+    instance: fmi3Instance,
+    dependent: fmi3ValueReference,
+    elementIndicesOfDependent: *mut usize,
+    independents: *mut fmi3ValueReference,
+    elementIndicesOfIndependents: *mut usize,
+    dependencyKinds: *mut fmi3DependencyKind,
+    nDependencies: usize,
+) -> fmi3Status {
+    const F: &str = "fmi3GetVariableDependencies";
+    // SAFETY: see `with_instance`; each array has `nDependencies` writable elements.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            if let Err(s) = inst.require(F, READABLE) {
+                return s;
+            }
+            let deps = match output_dependencies(inst, F, dependent) {
+                Ok(d) => d,
+                Err(s) => return s,
+            };
+            if deps.len() != nDependencies {
+                return inst.error(format_args!(
+                    "{F}: nDependencies = {nDependencies}, but the variable has {}",
+                    deps.len()
+                ));
+            }
+            let (Some(e1), Some(ind), Some(e2), Some(kinds)) = (
+                arr_mut(elementIndicesOfDependent, nDependencies),
+                arr_mut(independents, nDependencies),
+                arr_mut(elementIndicesOfIndependents, nDependencies),
+                arr_mut(dependencyKinds, nDependencies),
+            ) else {
+                return null_arg(inst, F, "an output array");
+            };
+            for (i, d) in deps.iter().enumerate() {
+                e1[i] = 0;
+                ind[i] = *d;
+                e2[i] = 0;
+                kinds[i] = fmi3DependencyKind_fmi3Dependent;
+            }
+            Status::Ok
+        })
+    })
+}
+
+// ---- FMU state -----------------------------------------------------------------------
+
+fn owned_state(inst: &Instance, p: *mut c_void) -> Option<*mut Vec<u8>> {
+    let p = p as *mut Vec<u8>;
+    inst.fmu_states.contains(&p).then_some(p)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFMUState(
+    instance: fmi3Instance,
+    FMUState: *mut fmi3FMUState,
+) -> fmi3Status {
+    const F: &str = "fmi3GetFMUState";
+    // SAFETY: see `with_instance`; `FMUState` is a writable pointer slot.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            if let Err(s) = inst.require(F, STATE_ACCESS) {
+                return s;
+            }
+            let Some(slot) = FMUState.as_mut() else {
+                return null_arg(inst, F, "FMUState");
+            };
+            let bytes = inst.save();
+            if let Some(p) = owned_state(inst, *slot) {
+                *p = bytes;
+            } else {
+                let p = Box::into_raw(Box::new(bytes));
+                inst.fmu_states.push(p);
+                *slot = p as fmi3FMUState;
+            }
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFMUState(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+) -> fmi3Status {
+    const F: &str = "fmi3SetFMUState";
+    // SAFETY: see `with_instance`; the state is dereferenced only if this instance owns it.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            if let Err(s) = inst.require(F, STATE_ACCESS) {
+                return s;
+            }
+            let Some(p) = owned_state(inst, FMUState) else {
+                return inst.error(format_args!(
+                    "{F}: FMUState {FMUState:p} was not created by this instance with fmi3GetFMUState (or was freed)"
+                ));
+            };
+            let bytes = (*p).clone();
+            inst.restore(F, &bytes)
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3FreeFMUState(
+    instance: fmi3Instance,
+    FMUState: *mut fmi3FMUState,
+) -> fmi3Status {
+    const F: &str = "fmi3FreeFMUState";
+    // SAFETY: see `with_instance`; only states owned by this instance are freed.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            let Some(slot) = FMUState.as_mut() else {
+                return null_arg(inst, F, "FMUState");
+            };
+            if slot.is_null() {
+                return Status::Ok;
+            }
+            let Some(p) = owned_state(inst, *slot) else {
+                return inst.error(format_args!(
+                    "{F}: FMUState {:p} is not owned by this instance",
+                    *slot
+                ));
+            };
+            inst.fmu_states.retain(|&q| q != p);
+            drop(Box::from_raw(p));
+            *slot = std::ptr::null_mut();
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
+    const F: &str = "fmi3SerializedFMUStateSize";
+    // SAFETY: see `with_instance`; the state is validated as owned before use.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            let Some(p) = owned_state(inst, FMUState) else {
+                return inst.error(format_args!("{F}: FMUState is not owned by this instance"));
+            };
+            let Some(size) = size.as_mut() else {
+                return null_arg(inst, F, "size");
+            };
+            *size = (*p).len();
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SerializeFMUState(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    serializedState: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
+    const F: &str = "fmi3SerializeFMUState";
+    // SAFETY: see `with_instance`; the buffer has `size` writable bytes.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            let Some(p) = owned_state(inst, FMUState) else {
+                return inst.error(format_args!("{F}: FMUState is not owned by this instance"));
+            };
+            let bytes = &*p;
+            if size != bytes.len() {
+                return inst.error(format_args!(
+                    "{F}: buffer size {size} differs from fmi3SerializedFMUStateSize = {}",
+                    bytes.len()
+                ));
+            }
+            let Some(out) = arr_mut(serializedState, size) else {
+                return null_arg(inst, F, "serializedState");
+            };
+            out.copy_from_slice(bytes);
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
+    instance: fmi3Instance,
+    serializedState: *const fmi3Byte,
+    size: usize,
+    FMUState: *mut fmi3FMUState,
+) -> fmi3Status {
+    const F: &str = "fmi3DeserializeFMUState";
+    // SAFETY: see `with_instance`; the buffer has `size` readable bytes.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            let Some(bytes) = arr(serializedState, size) else {
+                return null_arg(inst, F, "serializedState");
+            };
+            let Some(slot) = FMUState.as_mut() else {
+                return null_arg(inst, F, "FMUState");
+            };
+            if let Err(why) = inst.check_state(bytes) {
+                return inst.error(format_args!("{F}: rejected serialized state: {why}"));
+            }
+            let p = Box::into_raw(Box::new(bytes.to_vec()));
+            inst.fmu_states.push(p);
+            *slot = p as fmi3FMUState;
+            Status::Ok
+        })
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+    instance: fmi3Instance,
+    _unknowns: *const fmi3ValueReference,
+    _nUnknowns: usize,
+    _knowns: *const fmi3ValueReference,
+    _nKnowns: usize,
+    _seed: *const fmi3Float64,
+    _nSeed: usize,
+    _sensitivity: *mut fmi3Float64,
+    _nSensitivity: usize,
+) -> fmi3Status {
+    unsupported(
+        instance,
+        "fmi3GetDirectionalDerivative",
+        "providesDirectionalDerivatives is false",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetAdjointDerivative(
+    instance: fmi3Instance,
+    _unknowns: *const fmi3ValueReference,
+    _nUnknowns: usize,
+    _knowns: *const fmi3ValueReference,
+    _nKnowns: usize,
+    _seed: *const fmi3Float64,
+    _nSeed: usize,
+    _sensitivity: *mut fmi3Float64,
+    _nSensitivity: usize,
+) -> fmi3Status {
+    unsupported(
+        instance,
+        "fmi3GetAdjointDerivative",
+        "providesAdjointDerivatives is false",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
+    unsupported(
+        instance,
+        "fmi3EnterConfigurationMode",
+        "this FMU has no structural parameters",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
+    unsupported(
+        instance,
+        "fmi3ExitConfigurationMode",
+        "this FMU has no structural parameters",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetIntervalDecimal(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _intervals: *mut fmi3Float64,
+    _qualifiers: *mut fmi3IntervalQualifier,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetIntervalDecimal", "this FMU has no clocks")
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetIntervalFraction(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _counters: *mut fmi3UInt64,
+    _resolutions: *mut fmi3UInt64,
+    _qualifiers: *mut fmi3IntervalQualifier,
+) -> fmi3Status {
+    unsupported(
+        instance,
+        "fmi3GetIntervalFraction",
+        "this FMU has no clocks",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetShiftDecimal(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _shifts: *mut fmi3Float64,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetShiftDecimal", "this FMU has no clocks")
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetShiftFraction(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _counters: *mut fmi3UInt64,
+    _resolutions: *mut fmi3UInt64,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetShiftFraction", "this FMU has no clocks")
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetIntervalDecimal(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _intervals: *const fmi3Float64,
+) -> fmi3Status {
+    unsupported(instance, "fmi3SetIntervalDecimal", "this FMU has no clocks")
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetIntervalFraction(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _counters: *const fmi3UInt64,
+    _resolutions: *const fmi3UInt64,
+) -> fmi3Status {
+    unsupported(
+        instance,
+        "fmi3SetIntervalFraction",
+        "this FMU has no clocks",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetShiftDecimal(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _shifts: *const fmi3Float64,
+) -> fmi3Status {
+    unsupported(instance, "fmi3SetShiftDecimal", "this FMU has no clocks")
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetShiftFraction(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _counters: *const fmi3UInt64,
+    _resolutions: *const fmi3UInt64,
+) -> fmi3Status {
+    unsupported(instance, "fmi3SetShiftFraction", "this FMU has no clocks")
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
+    unsupported(instance, "fmi3EvaluateDiscreteStates", NO_EVENT_MODE)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+    instance: fmi3Instance,
+    _discreteStatesNeedUpdate: *mut fmi3Boolean,
+    _terminateSimulation: *mut fmi3Boolean,
+    _nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
+    _valuesOfContinuousStatesChanged: *mut fmi3Boolean,
+    _nextEventTimeDefined: *mut fmi3Boolean,
+    _nextEventTime: *mut fmi3Float64,
+) -> fmi3Status {
+    unsupported(instance, "fmi3UpdateDiscreteStates", NO_EVENT_MODE)
+}
+
+// ---- Model Exchange (not supported) -------------------------------------------------
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
+    unsupported(instance, "fmi3EnterContinuousTimeMode", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+    instance: fmi3Instance,
+    _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    _enterEventMode: *mut fmi3Boolean,
+    _terminateSimulation: *mut fmi3Boolean,
+) -> fmi3Status {
+    unsupported(instance, "fmi3CompletedIntegratorStep", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, _time: fmi3Float64) -> fmi3Status {
+    unsupported(instance, "fmi3SetTime", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetContinuousStates(
+    instance: fmi3Instance,
+    _continuousStates: *const fmi3Float64,
+    _nContinuousStates: usize,
+) -> fmi3Status {
+    unsupported(instance, "fmi3SetContinuousStates", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+    instance: fmi3Instance,
+    _derivatives: *mut fmi3Float64,
+    _nContinuousStates: usize,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetContinuousStateDerivatives", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetEventIndicators(
+    instance: fmi3Instance,
+    _eventIndicators: *mut fmi3Float64,
+    _nEventIndicators: usize,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetEventIndicators", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetContinuousStates(
+    instance: fmi3Instance,
+    _continuousStates: *mut fmi3Float64,
+    _nContinuousStates: usize,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetContinuousStates", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+    instance: fmi3Instance,
+    _nominals: *mut fmi3Float64,
+    _nContinuousStates: usize,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetNominalsOfContinuousStates", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+    instance: fmi3Instance,
+    _nEventIndicators: *mut usize,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetNumberOfEventIndicators", CS_ONLY)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+    instance: fmi3Instance,
+    _nContinuousStates: *mut usize,
+) -> fmi3Status {
+    unsupported(instance, "fmi3GetNumberOfContinuousStates", CS_ONLY)
+}
+
+// ---- Co-Simulation ------------------------------------------------------------------
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
+    unsupported(instance, "fmi3EnterStepMode", NO_EVENT_MODE)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetOutputDerivatives(
+    instance: fmi3Instance,
+    _valueReferences: *const fmi3ValueReference,
+    _nValueReferences: usize,
+    _orders: *const fmi3Int32,
+    _values: *mut fmi3Float64,
+    _nValues: usize,
+) -> fmi3Status {
+    unsupported(
+        instance,
+        "fmi3GetOutputDerivatives",
+        "maxOutputDerivativeOrder is 0",
+    )
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3DoStep(
+    instance: fmi3Instance,
+    currentCommunicationPoint: fmi3Float64,
+    communicationStepSize: fmi3Float64,
+    _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    eventHandlingNeeded: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    earlyReturn: *mut fmi3Boolean,
+    lastSuccessfulTime: *mut fmi3Float64,
+) -> fmi3Status {
+    const F: &str = "fmi3DoStep";
+    // SAFETY: see `with_instance`; the four output pointers are checked for NULL.
+    st(unsafe {
+        with_instance(instance, F, |inst| {
+            if eventHandlingNeeded.is_null()
+                || terminateSimulation.is_null()
+                || earlyReturn.is_null()
+                || lastSuccessfulTime.is_null()
+            {
+                return null_arg(
+                    inst,
+                    F,
+                    "eventHandlingNeeded/terminateSimulation/earlyReturn/lastSuccessfulTime",
+                );
+            }
+            let s = inst.do_step(F, currentCommunicationPoint, communicationStepSize);
+            *eventHandlingNeeded = false;
+            *terminateSimulation = false;
+            *earlyReturn = false;
+            *lastSuccessfulTime = inst.time;
+            s
+        })
+    })
+}
+
+// ---- Scheduled Execution (not supported) ---------------------------------------------
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3ActivateModelPartition(
+    instance: fmi3Instance,
+    _clockReference: fmi3ValueReference,
+    _activationTime: fmi3Float64,
+) -> fmi3Status {
+    unsupported(instance, "fmi3ActivateModelPartition", CS_ONLY)
+}
+
+// The signatures above must match the standard's headers exactly.
+const _: () = {
+    let _: fmi3GetVersionTYPE = Some(fmi3GetVersion);
+    let _: fmi3SetDebugLoggingTYPE = Some(fmi3SetDebugLogging);
+    let _: fmi3InstantiateModelExchangeTYPE = Some(fmi3InstantiateModelExchange);
+    let _: fmi3InstantiateCoSimulationTYPE = Some(fmi3InstantiateCoSimulation);
+    let _: fmi3InstantiateScheduledExecutionTYPE = Some(fmi3InstantiateScheduledExecution);
+    let _: fmi3FreeInstanceTYPE = Some(fmi3FreeInstance);
+    let _: fmi3EnterInitializationModeTYPE = Some(fmi3EnterInitializationMode);
+    let _: fmi3ExitInitializationModeTYPE = Some(fmi3ExitInitializationMode);
+    let _: fmi3EnterEventModeTYPE = Some(fmi3EnterEventMode);
+    let _: fmi3TerminateTYPE = Some(fmi3Terminate);
+    let _: fmi3ResetTYPE = Some(fmi3Reset);
+    let _: fmi3GetFloat32TYPE = Some(fmi3GetFloat32);
+    let _: fmi3GetFloat64TYPE = Some(fmi3GetFloat64);
+    let _: fmi3GetInt8TYPE = Some(fmi3GetInt8);
+    let _: fmi3GetUInt8TYPE = Some(fmi3GetUInt8);
+    let _: fmi3GetInt16TYPE = Some(fmi3GetInt16);
+    let _: fmi3GetUInt16TYPE = Some(fmi3GetUInt16);
+    let _: fmi3GetInt32TYPE = Some(fmi3GetInt32);
+    let _: fmi3GetUInt32TYPE = Some(fmi3GetUInt32);
+    let _: fmi3GetInt64TYPE = Some(fmi3GetInt64);
+    let _: fmi3GetUInt64TYPE = Some(fmi3GetUInt64);
+    let _: fmi3GetBooleanTYPE = Some(fmi3GetBoolean);
+    let _: fmi3GetStringTYPE = Some(fmi3GetString);
+    let _: fmi3GetBinaryTYPE = Some(fmi3GetBinary);
+    let _: fmi3GetClockTYPE = Some(fmi3GetClock);
+    let _: fmi3SetFloat32TYPE = Some(fmi3SetFloat32);
+    let _: fmi3SetFloat64TYPE = Some(fmi3SetFloat64);
+    let _: fmi3SetInt8TYPE = Some(fmi3SetInt8);
+    let _: fmi3SetUInt8TYPE = Some(fmi3SetUInt8);
+    let _: fmi3SetInt16TYPE = Some(fmi3SetInt16);
+    let _: fmi3SetUInt16TYPE = Some(fmi3SetUInt16);
+    let _: fmi3SetInt32TYPE = Some(fmi3SetInt32);
+    let _: fmi3SetUInt32TYPE = Some(fmi3SetUInt32);
+    let _: fmi3SetInt64TYPE = Some(fmi3SetInt64);
+    let _: fmi3SetUInt64TYPE = Some(fmi3SetUInt64);
+    let _: fmi3SetBooleanTYPE = Some(fmi3SetBoolean);
+    let _: fmi3SetStringTYPE = Some(fmi3SetString);
+    let _: fmi3SetBinaryTYPE = Some(fmi3SetBinary);
+    let _: fmi3SetClockTYPE = Some(fmi3SetClock);
+    let _: fmi3GetNumberOfVariableDependenciesTYPE = Some(fmi3GetNumberOfVariableDependencies);
+    let _: fmi3GetVariableDependenciesTYPE = Some(fmi3GetVariableDependencies);
+    let _: fmi3GetFMUStateTYPE = Some(fmi3GetFMUState);
+    let _: fmi3SetFMUStateTYPE = Some(fmi3SetFMUState);
+    let _: fmi3FreeFMUStateTYPE = Some(fmi3FreeFMUState);
+    let _: fmi3SerializedFMUStateSizeTYPE = Some(fmi3SerializedFMUStateSize);
+    let _: fmi3SerializeFMUStateTYPE = Some(fmi3SerializeFMUState);
+    let _: fmi3DeserializeFMUStateTYPE = Some(fmi3DeserializeFMUState);
+    let _: fmi3GetDirectionalDerivativeTYPE = Some(fmi3GetDirectionalDerivative);
+    let _: fmi3GetAdjointDerivativeTYPE = Some(fmi3GetAdjointDerivative);
+    let _: fmi3EnterConfigurationModeTYPE = Some(fmi3EnterConfigurationMode);
+    let _: fmi3ExitConfigurationModeTYPE = Some(fmi3ExitConfigurationMode);
+    let _: fmi3GetIntervalDecimalTYPE = Some(fmi3GetIntervalDecimal);
+    let _: fmi3GetIntervalFractionTYPE = Some(fmi3GetIntervalFraction);
+    let _: fmi3GetShiftDecimalTYPE = Some(fmi3GetShiftDecimal);
+    let _: fmi3GetShiftFractionTYPE = Some(fmi3GetShiftFraction);
+    let _: fmi3SetIntervalDecimalTYPE = Some(fmi3SetIntervalDecimal);
+    let _: fmi3SetIntervalFractionTYPE = Some(fmi3SetIntervalFraction);
+    let _: fmi3SetShiftDecimalTYPE = Some(fmi3SetShiftDecimal);
+    let _: fmi3SetShiftFractionTYPE = Some(fmi3SetShiftFraction);
+    let _: fmi3EvaluateDiscreteStatesTYPE = Some(fmi3EvaluateDiscreteStates);
+    let _: fmi3UpdateDiscreteStatesTYPE = Some(fmi3UpdateDiscreteStates);
+    let _: fmi3EnterContinuousTimeModeTYPE = Some(fmi3EnterContinuousTimeMode);
+    let _: fmi3CompletedIntegratorStepTYPE = Some(fmi3CompletedIntegratorStep);
+    let _: fmi3SetTimeTYPE = Some(fmi3SetTime);
+    let _: fmi3SetContinuousStatesTYPE = Some(fmi3SetContinuousStates);
+    let _: fmi3GetContinuousStateDerivativesTYPE = Some(fmi3GetContinuousStateDerivatives);
+    let _: fmi3GetEventIndicatorsTYPE = Some(fmi3GetEventIndicators);
+    let _: fmi3GetContinuousStatesTYPE = Some(fmi3GetContinuousStates);
+    let _: fmi3GetNominalsOfContinuousStatesTYPE = Some(fmi3GetNominalsOfContinuousStates);
+    let _: fmi3GetNumberOfEventIndicatorsTYPE = Some(fmi3GetNumberOfEventIndicators);
+    let _: fmi3GetNumberOfContinuousStatesTYPE = Some(fmi3GetNumberOfContinuousStates);
+    let _: fmi3EnterStepModeTYPE = Some(fmi3EnterStepMode);
+    let _: fmi3GetOutputDerivativesTYPE = Some(fmi3GetOutputDerivatives);
+    let _: fmi3DoStepTYPE = Some(fmi3DoStep);
+    let _: fmi3ActivateModelPartitionTYPE = Some(fmi3ActivateModelPartition);
+};

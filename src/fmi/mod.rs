@@ -1,0 +1,154 @@
+//! The FMI export layer, written once for all models: FMI 2.0 and FMI 3.0 C entry points,
+//! the state machine, status mapping, logging, FMU state and resource locations.
+//!
+//! One shared library serves every model: the instantiation token (a hash of the model
+//! description) selects the model, so each FMU's binary is the same file and the binary
+//! and XML cannot drift apart unnoticed.
+
+use std::any::Any;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
+
+pub mod description;
+pub mod fmi2;
+pub mod fmi3;
+pub mod instance;
+pub mod logger;
+
+pub use instance::{Instance, Phase, Version};
+
+use crate::models::{MODEL_TYPES, ModelType};
+
+/// Status codes; the numeric values are those of both fmi2Status and fmi3Status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(u32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+/// The model whose instantiation token (or FMI 2 GUID) is `token`.
+pub fn model_for_token(version: Version, token: &str) -> Option<&'static ModelType> {
+    MODEL_TYPES
+        .iter()
+        .copied()
+        .find(|m| description::token(m, version) == token)
+}
+
+fn panic_message(p: &(dyn Any + Send)) -> &str {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        s
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s
+    } else {
+        "unknown panic"
+    }
+}
+
+/// Runs `f` on a live instance; a panic never crosses the C boundary: it is logged and
+/// turns the instance Fatal.
+///
+/// # Safety
+/// `ptr` is NULL or a pointer returned by this library's instantiate function and not
+/// yet freed.
+pub unsafe fn with_instance(
+    ptr: *mut std::ffi::c_void,
+    func: &str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
+    if ptr.is_null() {
+        return Status::Error;
+    }
+    // SAFETY: per the function contract, a non-null pointer is a live `Instance` created by
+    // `Box::into_raw`; the FMI standard forbids concurrent calls on one instance.
+    let inst = unsafe { &mut *(ptr as *mut Instance) };
+    if !inst.is_valid() {
+        return Status::Error;
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
+        Ok(s) => s,
+        Err(p) => {
+            inst.phase = Phase::Fatal;
+            inst.logger.log(
+                Status::Fatal,
+                format_args!("{func}: internal error: {}", panic_message(&*p)),
+            );
+            Status::Fatal
+        }
+    }
+}
+
+/// Like [`with_instance`] for functions that do not return a status.
+pub fn guard<T>(default: T, f: impl FnOnce() -> T) -> T {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or(default)
+}
+
+/// Decodes `%XX` escapes of a URI path.
+fn percent_decode(s: &str) -> Option<String> {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' {
+            let hex = s.get(i + 1..i + 3)?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// FMI 2 `fmuResourceLocation`: `file:///p`, `file:/p`, `file://localhost/p`, percent
+/// escapes decoded. Anything else is an error message.
+pub fn resource_dir_from_uri(uri: &str) -> Result<PathBuf, String> {
+    let rest = uri
+        .strip_prefix("file:")
+        .ok_or_else(|| format!("resource location '{uri}' is not a file: URI"))?;
+    let path = if let Some(r) = rest.strip_prefix("//") {
+        // authority: empty or localhost
+        let slash = r.find('/').unwrap_or(r.len());
+        let host = &r[..slash];
+        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+            return Err(format!(
+                "resource location '{uri}' names host '{host}'; only local files are supported"
+            ));
+        }
+        &r[slash..]
+    } else {
+        rest
+    };
+    if !path.starts_with('/') {
+        return Err(format!(
+            "resource location '{uri}' is not an absolute file: URI"
+        ));
+    }
+    percent_decode(path)
+        .map(PathBuf::from)
+        .ok_or_else(|| format!("resource location '{uri}' has an invalid percent escape"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_uris() {
+        let want = PathBuf::from("/tmp/a b/resources");
+        for uri in [
+            "file:///tmp/a%20b/resources",
+            "file:/tmp/a%20b/resources",
+            "file://localhost/tmp/a%20b/resources",
+        ] {
+            assert_eq!(resource_dir_from_uri(uri).unwrap(), want, "{uri}");
+        }
+        assert!(resource_dir_from_uri("http://x/y").is_err());
+        assert!(resource_dir_from_uri("file://server/y").is_err());
+        assert!(resource_dir_from_uri("file:///a%zz").is_err());
+    }
+}
