@@ -17,7 +17,7 @@ pub const GENERATION_TOOL: &str = concat!("eps_testbed ", env!("CARGO_PKG_VERSIO
 fn num(x: f64) -> String {
     // Shortest representation that round-trips (Rust's Display for f64).
     let s = format!("{x}");
-    if s.len() > 12 { format!("{x:e}") } else { s }
+    if s.len() > 18 { format!("{x:e}") } else { s }
 }
 
 fn causality(c: Causality) -> &'static str {

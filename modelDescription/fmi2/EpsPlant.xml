@@ -1,0 +1,246 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="EpsPlant" guid="{eb0a43b6-f9f8-7d83-b0f0-c6bf8ee3025c}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="EpsPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+      <DisplayUnit name="kN" factor="0.001" offset="0"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="N.m/A">
+      <BaseUnit kg="1" m="2" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000" offset="0"/>
+    </Unit>
+    <Unit name="m/rev">
+      <BaseUnit m="1" rad="-1" factor="1.5915494309189535e-1"/>
+      <DisplayUnit name="mm/rev" factor="1000" offset="0"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+      <DisplayUnit name="mm/s" factor="1000" offset="0"/>
+      <DisplayUnit name="km/h" factor="3.6" offset="0"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232" offset="0"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232" offset="0"/>
+      <DisplayUnit name="rpm" factor="9.549296585513721" offset="0"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000" offset="0"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="RackLoad">
+      <Enumeration>
+        <Item name="loadMotor" value="1" description="Load motor, belt and ball screw on the rack (eq 24); rackForce is computed"/>
+        <Item name="external" value="2" description="No load motor; the rack load is the input rackForceExternal (eq 20)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="IntegrationMethod">
+      <Enumeration>
+        <Item name="exactZeroOrderHold" value="1" description="Exact discretisation for inputs held over the step (matrix exponential)"/>
+        <Item name="rungeKutta4" value="2" description="Classical Runge-Kutta 4 at integrationStep, as in the paper"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Warnings: a value clamped, a limit exceeded"/>
+    <Category name="logStatusDiscard" description="A step or call whose result was discarded"/>
+    <Category name="logStatusError" description="Errors: invalid arguments, calls in the wrong state, invalid parameters"/>
+    <Category name="logStatusFatal" description="Fatal errors: internal failures"/>
+    <Category name="logEvents" description="Information on state changes of the instance"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="driverTorque" valueReference="1" description="Driver torque Td on the steering wheel (eq 15)" causality="input" variability="continuous">
+      <Real unit="N.m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="assistCurrent" valueReference="2" description="Assist motor current ia (eq 17)" causality="input" variability="continuous">
+      <Real unit="A" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="loadCurrent" valueReference="3" description="Load motor current il (eq 22); positive pushes the rack towards +rackPosition" causality="input" variability="continuous">
+      <Real unit="A" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackForceExternal" valueReference="4" description="Rack load Fr when rackLoad = external (eq 20), positive resisting +rackPosition; ignored otherwise" causality="input" variability="continuous">
+      <Real unit="N" displayUnit="kN" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="steeringWheelAngle" valueReference="5" description="Steering-wheel (column) angle θc" causality="output" variability="continuous">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="steeringWheelSpeed" valueReference="6" description="Steering-wheel (column) speed dθc/dt" causality="output" variability="continuous">
+      <Real unit="rad/s" displayUnit="deg/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackPosition" valueReference="7" description="Rack position ur, positive towards the vehicle's left (steers right)" causality="output" variability="continuous">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackSpeed" valueReference="8" description="Rack speed dur/dt" causality="output" variability="continuous">
+      <Real unit="m/s" displayUnit="mm/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="torsionBarTorque" valueReference="9" description="Torsion-bar (torque-sensor) torque Tcc = Kc (θc − ur/rp) (eq 16)" causality="output" variability="continuous">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackForce" valueReference="10" description="Load force on the rack Fr, positive resisting +rackPosition (eqs 18-22); from the screw side with rackLoad = loadMotor, equal to rackForceExternal otherwise" causality="output" variability="continuous">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackAcceleration" valueReference="11" description="Rack acceleration d²ur/dt²" causality="output" variability="continuous">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="assistMotorAngle" valueReference="12" description="Assist motor angle θa = (Na/rp) ur (eq 17)" causality="output" variability="continuous">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="assistMotorSpeed" valueReference="13" description="Assist motor speed dθa/dt" causality="output" variability="continuous">
+      <Real unit="rad/s" displayUnit="rpm"/>
+    </ScalarVariable>
+    <ScalarVariable name="loadMotorAngle" valueReference="14" description="Load motor angle θl = Nl (2π/p) ur (eq 22)" causality="output" variability="continuous">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="loadMotorSpeed" valueReference="15" description="Load motor speed dθl/dt" causality="output" variability="continuous">
+      <Real unit="rad/s" displayUnit="rpm"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackEndStopReached" valueReference="16" description="True while |rackPosition| exceeds rackTravelLimit (a warning is logged when it starts)" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="columnInertia" valueReference="17" description="Steering wheel and column inertia Jc" causality="parameter" variability="fixed">
+      <Real unit="kg.m2" start="0.04" min="0.00001" max="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="columnDamping" valueReference="18" description="Column viscous damping βc" causality="parameter" variability="fixed">
+      <Real unit="N.m.s/rad" start="0.361001" min="0" max="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="torsionBarStiffness" valueReference="19" description="Torsion-bar stiffness Kc" causality="parameter" variability="fixed">
+      <Real unit="N.m/rad" start="172" min="1" max="100000"/>
+    </ScalarVariable>
+    <ScalarVariable name="pinionRadius" valueReference="20" description="Pinion radius rp" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" start="0.0071" min="0.001" max="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackMass" valueReference="21" description="Rack mass with reflected wheels mr" causality="parameter" variability="fixed">
+      <Real unit="kg" start="32" min="0.1" max="1000"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackDamping" valueReference="22" description="Rack viscous damping βr" causality="parameter" variability="fixed">
+      <Real unit="N.s/m" start="3820" min="0" max="1000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="assistMotorInertia" valueReference="23" description="Assist motor inertia Ja" causality="parameter" variability="fixed">
+      <Real unit="kg.m2" start="0.00045" min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="assistMotorDamping" valueReference="24" description="Assist motor viscous damping βa" causality="parameter" variability="fixed">
+      <Real unit="N.m.s/rad" start="0.002608437" min="0" max="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="assistGearRatio" valueReference="25" description="Assist motor to pinion reduction ratio Na" causality="parameter" variability="fixed">
+      <Real start="15.93369" min="0.1" max="1000"/>
+    </ScalarVariable>
+    <ScalarVariable name="assistMotorTorqueConstant" valueReference="26" description="Assist motor torque constant kt,a" causality="parameter" variability="fixed">
+      <Real unit="N.m/A" start="0.05" min="0" max="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="loadMotorInertia" valueReference="27" description="Load motor inertia Jl" causality="parameter" variability="fixed">
+      <Real unit="kg.m2" start="0.00015" min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="loadMotorDamping" valueReference="28" description="Load motor viscous damping βl" causality="parameter" variability="fixed">
+      <Real unit="N.m.s/rad" start="0.001" min="0" max="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="screwInertia" valueReference="29" description="Ball-screw inertia Js" causality="parameter" variability="fixed">
+      <Real unit="kg.m2" start="0.00015" min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="screwDamping" valueReference="30" description="Ball-screw viscous damping βs" causality="parameter" variability="fixed">
+      <Real unit="N.m.s/rad" start="0.001" min="0" max="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="beltRatio" valueReference="31" description="Belt reduction ratio Nl (θl = Nl θs)" causality="parameter" variability="fixed">
+      <Real start="3" min="0.1" max="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="screwLead" valueReference="32" description="Ball-screw lead p" causality="parameter" variability="fixed">
+      <Real unit="m/rev" displayUnit="mm/rev" start="0.005" min="0.0001" max="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="screwEfficiency" valueReference="33" description="Ball-screw efficiency η" causality="parameter" variability="fixed">
+      <Real start="0.9" min="0.1" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="loadMotorTorqueConstant" valueReference="34" description="Load motor torque constant kt,l" causality="parameter" variability="fixed">
+      <Real unit="N.m/A" start="0.8" min="0" max="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackTravelLimit" valueReference="35" description="Rack end stop: |rackPosition| beyond this raises rackEndStopReached and a warning" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" start="0.08" min="0.001" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="steeringWheelAngleInitial" valueReference="36" description="Initial steering-wheel angle" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" start="0" min="-20" max="20"/>
+    </ScalarVariable>
+    <ScalarVariable name="steeringWheelSpeedInitial" valueReference="37" description="Initial steering-wheel speed" causality="parameter" variability="fixed">
+      <Real unit="rad/s" displayUnit="deg/s" start="0" min="-100" max="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackPositionInitial" valueReference="38" description="Initial rack position" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" start="0" min="-0.2" max="0.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackSpeedInitial" valueReference="39" description="Initial rack speed" causality="parameter" variability="fixed">
+      <Real unit="m/s" displayUnit="mm/s" start="0" min="-2" max="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackLoad" valueReference="40" description="What loads the rack: the load motor (eq 24) or an external force (eq 20)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="RackLoad" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="integrationMethod" valueReference="41" description="Internal integrator: exact zero-order hold (default; exact for inputs held over a step) or RK4" causality="parameter" variability="fixed">
+      <Enumeration declaredType="IntegrationMethod" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="integrationStep" valueReference="42" description="Internal integration step; communication steps are split into steps of this length and a shorter remainder" causality="parameter" variability="fixed">
+      <Real unit="s" displayUnit="ms" start="0.001" min="0.000001" max="1"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="6" dependencies="" dependenciesKind=""/>
+      <Unknown index="7" dependencies="" dependenciesKind=""/>
+      <Unknown index="8" dependencies="" dependenciesKind=""/>
+      <Unknown index="9" dependencies="" dependenciesKind=""/>
+      <Unknown index="10" dependencies="" dependenciesKind=""/>
+      <Unknown index="11" dependencies="3 4 5" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="12" dependencies="3 4 5" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="13" dependencies="" dependenciesKind=""/>
+      <Unknown index="14" dependencies="" dependenciesKind=""/>
+      <Unknown index="15" dependencies="" dependenciesKind=""/>
+      <Unknown index="16" dependencies="" dependenciesKind=""/>
+      <Unknown index="17" dependencies="" dependenciesKind=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

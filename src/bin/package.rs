@@ -1,0 +1,105 @@
+//! Builds the shared library and writes `fmus/fmi2/<Name>.fmu` and `fmus/fmi3/<Name>.fmu`
+//! for every model, plus the generated model descriptions under `modelDescription/`.
+//!
+//! Usage: `cargo run --release --bin package [-- --out DIR] [--debug]`
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use eps_testbed::fmi::Version;
+use eps_testbed::fmi::description::{documentation_html, model_description};
+use eps_testbed::models::MODEL_TYPES;
+use zip::write::SimpleFileOptions;
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("package: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), String> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut out = root.join("fmus");
+    let mut release = true;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--out" => out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
+            "--debug" => release = false,
+            "-h" | "--help" => {
+                println!("usage: package [--out DIR] [--debug]");
+                return Ok(());
+            }
+            other => return Err(format!("unknown argument '{other}'")),
+        }
+    }
+
+    // Build the cdylib with the same toolchain that runs us.
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(&root).args(["build", "--lib"]);
+    if release {
+        cmd.arg("--release");
+    }
+    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err("cargo build failed".into());
+    }
+    let target = std::env::var("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root.join("target"));
+    let lib = target
+        .join(if release { "release" } else { "debug" })
+        .join("libeps_testbed.so");
+    let binary = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
+
+    for m in MODEL_TYPES {
+        for (version, dir, platform) in [
+            (Version::Fmi2, "fmi2", "linux64"),
+            (Version::Fmi3, "fmi3", "x86_64-linux"),
+        ] {
+            let xml = model_description(m, version);
+            let md_dir = root.join("modelDescription").join(dir);
+            fs::create_dir_all(&md_dir).map_err(|e| e.to_string())?;
+            fs::write(md_dir.join(format!("{}.xml", m.name)), &xml).map_err(|e| e.to_string())?;
+
+            let fmu_dir = out.join(dir);
+            fs::create_dir_all(&fmu_dir).map_err(|e| e.to_string())?;
+            let path = fmu_dir.join(format!("{}.fmu", m.name));
+            write_fmu(
+                &path,
+                &[
+                    ("modelDescription.xml", xml.as_bytes()),
+                    (
+                        &format!("binaries/{platform}/{}.so", m.name),
+                        binary.as_slice(),
+                    ),
+                    ("documentation/index.html", documentation_html(m).as_bytes()),
+                ],
+            )?;
+            println!("wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+fn write_fmu(path: &Path, files: &[(&str, &[u8])]) -> Result<(), String> {
+    let f = fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut zip = zip::ZipWriter::new(f);
+    for (name, data) in files {
+        let opts = SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .last_modified_time(zip::DateTime::default())
+            .unix_permissions(if name.ends_with(".so") { 0o755 } else { 0o644 });
+        zip.start_file(*name, opts).map_err(|e| e.to_string())?;
+        zip.write_all(data).map_err(|e| e.to_string())?;
+    }
+    zip.finish().map_err(|e| e.to_string())?;
+    Ok(())
+}

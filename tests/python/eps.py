@@ -1,0 +1,210 @@
+"""Helpers shared by the Python tests and scenarios: FMU paths, a small driver around
+fmpy's FMU2Slave/FMU3Slave, and an independent reference solution of the EpsPlant
+equations (paper eqs 20 and 24, corrected as in DOMAIN.md §1.1) with scipy."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+from scipy.linalg import expm
+
+ROOT = Path(__file__).resolve().parents[2]
+FMUS = ROOT / "fmus"
+
+
+def fmu_path(name: str, version: int) -> Path:
+    p = FMUS / f"fmi{version}" / f"{name}.fmu"
+    if not p.exists():
+        raise FileNotFoundError(f"{p} is missing: run `cargo run --release --bin package` first")
+    return p
+
+
+class Slave:
+    """Drives one FMU instance by variable name, FMI 2 or 3, through fmpy."""
+
+    def __init__(self, name: str, version: int, instance_name: str = "instance", log=None,
+                 logging_on: bool = False):
+        from fmpy import extract, read_model_description
+
+        self.version = version
+        self.path = fmu_path(name, version)
+        self.md = read_model_description(str(self.path))
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.unzipdir = extract(str(self.path))
+        self.messages: list[tuple[int, str]] = []
+        self._log = log
+        if version == 2:
+            from fmpy.fmi2 import FMU2Slave
+
+            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
+                                 instanceName=instance_name)
+        else:
+            from fmpy.fmi3 import FMU3Slave
+
+            self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
+                                 instanceName=instance_name)
+        self.fmu.instantiate(loggingOn=logging_on)
+        self.time = 0.0
+
+    def vr(self, name: str) -> int:
+        return self.vars[name].valueReference
+
+    def init(self, start_time: float = 0.0, **params):
+        if self.version == 2:
+            self.fmu.setupExperiment(startTime=start_time)
+            self.fmu.enterInitializationMode()
+        else:
+            self.fmu.enterInitializationMode(startTime=start_time)
+        self.set(**params)
+        self.fmu.exitInitializationMode()
+        self.time = start_time
+
+    def set(self, **values):
+        for name, value in values.items():
+            v = self.vars[name]
+            if v.type == "Real" or v.type == "Float64":
+                (self.fmu.setReal if self.version == 2 else self.fmu.setFloat64)([v.valueReference], [float(value)])
+            elif v.type == "Enumeration":
+                (self.fmu.setInteger if self.version == 2 else self.fmu.setInt64)([v.valueReference], [int(value)])
+            elif v.type == "Boolean":
+                self.fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                raise TypeError(f"{name}: {v.type}")
+
+    def get(self, *names) -> list[float]:
+        vrs = [self.vr(n) for n in names]
+        if self.version == 2:
+            return list(self.fmu.getReal(vrs))
+        return list(self.fmu.getFloat64(vrs))
+
+    def step(self, h: float):
+        self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
+        self.time += h
+
+    def close(self):
+        try:
+            self.fmu.terminate()
+        except Exception:
+            pass
+        self.fmu.freeInstance()
+
+
+PARAMETERS = [
+    "columnInertia", "columnDamping", "torsionBarStiffness", "pinionRadius", "rackMass",
+    "rackDamping", "assistMotorInertia", "assistMotorDamping", "assistGearRatio",
+    "assistMotorTorqueConstant", "loadMotorInertia", "loadMotorDamping", "screwInertia",
+    "screwDamping", "beltRatio", "screwLead", "screwEfficiency", "loadMotorTorqueConstant",
+]
+
+
+def read_parameters(slave: Slave) -> dict[str, float]:
+    return dict(zip(PARAMETERS, slave.get(*PARAMETERS)))
+
+
+def matrices(p: dict[str, float]):
+    """A, B, D of eq (20) and As, Bs of eq (24), written from the paper's Appendix with the
+    corrections of DOMAIN.md §1.1 (B sign and kt,a; m'eq, b'eq with Jl, bl and 1/eta)."""
+    Jc, bc, Kc, rp = p["columnInertia"], p["columnDamping"], p["torsionBarStiffness"], p["pinionRadius"]
+    mr, br, Ja, ba = p["rackMass"], p["rackDamping"], p["assistMotorInertia"], p["assistMotorDamping"]
+    Na, kta = p["assistGearRatio"], p["assistMotorTorqueConstant"]
+    Jl, bl, Js, bs = p["loadMotorInertia"], p["loadMotorDamping"], p["screwInertia"], p["screwDamping"]
+    Nl, lead, eta, ktl = p["beltRatio"], p["screwLead"], p["screwEfficiency"], p["loadMotorTorqueConstant"]
+    meq = mr + Na**2 * Ja / rp**2
+    beq = br + Na**2 * ba / rp**2
+    A = np.array([[-bc / Jc, -Kc / Jc, 0, Kc / (rp * Jc)],
+                  [1, 0, 0, 0],
+                  [0, Kc / (rp * meq), -beq / meq, -Kc / (rp**2 * meq)],
+                  [0, 0, 1, 0]])
+    B = np.array([0, 0, Na * kta / (rp * meq), 0])
+    D = np.array([[1 / Jc, 0], [0, 0], [0, -1 / meq], [0, 0]])
+    k = lead / (2 * math.pi * eta)
+    m2 = k * meq + (2 * math.pi / lead) * (Js + Nl**2 * Jl)
+    b2 = k * beq + (2 * math.pi / lead) * (bs + Nl**2 * bl)
+    As = np.array([[-bc / Jc, -Kc / Jc, 0, Kc / (rp * Jc)],
+                   [1, 0, 0, 0],
+                   [0, k * Kc / (rp * m2), -b2 / m2, -k * Kc / (rp**2 * m2)],
+                   [0, 0, 1, 0]])
+    Bs = np.array([[1 / Jc, 0, 0],
+                   [0, 0, 0],
+                   [0, k * Na * kta / (rp * m2), Nl * ktl / m2],
+                   [0, 0, 0]])
+    return dict(A=A, B=B, D=D, As=As, Bs=Bs, meq=meq, beq=beq, m2=m2, b2=b2)
+
+
+def reference_outputs(p, A, Bm, x, u, il):
+    """Outputs from states and inputs, independently of the FMU: Tcc (eq 16) and the rack
+    force from the rack-side balance of eq (19) (the FMU computes it from the screw side)."""
+    m = matrices(p)
+    xdot = A @ x + Bm @ u
+    rp = p["pinionRadius"]
+    tcc = p["torsionBarStiffness"] * (x[1] - x[3] / rp)
+    ia = u[1]
+    fr = tcc / rp + p["assistGearRatio"] * p["assistMotorTorqueConstant"] * ia / rp \
+        - m["meq"] * xdot[2] - m["beq"] * x[2]
+    return tcc, fr
+
+
+def propagate(A, Bm, x0, segments, times):
+    """Exact solution of x' = A x + Bm u for piecewise-constant u, at `times`.
+
+    segments: list of (t_start, u), sorted, the first at t = 0; u is held until the next
+    t_start (right-continuous)."""
+    n, m = Bm.shape
+    cache = {}
+
+    def advance(x, u, h):
+        if h <= 0:
+            return x
+        key = round(h, 15)
+        if key not in cache:
+            M = np.zeros((n + m, n + m))
+            M[:n, :n] = A
+            M[:n, n:] = Bm
+            E = expm(M * h)
+            cache[key] = (E[:n, :n], E[:n, n:])
+        P, G = cache[key]
+        return P @ x + G @ np.asarray(u, dtype=float)
+
+    x = np.array(x0, dtype=float)
+    t, k = 0.0, 0
+    xs = []
+    for T in times:
+        while k + 1 < len(segments) and segments[k + 1][0] <= T:
+            x = advance(x, segments[k][1], segments[k + 1][0] - t)
+            t, k = segments[k + 1][0], k + 1
+        x = advance(x, segments[k][1], T - t)
+        t = T
+        xs.append(x.copy())
+    return np.array(xs)
+
+
+# Input profile used by the linear-response tests: steps of Td, ia, il at times that are
+# not communication points of the 1 ms or 10 ms grids.
+STEPS = {
+    "driverTorque": [(0.0, 0.0), (0.1234, 2.0), (0.8765, -1.5)],
+    "assistCurrent": [(0.0, 0.0), (0.3456, 5.0), (1.2345, -3.0)],
+    "loadCurrent": [(0.0, 0.0), (0.5678, -0.5), (1.4321, 0.25)],
+}
+
+
+def step_value(name: str, t: float) -> float:
+    """Right-continuous piecewise-constant input value at time t."""
+    v = 0.0
+    for ts, val in STEPS[name]:
+        if t >= ts:
+            v = val
+    return v
+
+
+def step_segments(names=("driverTorque", "assistCurrent", "loadCurrent")):
+    times = sorted({ts for n in names for ts, _ in STEPS[n]})
+    return [(t, [step_value(n, t) for n in names]) for t in times]
+
+
+def env_flag(name: str) -> bool:
+    return os.environ.get(name, "") not in ("", "0")
