@@ -1,0 +1,184 @@
+//! Test harness: loads the shipped FMU binaries (from `fmus/`) with libloading through the
+//! fmi-sys bindings, like a C importer would, and captures what the FMU logs.
+#![allow(dead_code)]
+
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, OnceLock};
+
+use fmi_sys::fmi2::{Fmi2Binding, fmi2CallbackFunctions};
+use fmi_sys::fmi3::{Fmi3Binding, fmi3InstanceEnvironment, fmi3Status, fmi3String};
+
+pub const MODEL: &str = "EpsPlant";
+
+#[derive(Clone)]
+pub struct Unpacked {
+    pub dir: PathBuf,
+    pub so: PathBuf,
+    pub token: String,
+}
+
+/// Unpacks `fmus/fmi{version}/{model}.fmu` into a directory of this test process, once
+/// (rewriting a loaded binary while another test runs it would crash that test).
+pub fn unpack(model: &str, version: u32) -> Unpacked {
+    static CACHE: Mutex<Vec<(String, u32, Unpacked)>> = Mutex::new(Vec::new());
+    let mut cache = CACHE.lock().unwrap();
+    if let Some((_, _, u)) = cache.iter().find(|(m, v, _)| m == model && *v == version) {
+        return u.clone();
+    }
+    let u = unpack_now(model, version);
+    cache.push((model.to_string(), version, u.clone()));
+    u
+}
+
+fn unpack_now(model: &str, version: u32) -> Unpacked {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let fmu = root.join(format!("fmus/fmi{version}/{model}.fmu"));
+    let file = std::fs::File::open(&fmu).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}; run `cargo run --release --bin package` first",
+            fmu.display()
+        )
+    });
+    let mut zip = zip::ZipArchive::new(file).expect("FMU is a zip archive");
+    let dir = std::env::temp_dir().join(format!(
+        "eps_testbed_{}_{model}_fmi{version}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    zip.extract(&dir).unwrap();
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut xml)
+        .unwrap();
+    let key = if version == 2 {
+        "guid=\""
+    } else {
+        "instantiationToken=\""
+    };
+    let start = xml.find(key).expect("token attribute") + key.len();
+    let token = xml[start..start + xml[start..].find('"').unwrap()].to_string();
+    let platform = if version == 2 { "linux64" } else { "x86_64-linux" };
+    let so = dir.join(format!("binaries/{platform}/{model}.so"));
+    Unpacked { dir, so, token }
+}
+
+pub fn fmi2(model: &str) -> (Fmi2Binding, Unpacked) {
+    let u = unpack(model, 2);
+    // SAFETY: loading our own FMU binary; its initialisers have no preconditions.
+    let b = unsafe { Fmi2Binding::new(&u.so) }.expect("load FMI 2 binary");
+    (b, u)
+}
+
+pub fn fmi3(model: &str) -> (Fmi3Binding, Unpacked) {
+    let u = unpack(model, 3);
+    // SAFETY: as above.
+    let b = unsafe { Fmi3Binding::new(&u.so) }.expect("load FMI 3 binary");
+    (b, u)
+}
+
+// ---- FMI 2 logging: fmi-sys' printf-style C handler forwards to the `log` crate ----------
+
+struct Capture;
+
+fn captured() -> &'static Mutex<Vec<(String, String)>> {
+    static LOG: OnceLock<Mutex<Vec<(String, String)>>> = OnceLock::new();
+    LOG.get_or_init(|| Mutex::new(Vec::new()))
+}
+
+impl log::Log for Capture {
+    fn enabled(&self, _: &log::Metadata<'_>) -> bool {
+        true
+    }
+    fn log(&self, record: &log::Record<'_>) {
+        captured().lock().unwrap().push((
+            record.target().to_string(),
+            format!("[{}] {}", record.level(), record.args()),
+        ));
+    }
+    fn flush(&self) {}
+}
+
+static CAPTURE: Capture = Capture;
+
+/// Callbacks whose logger records messages by instance name (see [`messages2`]).
+pub fn callbacks2() -> &'static fmi2CallbackFunctions {
+    struct Wrapper(fmi2CallbackFunctions);
+    // SAFETY: the struct holds function pointers and a null environment only.
+    unsafe impl Sync for Wrapper {}
+    // SAFETY: as above; nothing in it is tied to a thread.
+    unsafe impl Send for Wrapper {}
+    static CB: OnceLock<Wrapper> = OnceLock::new();
+    &CB.get_or_init(|| {
+        let _ = log::set_logger(&CAPTURE);
+        log::set_max_level(log::LevelFilter::Trace);
+        Wrapper(fmi2CallbackFunctions {
+            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        })
+    })
+    .0
+}
+
+/// Messages logged so far by the FMI 2 instance named `instance`.
+pub fn messages2(instance: &str) -> Vec<String> {
+    captured()
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|(t, _)| t == instance)
+        .map(|(_, m)| m.clone())
+        .collect()
+}
+
+// ---- FMI 3 logging: the environment pointer is the message list ------------------------
+
+pub type Log3 = Mutex<Vec<String>>;
+
+/// # Safety
+/// `env` is a `*const Log3` that outlives the instance.
+pub unsafe extern "C" fn log3(
+    env: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+) {
+    // SAFETY: the test passes a pointer to a live `Log3` as the environment, and the FMU
+    // passes NUL-terminated strings.
+    unsafe {
+        let log = &*(env as *const Log3);
+        let cat = CStr::from_ptr(category).to_string_lossy();
+        let msg = CStr::from_ptr(message).to_string_lossy();
+        log.lock()
+            .unwrap()
+            .push(format!("[{status}] [{cat}] {msg}"));
+    }
+}
+
+pub fn env3(log: &Log3) -> *mut c_void {
+    log as *const Log3 as *mut c_void
+}
+
+pub fn cstr(s: &str) -> CString {
+    CString::new(s).unwrap()
+}
+
+pub fn ptr(s: &CString) -> *const c_char {
+    s.as_ptr()
+}
+
+/// `file://` URI of a directory, as masters pass it to FMI 2.
+pub fn file_uri(p: &Path) -> String {
+    format!("file://{}", p.display())
+}
+
+/// Value reference of a variable by name, read from the model declaration.
+pub fn vr(name: &str) -> u32 {
+    let m = eps_testbed::models::model_type(MODEL).unwrap();
+    m.var_index(name).unwrap_or_else(|| panic!("no variable {name}")) as u32
+}

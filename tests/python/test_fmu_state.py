@@ -1,0 +1,110 @@
+"""FMU state: get/set, serialize/deserialize into a fresh instance, corrupted buffers."""
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from eps import Slave, step_value
+
+OUTPUTS = ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
+           "torsionBarTorque", "rackForce", "loadMotorAngle"]
+INPUTS = ["driverTorque", "assistCurrent", "loadCurrent"]
+H = 1e-3
+
+
+def run(s: Slave, t0: float, t1: float):
+    """Steps from t0 to t1 with the step-input profile; returns the outputs per step."""
+    n = round((t1 - t0) / H)
+    out = []
+    for k in range(n):
+        t = t0 + k * H
+        s.set(**{i: step_value(i, t) for i in INPUTS})
+        s.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        out.append(s.get(*OUTPUTS))
+    s.time = t0 + n * H
+    return out
+
+
+def save(s):
+    return s.fmu.getFMUState()
+
+
+def serialize(s, state):
+    return s.fmu.serializeFMUState(state)
+
+
+def deserialize(s, data):
+    if s.version == 2:
+        return s.fmu.deSerializeFMUstate(data)
+    return s.fmu.deserializeFMUState(data)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_restore_replays_bit_for_bit(version):
+    s = Slave("EpsPlant", version)
+    try:
+        s.init()
+        run(s, 0.0, 1.0)
+        state = save(s)
+        first = run(s, 1.0, 2.0)
+        s.fmu.setFMUState(state)
+        second = run(s, 1.0, 2.0)
+        assert first == second  # exact equality of every float
+        assert first[0] != first[-1]
+        blob = serialize(s, state)
+        s.fmu.freeFMUState(state)
+    finally:
+        s.close()
+
+    fresh = Slave("EpsPlant", version, instance_name="fresh")
+    try:
+        fresh.init()
+        st = deserialize(fresh, blob)
+        fresh.fmu.setFMUState(st)
+        third = run(fresh, 1.0, 2.0)
+        assert third == first
+    finally:
+        fresh.close()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_corrupted_state_is_rejected(version, capsys):
+    s = Slave("EpsPlant", version)
+    try:
+        s.init()
+        run(s, 0.0, 0.1)
+        blob = serialize(s, save(s))
+        before = s.get(*OUTPUTS)
+        bad = [bytearray(blob), blob[: len(blob) // 2], b"", b"garbage" * 20]
+        bad[0][len(blob) // 2] ^= 0x01
+        for data in bad:
+            with pytest.raises(Exception) as e:
+                deserialize(s, bytes(data))
+            assert isinstance(e.value, FMICallException)
+            assert e.value.status == 3  # Error
+        log = capsys.readouterr().out
+        assert "rejected serialized state" in log
+        assert "checksum" in log and ("too short" in log or "truncated" in log)
+        # the instance is unharmed
+        assert s.get(*OUTPUTS) == before
+        run(s, 0.1, 0.2)
+    finally:
+        s.close()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_state_of_other_instance_parameters(version):
+    """A state carries the parameters: restoring it restores them too."""
+    a = Slave("EpsPlant", version, instance_name="a")
+    b = Slave("EpsPlant", version, instance_name="b")
+    try:
+        a.init(columnInertia=0.08)
+        b.init()
+        run(a, 0.0, 0.5)
+        blob = serialize(a, save(a))
+        b.fmu.setFMUState(deserialize(b, blob))
+        assert b.get("columnInertia") == [0.08]
+        assert np.array_equal(run(a, 0.5, 0.6), run(b, 0.5, 0.6))
+    finally:
+        a.close()
+        b.close()
