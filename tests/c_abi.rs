@@ -78,16 +78,36 @@ fn fmi2_wrong_token_and_model_exchange_are_refused() {
     let g = cstr("{00000000-0000-0000-0000-000000000000}");
     // SAFETY: valid arguments; the FMU must return NULL.
     let c = unsafe {
-        b.fmi2Instantiate(ptr(&name), fmi2Type_fmi2CoSimulation, ptr(&g), null(), callbacks2(), 0, 1)
+        b.fmi2Instantiate(
+            ptr(&name),
+            fmi2Type_fmi2CoSimulation,
+            ptr(&g),
+            null(),
+            callbacks2(),
+            0,
+            1,
+        )
     };
     assert!(c.is_null());
-    assert!(last2("wrong_token2").contains("does not match any model"), "{:?}", messages2("wrong_token2"));
+    assert!(
+        last2("wrong_token2").contains("does not match any model"),
+        "{:?}",
+        messages2("wrong_token2")
+    );
 
     let name = cstr("me2");
     let g = cstr(&u.token);
     // SAFETY: as above.
     let c = unsafe {
-        b.fmi2Instantiate(ptr(&name), fmi2Type_fmi2ModelExchange, ptr(&g), null(), callbacks2(), 0, 1)
+        b.fmi2Instantiate(
+            ptr(&name),
+            fmi2Type_fmi2ModelExchange,
+            ptr(&g),
+            null(),
+            callbacks2(),
+            0,
+            1,
+        )
     };
     assert!(c.is_null());
     assert!(last2("me2").contains("Model Exchange"));
@@ -95,8 +115,30 @@ fn fmi2_wrong_token_and_model_exchange_are_refused() {
     // NULL GUID, NULL callbacks: NULL, no crash.
     // SAFETY: the FMU must handle NULL arguments.
     unsafe {
-        assert!(b.fmi2Instantiate(ptr(&name), fmi2Type_fmi2CoSimulation, null(), null(), callbacks2(), 0, 1).is_null());
-        assert!(b.fmi2Instantiate(ptr(&name), fmi2Type_fmi2CoSimulation, ptr(&g), null(), null(), 0, 1).is_null());
+        assert!(
+            b.fmi2Instantiate(
+                ptr(&name),
+                fmi2Type_fmi2CoSimulation,
+                null(),
+                null(),
+                callbacks2(),
+                0,
+                1
+            )
+            .is_null()
+        );
+        assert!(
+            b.fmi2Instantiate(
+                ptr(&name),
+                fmi2Type_fmi2CoSimulation,
+                ptr(&g),
+                null(),
+                null(),
+                0,
+                1
+            )
+            .is_null()
+        );
     }
 }
 
@@ -111,26 +153,48 @@ fn fmi2_misuse_returns_error_with_reason() {
     unsafe {
         // wrong call order
         assert_eq!(b.fmi2DoStep(c, 0.0, 1e-3, 1), ERROR);
-        assert!(last2(name).contains("fmi2DoStep called in state Instantiated"), "{}", last2(name));
+        assert!(
+            last2(name).contains("fmi2DoStep called in state Instantiated"),
+            "{}",
+            last2(name)
+        );
         assert_eq!(b.fmi2GetReal(c, &td, 1, &mut x), ERROR);
         assert!(last2(name).contains("fmi2GetReal called in state Instantiated"));
         assert_eq!(b.fmi2ExitInitializationMode(c), ERROR);
         // out-of-range and non-finite parameters, named with the allowed range
         let jc = vr("columnInertia");
         assert_eq!(b.fmi2SetReal(c, &jc, 1, &-1.0), ERROR);
-        assert!(last2(name).contains("-1") && last2(name).contains("columnInertia") && last2(name).contains("allowed [0.00001, 10]"), "{}", last2(name));
+        assert!(
+            last2(name).contains("-1")
+                && last2(name).contains("columnInertia")
+                && last2(name).contains("allowed [0.00001, 10]"),
+            "{}",
+            last2(name)
+        );
         let load = vr("rackLoad");
         assert_eq!(b.fmi2SetInteger(c, &load, 1, &7), ERROR);
-        assert!(last2(name).contains("loadMotor") && last2(name).contains("external"), "{}", last2(name));
+        assert!(
+            last2(name).contains("loadMotor") && last2(name).contains("external"),
+            "{}",
+            last2(name)
+        );
         init2(&b, c);
         // NaN and infinite inputs
         assert_eq!(b.fmi2SetReal(c, &td, 1, &f64::NAN), ERROR);
-        assert!(last2(name).contains("NaN is not allowed for 'driverTorque'"), "{}", last2(name));
+        assert!(
+            last2(name).contains("NaN is not allowed for 'driverTorque'"),
+            "{}",
+            last2(name)
+        );
         assert_eq!(b.fmi2SetReal(c, &td, 1, &f64::INFINITY), ERROR);
         assert!(last2(name).contains("inf"));
         // a fixed parameter after initialisation
         assert_eq!(b.fmi2SetReal(c, &jc, 1, &0.05), ERROR);
-        assert!(last2(name).contains("cannot be set in state"), "{}", last2(name));
+        assert!(
+            last2(name).contains("cannot be set in state"),
+            "{}",
+            last2(name)
+        );
         // writes to outputs and to the independent variable
         let out = vr("rackPosition");
         assert_eq!(b.fmi2SetReal(c, &out, 1, &0.0), ERROR);
@@ -160,12 +224,19 @@ fn fmi2_misuse_returns_error_with_reason() {
         // unsupported functions
         assert_eq!(b.fmi2GetDerivatives(c, &mut x, 1), ERROR);
         assert!(last2(name).contains("not supported"));
-        assert_eq!(b.fmi2SetDebugLogging(c, 1, 1, [c"noSuchCategory".as_ptr()].as_ptr()), ERROR);
+        assert_eq!(
+            b.fmi2SetDebugLogging(c, 1, 1, [c"noSuchCategory".as_ptr()].as_ptr()),
+            ERROR
+        );
         assert!(last2(name).contains("unknown log category 'noSuchCategory'"));
         // a '%' in a message reaches a printf-style logger intact
         let s = cstr("50%s%d%n");
         assert_eq!(b.fmi2SetDebugLogging(c, 1, 1, [s.as_ptr()].as_ptr()), ERROR);
-        assert!(last2(name).contains("unknown log category '50%s%d%n'"), "{}", last2(name));
+        assert!(
+            last2(name).contains("unknown log category '50%s%d%n'"),
+            "{}",
+            last2(name)
+        );
         // the instance still works after all that
         assert_eq!(b.fmi2SetReal(c, &td, 1, &1.0), OK);
         assert_eq!(b.fmi2DoStep(c, 0.0, 1e-3, 1), OK);
@@ -220,8 +291,17 @@ fn fmi3_misuse_returns_error_with_reason() {
     let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
     // SAFETY: every call gets a live instance; the invalid arguments are the point.
     unsafe {
-        assert_eq!(b.fmi3DoStep(c, 0.0, 1e-3, true, &mut ev, &mut term, &mut early, &mut last), ERROR);
-        assert!(last3(&log).contains("fmi3DoStep called in state Instantiated"), "{}", last3(&log));
+        assert_eq!(
+            b.fmi3DoStep(
+                c, 0.0, 1e-3, true, &mut ev, &mut term, &mut early, &mut last
+            ),
+            ERROR
+        );
+        assert!(
+            last3(&log).contains("fmi3DoStep called in state Instantiated"),
+            "{}",
+            last3(&log)
+        );
         let jc = vr("columnInertia");
         assert_eq!(b.fmi3SetFloat64(c, &jc, 1, &1e9, 1), ERROR);
         assert!(last3(&log).contains("out of range for 'columnInertia'"));
@@ -230,9 +310,15 @@ fn fmi3_misuse_returns_error_with_reason() {
         let load = vr("rackLoad");
         assert_eq!(b.fmi3SetInt64(c, &load, 1, &0, 1), ERROR);
         assert!(last3(&log).contains("not an item of enumeration RackLoad"));
-        assert_eq!(b.fmi3EnterInitializationMode(c, false, 0.0, 0.0, true, -1.0), ERROR);
+        assert_eq!(
+            b.fmi3EnterInitializationMode(c, false, 0.0, 0.0, true, -1.0),
+            ERROR
+        );
         assert!(last3(&log).contains("stopTime"));
-        assert_eq!(b.fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), OK);
+        assert_eq!(
+            b.fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+            OK
+        );
         assert_eq!(b.fmi3ExitInitializationMode(c), OK);
         assert_eq!(b.fmi3SetFloat64(c, &td, 1, &f64::NAN, 1), ERROR);
         assert!(last3(&log).contains("NaN is not allowed for 'driverTorque'"));
@@ -247,19 +333,59 @@ fn fmi3_misuse_returns_error_with_reason() {
         assert!(last3(&log).contains("of type Real"));
         assert_eq!(b.fmi3GetFloat64(c, null(), 1, &mut x, 1), ERROR);
         assert!(last3(&log).contains("NULL"));
-        assert_eq!(b.fmi3DoStep(c, 0.0, 1e-3, true, null_mut(), &mut term, &mut early, &mut last), ERROR);
+        assert_eq!(
+            b.fmi3DoStep(
+                c,
+                0.0,
+                1e-3,
+                true,
+                null_mut(),
+                &mut term,
+                &mut early,
+                &mut last
+            ),
+            ERROR
+        );
         assert_eq!(b.fmi3EnterEventMode(c), ERROR);
         assert!(last3(&log).contains("not supported"));
-        assert_eq!(b.fmi3UpdateDiscreteStates(c, null_mut(), null_mut(), null_mut(), null_mut(), null_mut(), null_mut()), ERROR);
+        assert_eq!(
+            b.fmi3UpdateDiscreteStates(
+                c,
+                null_mut(),
+                null_mut(),
+                null_mut(),
+                null_mut(),
+                null_mut(),
+                null_mut()
+            ),
+            ERROR
+        );
         // dependencies of rackForce: the three inputs it feeds through from
         let mut n = 0usize;
         assert_eq!(b.fmi3GetNumberOfVariableDependencies(c, out, &mut n), OK);
         assert_eq!(n, 3);
         // still usable
         assert_eq!(b.fmi3SetFloat64(c, &td, 1, &1.0, 1), OK);
-        assert_eq!(b.fmi3DoStep(c, 0.0, 1e-3, true, &mut ev, &mut term, &mut early, &mut last), OK);
+        assert_eq!(
+            b.fmi3DoStep(
+                c, 0.0, 1e-3, true, &mut ev, &mut term, &mut early, &mut last
+            ),
+            OK
+        );
         assert_eq!(last, 1e-3);
-        assert_eq!(b.fmi3DoStep(null_mut(), 0.0, 1e-3, true, &mut ev, &mut term, &mut early, &mut last), ERROR);
+        assert_eq!(
+            b.fmi3DoStep(
+                null_mut(),
+                0.0,
+                1e-3,
+                true,
+                &mut ev,
+                &mut term,
+                &mut early,
+                &mut last
+            ),
+            ERROR
+        );
         b.fmi3FreeInstance(c);
         b.fmi3FreeInstance(null_mut());
     }
@@ -268,13 +394,47 @@ fn fmi3_misuse_returns_error_with_reason() {
     let t = cstr("{not-a-token}");
     // SAFETY: valid strings and environment.
     unsafe {
-        let c = b.fmi3InstantiateCoSimulation(ptr(&n), ptr(&t), null(), false, true, false, false, null(), 0, env3(&log), Some(log3), None);
+        let c = b.fmi3InstantiateCoSimulation(
+            ptr(&n),
+            ptr(&t),
+            null(),
+            false,
+            true,
+            false,
+            false,
+            null(),
+            0,
+            env3(&log),
+            Some(log3),
+            None,
+        );
         assert!(c.is_null());
         assert!(last3(&log).contains("does not match any model"));
-        let c = b.fmi3InstantiateModelExchange(ptr(&n), ptr(&t), null(), false, true, env3(&log), Some(log3));
+        let c = b.fmi3InstantiateModelExchange(
+            ptr(&n),
+            ptr(&t),
+            null(),
+            false,
+            true,
+            env3(&log),
+            Some(log3),
+        );
         assert!(c.is_null());
         assert!(last3(&log).contains("not supported"));
-        let c = b.fmi3InstantiateCoSimulation(ptr(&n), null(), null(), false, true, false, false, null(), 0, env3(&log), Some(log3), None);
+        let c = b.fmi3InstantiateCoSimulation(
+            ptr(&n),
+            null(),
+            null(),
+            false,
+            true,
+            false,
+            false,
+            null(),
+            0,
+            env3(&log),
+            Some(log3),
+            None,
+        );
         assert!(c.is_null());
         assert!(last3(&log).contains("instantiationToken is NULL"));
     }
@@ -285,11 +445,19 @@ fn run2(b: &Fmi2Binding, u: &Unpacked, name: &str, seed: f64) -> Vec<[f64; 3]> {
     let c = inst2(b, u, name);
     init2(b, c);
     let ins = [vr("driverTorque"), vr("assistCurrent"), vr("loadCurrent")];
-    let outs = [vr("steeringWheelAngle"), vr("rackPosition"), vr("rackForce")];
+    let outs = [
+        vr("steeringWheelAngle"),
+        vr("rackPosition"),
+        vr("rackForce"),
+    ];
     let mut res = Vec::with_capacity(2000);
     for k in 0..2000 {
         let t = k as f64 * 1e-3;
-        let v = [seed * (3.0 * t).sin(), seed * 0.5, -0.1 * seed * (t * 7.0).cos()];
+        let v = [
+            seed * (3.0 * t).sin(),
+            seed * 0.5,
+            -0.1 * seed * (t * 7.0).cos(),
+        ];
         let mut y = [0.0; 3];
         // SAFETY: live instance, arrays of matching length.
         unsafe {
@@ -349,7 +517,7 @@ fn instantiate_free_cycles_do_not_grow_memory() {
         unsafe {
             assert_eq!(b2.fmi2DoStep(c, 0.0, 1e-3, 1), OK);
             assert_eq!(b2.fmi2GetFMUstate(c, &mut st), OK);
-            if k % 2 == 0 {
+            if k.is_multiple_of(2) {
                 assert_eq!(b2.fmi2FreeFMUstate(c, &mut st), OK);
             }
             b2.fmi2FreeInstance(c);
@@ -357,7 +525,10 @@ fn instantiate_free_cycles_do_not_grow_memory() {
         let c = inst3(&b3, &u3, "cycle3", &log);
         // SAFETY: live instance.
         unsafe {
-            assert_eq!(b3.fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), OK);
+            assert_eq!(
+                b3.fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+                OK
+            );
             assert_eq!(b3.fmi3ExitInitializationMode(c), OK);
             b3.fmi3FreeInstance(c);
         }
@@ -371,5 +542,8 @@ fn instantiate_free_cycles_do_not_grow_memory() {
     }
     let after = rss_kib();
     println!("RSS before {before} KiB, after 10000 cycles {after} KiB");
-    assert!(after <= before + 1024, "RSS grew from {before} to {after} KiB");
+    assert!(
+        after <= before + 1024,
+        "RSS grew from {before} to {after} KiB"
+    );
 }

@@ -136,6 +136,30 @@ pub fn resource_dir_from_uri(uri: &str) -> Result<PathBuf, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::models::eps_plant::MODEL_TYPE;
+
+    #[test]
+    fn a_panic_becomes_fatal_and_stays_fatal() {
+        let logger = logger::Logger::new(logger::Callback::None, c"p".into(), false);
+        let inst = Box::into_raw(Box::new(Instance::new(
+            Version::Fmi2,
+            &MODEL_TYPE,
+            logger,
+            None,
+        )));
+        let p = inst as *mut std::ffi::c_void;
+        // SAFETY: `p` is a live instance created just above.
+        unsafe {
+            let s = with_instance(p, "test", |_| panic!("boom"));
+            assert_eq!(s, Status::Fatal);
+            assert_eq!((*inst).phase, Phase::Fatal);
+            let s = with_instance(p, "fmi2EnterInitializationMode", |i| {
+                i.enter_initialization("fmi2EnterInitializationMode")
+            });
+            assert_eq!(s, Status::Fatal);
+            drop(Box::from_raw(inst));
+        }
+    }
 
     #[test]
     fn resource_uris() {

@@ -60,7 +60,11 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
     };
     let start = xml.find(key).expect("token attribute") + key.len();
     let token = xml[start..start + xml[start..].find('"').unwrap()].to_string();
-    let platform = if version == 2 { "linux64" } else { "x86_64-linux" };
+    let platform = if version == 2 {
+        "linux64"
+    } else {
+        "x86_64-linux"
+    };
     let so = dir.join(format!("binaries/{platform}/{model}.so"));
     Unpacked { dir, so, token }
 }
@@ -180,5 +184,6 @@ pub fn file_uri(p: &Path) -> String {
 /// Value reference of a variable by name, read from the model declaration.
 pub fn vr(name: &str) -> u32 {
     let m = eps_testbed::models::model_type(MODEL).unwrap();
-    m.var_index(name).unwrap_or_else(|| panic!("no variable {name}")) as u32
+    m.var_index(name)
+        .unwrap_or_else(|| panic!("no variable {name}")) as u32
 }

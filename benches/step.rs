@@ -1,0 +1,149 @@
+//! ns per co-simulation step of EpsPlant: through the FMI 2 and FMI 3 C ABI of the shipped
+//! binary (set 3 inputs + doStep + get 6 outputs, and doStep alone), beside the same model
+//! stepped directly in Rust. Run with `cargo bench --bench step` (after packaging).
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::hint::black_box;
+use std::ptr::null;
+use std::time::Instant;
+
+use common::*;
+use eps_testbed::models::eps_plant::{EpsPlant, MODEL_TYPE, Vr};
+use eps_testbed::models::{Log, Model, Severity};
+use fmi_sys::fmi2::fmi2Type_fmi2CoSimulation;
+
+const N: usize = 200_000;
+const RUNS: usize = 7;
+
+/// Median over RUNS of the ns per iteration of `f` (called N times per run).
+fn median_ns(mut f: impl FnMut(usize)) -> f64 {
+    let mut runs: Vec<f64> = (0..RUNS)
+        .map(|_| {
+            let t0 = Instant::now();
+            for k in 0..N {
+                f(k);
+            }
+            t0.elapsed().as_nanos() as f64 / N as f64
+        })
+        .collect();
+    runs.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    runs[RUNS / 2]
+}
+
+struct NoLog;
+impl Log for NoLog {
+    fn log(&mut self, _: Severity, _: std::fmt::Arguments<'_>) {}
+}
+
+fn main() {
+    let ins = [vr("driverTorque"), vr("assistCurrent"), vr("loadCurrent")];
+    let outs = [
+        vr("steeringWheelAngle"),
+        vr("steeringWheelSpeed"),
+        vr("rackPosition"),
+        vr("rackSpeed"),
+        vr("torsionBarTorque"),
+        vr("rackForce"),
+    ];
+    let h = 1e-3;
+    // Small inputs keep the free-rolling rack within its travel for the whole run.
+    let u = |k: usize| [0.01 * ((k % 1000) as f64 * 1e-3 - 0.5), 0.0, 0.0];
+
+    let (b2, u2) = fmi2(MODEL);
+    let name = cstr("bench2");
+    let g = cstr(&u2.token);
+    // SAFETY: valid arguments; the instance is freed at the end.
+    let c = unsafe {
+        b2.fmi2Instantiate(
+            ptr(&name),
+            fmi2Type_fmi2CoSimulation,
+            ptr(&g),
+            null(),
+            callbacks2(),
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null());
+    let mut y = [0.0; 6];
+    let mut t = 0.0;
+    // SAFETY: live instance; arrays of matching length.
+    let (fmi2_cycle, fmi2_step) = unsafe {
+        b2.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
+        b2.fmi2EnterInitializationMode(c);
+        b2.fmi2ExitInitializationMode(c);
+        let cycle = median_ns(|k| {
+            let v = u(k);
+            b2.fmi2SetReal(c, ins.as_ptr(), 3, v.as_ptr());
+            b2.fmi2DoStep(c, t, h, 1);
+            t += h;
+            b2.fmi2GetReal(c, outs.as_ptr(), 6, y.as_mut_ptr());
+            black_box(&y);
+        });
+        let step = median_ns(|_| {
+            b2.fmi2DoStep(c, t, h, 1);
+            t += h;
+        });
+        b2.fmi2FreeInstance(c);
+        (cycle, step)
+    };
+
+    let (b3, u3) = fmi3(MODEL);
+    let log = Log3::default();
+    let n3 = cstr("bench3");
+    let t3 = cstr(&u3.token);
+    // SAFETY: valid arguments; `log` outlives the instance.
+    let c3 = unsafe {
+        b3.fmi3InstantiateCoSimulation(
+            ptr(&n3),
+            ptr(&t3),
+            null(),
+            false,
+            false,
+            false,
+            false,
+            null(),
+            0,
+            env3(&log),
+            Some(log3),
+            None,
+        )
+    };
+    assert!(!c3.is_null());
+    let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+    let mut t = 0.0;
+    // SAFETY: live instance; arrays of matching length.
+    let fmi3_cycle = unsafe {
+        b3.fmi3EnterInitializationMode(c3, false, 0.0, 0.0, false, 0.0);
+        b3.fmi3ExitInitializationMode(c3);
+        let cycle = median_ns(|k| {
+            let v = u(k);
+            b3.fmi3SetFloat64(c3, ins.as_ptr(), 3, v.as_ptr(), 3);
+            b3.fmi3DoStep(c3, t, h, true, &mut ev, &mut term, &mut early, &mut last);
+            t += h;
+            b3.fmi3GetFloat64(c3, outs.as_ptr(), 6, y.as_mut_ptr(), 6);
+            black_box(&y);
+        });
+        b3.fmi3FreeInstance(c3);
+        cycle
+    };
+
+    let mut values = MODEL_TYPE.start_values();
+    let mut plant = EpsPlant::new(&values).unwrap();
+    let mut t = 0.0;
+    let direct = median_ns(|k| {
+        let v = u(k);
+        values[Vr::DriverTorque as usize] = v[0];
+        plant.step(&mut values, t, h, &mut NoLog).unwrap();
+        t += h;
+        black_box(values[Vr::RackForce as usize]);
+    });
+
+    println!("EpsPlant, 1 ms communication step, median of {RUNS} runs of {N} steps:");
+    println!("  FMI 2 C ABI: set 3 + doStep + get 6  {fmi2_cycle:8.1} ns");
+    println!("  FMI 2 C ABI: doStep alone             {fmi2_step:8.1} ns");
+    println!("  FMI 3 C ABI: set 3 + doStep + get 6  {fmi3_cycle:8.1} ns");
+    println!("  Rust, EpsPlant::step (set 1 input)   {direct:8.1} ns");
+}

@@ -1,0 +1,179 @@
+//! `doStep` (and the set/get around it) does not allocate: the FMI functions are called
+//! directly from the library, with a counting global allocator in this test binary.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::ptr::{null, null_mut};
+
+use eps_testbed::fmi::{Version, description::token, fmi2::*, fmi3::*};
+use eps_testbed::models::model_type;
+use fmi_sys::fmi2::{fmi2CallbackFunctions, fmi2Type_fmi2CoSimulation};
+use fmi_sys::fmi3::{fmi3InstanceEnvironment, fmi3Status, fmi3String};
+
+struct Counting;
+
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counter is a const-initialised
+// thread-local, which does not allocate.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        // SAFETY: same layout contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` was allocated by `System` with `layout`.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        // SAFETY: as for `alloc`/`dealloc`.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCS.with(|c| c.get())
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let before = allocations();
+    let v = std::hint::black_box(vec![1u8; 16]);
+    assert!(allocations() > before);
+    drop(v);
+}
+
+fn vr(name: &str) -> u32 {
+    model_type("EpsPlant").unwrap().var_index(name).unwrap() as u32
+}
+
+/// A logger that neither allocates nor prints; it counts messages.
+unsafe extern "C" fn quiet_log3(
+    env: fmi3InstanceEnvironment,
+    _status: fmi3Status,
+    _category: fmi3String,
+    _message: fmi3String,
+) {
+    // SAFETY: the environment is a pointer to a Cell<usize> living on the test's stack.
+    let n = unsafe { &*(env as *const Cell<usize>) };
+    n.set(n.get() + 1);
+}
+
+#[test]
+fn fmi3_step_loop_does_not_allocate() {
+    let m = model_type("EpsPlant").unwrap();
+    let tok = std::ffi::CString::new(token(m, Version::Fmi3)).unwrap();
+    let messages = Cell::new(0usize);
+    // SAFETY: valid strings; `messages` outlives the instance.
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"noalloc3".as_ptr(),
+            tok.as_ptr(),
+            null(),
+            false,
+            true,
+            false,
+            false,
+            null(),
+            0,
+            &messages as *const Cell<usize> as *mut _,
+            Some(quiet_log3),
+            None,
+        )
+    };
+    assert!(!c.is_null());
+    let ins = [vr("driverTorque"), vr("assistCurrent"), vr("loadCurrent")];
+    let outs = [
+        vr("steeringWheelAngle"),
+        vr("steeringWheelSpeed"),
+        vr("rackPosition"),
+        vr("rackSpeed"),
+        vr("torsionBarTorque"),
+        vr("rackForce"),
+    ];
+    let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+    let mut y = [0.0; 6];
+    // SAFETY: live instance, arrays of matching lengths.
+    unsafe {
+        assert_eq!(
+            fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+            0
+        );
+        assert_eq!(fmi3ExitInitializationMode(c), 0);
+        let before = allocations();
+        let mut t = 0.0;
+        for k in 0..5000 {
+            // 1 ms steps, then variable steps (new remainder discretisations), and a
+            // large torque so that the rack passes its travel limit (a logged warning).
+            let h = if k < 2000 {
+                1e-3
+            } else {
+                1e-3 + (k % 7) as f64 * 3.1e-4
+            };
+            let u = [if k > 3000 { 40.0 } else { 1.0 }, 0.5, -0.1];
+            assert_eq!(fmi3SetFloat64(c, ins.as_ptr(), 3, u.as_ptr(), 3), 0);
+            let s = fmi3DoStep(c, t, h, true, &mut ev, &mut term, &mut early, &mut last);
+            assert!(s <= 1, "status {s}");
+            assert_eq!(fmi3GetFloat64(c, outs.as_ptr(), 6, y.as_mut_ptr(), 6), 0);
+            t += h;
+        }
+        let during = allocations() - before;
+        assert!(messages.get() >= 1, "the end-stop warning was not logged");
+        assert_eq!(
+            during, 0,
+            "{during} allocations in 5000 set/doStep/get cycles"
+        );
+        fmi3FreeInstance(c);
+    }
+}
+
+#[test]
+fn fmi2_step_loop_does_not_allocate() {
+    let m = model_type("EpsPlant").unwrap();
+    let guid = std::ffi::CString::new(token(m, Version::Fmi2)).unwrap();
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    };
+    // SAFETY: valid strings and callbacks.
+    let c = unsafe {
+        fmi2Instantiate(
+            c"noalloc2".as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            guid.as_ptr(),
+            null(),
+            &callbacks,
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null());
+    let ins = [vr("driverTorque"), vr("loadCurrent")];
+    let outs = [vr("rackPosition"), vr("rackForce")];
+    let mut y = [0.0; 2];
+    // SAFETY: live instance, arrays of matching lengths.
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!(fmi2EnterInitializationMode(c), 0);
+        assert_eq!(fmi2ExitInitializationMode(c), 0);
+        let before = allocations();
+        for k in 0..3000 {
+            let u = [1.0, 0.2];
+            assert_eq!(fmi2SetReal(c, ins.as_ptr(), 2, u.as_ptr()), 0);
+            assert!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1) <= 1);
+            assert_eq!(fmi2GetReal(c, outs.as_ptr(), 2, y.as_mut_ptr()), 0);
+        }
+        assert_eq!(allocations() - before, 0);
+        fmi2FreeInstance(c);
+    }
+}
