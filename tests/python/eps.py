@@ -208,3 +208,27 @@ def step_segments(names=("driverTorque", "assistCurrent", "loadCurrent")):
 
 def env_flag(name: str) -> bool:
     return os.environ.get(name, "") not in ("", "0")
+
+
+def signal_table(fmu: Path) -> list[str]:
+    """The README's variable table of one FMU, one markdown row per variable."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu))
+    rows = ["| name | causality | type | unit | start | range | description |",
+            "|---|---|---|---|---|---|---|"]
+    for v in md.modelVariables:
+        if v.causality == "independent":
+            continue
+        rng = f"[{v.min}, {v.max}]" if v.min is not None else ""
+        start = v.start if v.start is not None else ""
+        ty = f"Enumeration {v.declaredType.name}" if v.type == "Enumeration" else v.type
+        rows.append(f"| `{v.name}` | {v.causality} | {ty} | {v.unit or ''} | {start} | {rng} | {v.description} |")
+    return rows
+
+
+if __name__ == "__main__":
+    # python tests/python/eps.py MODEL: print the README table of a model
+    import sys
+
+    print("\n".join(signal_table(fmu_path(sys.argv[1], 2))))

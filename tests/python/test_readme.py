@@ -1,0 +1,25 @@
+"""The README's fmpy snippet runs as written, and its variable tables match the FMUs."""
+
+import re
+
+from eps import ROOT, fmu_path, signal_table
+
+README = (ROOT / "README.md").read_text()
+
+
+def test_fmpy_snippet_runs(monkeypatch, capsys):
+    blocks = re.findall(r"```python\n(.*?)```", README, flags=re.S)
+    snippet = [b for b in blocks if "fmpy" in b]
+    assert snippet, "no fmpy snippet in README.md"
+    monkeypatch.chdir(ROOT)
+    for code in snippet:
+        exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "rackForce" in out
+
+
+def test_signal_tables_match_the_model_descriptions():
+    for model in ["EpsPlant"]:
+        for row in signal_table(fmu_path(model, 2)):
+            assert row in README, f"README.md lacks or has a stale row: {row}\n" \
+                                  f"(regenerate with: python tests/python/eps.py {model})"

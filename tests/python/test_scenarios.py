@@ -1,0 +1,26 @@
+"""The scenario scripts run and reproduce their analytic checks."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, SCENARIOS / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_eps_step_response_reaches_the_static_balance(tmp_path, version, capsys):
+    mod = load("eps_step_response")
+    worst = mod.main(["--out", str(tmp_path), "--fmi", str(version)])
+    # at rest: Tcc = Td, Fr = Td/rp = Kr ur, thetac = ur/rp + Td/Kc (independent of the FMU)
+    assert worst < 1e-4
+    assert (tmp_path / "eps_step_response.csv").stat().st_size > 100_000
+    assert (tmp_path / "eps_step_response.png").stat().st_size > 10_000
+    assert "rackForce" in capsys.readouterr().out
