@@ -3,6 +3,7 @@
 //!
 //! * [`models`]: the blocks as plain safe Rust.
 //! * [`fmi`]: the FMI export layer, written once for all models (the only `unsafe` code).
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 pub mod fmi;
 pub mod models;

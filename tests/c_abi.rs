@@ -201,6 +201,13 @@ fn fmi2_misuse_returns_error_with_reason() {
         assert!(last2(name).contains("only parameters and inputs can be set"));
         let t = vr("time");
         assert_eq!(b.fmi2SetReal(c, &t, 1, &0.0), ERROR);
+        let gain = vr("loadForceGain");
+        assert_eq!(b.fmi2SetReal(c, &gain, 1, &1.0), ERROR);
+        assert!(
+            last2(name).contains("'loadForceGain' has causality CalculatedParameter"),
+            "{}",
+            last2(name)
+        );
         // unknown value reference, wrong type
         let bad = 9999;
         assert_eq!(b.fmi2GetReal(c, &bad, 1, &mut x), ERROR);

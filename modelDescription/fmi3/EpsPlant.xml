@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="EpsPlant" instantiationToken="{6dcb9929-e58f-a98e-ef94-7a2fdf53247a}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="EpsPlant" instantiationToken="{9dfd5f88-480b-3220-3c20-72ce25f7b283}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="EpsPlant" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canBeInstantiatedOnlyOncePerProcess="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -23,6 +23,9 @@
     </Unit>
     <Unit name="N.s/m">
       <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N/A">
+      <BaseUnit kg="1" m="1" s="-2" A="-1"/>
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
@@ -96,32 +99,35 @@
     <Float64 name="loadMotorAngle" valueReference="14" description="Load motor angle θl = Nl (2π/p) ur (eq 22)" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
     <Float64 name="loadMotorSpeed" valueReference="15" description="Load motor speed dθl/dt" causality="output" variability="continuous" unit="rad/s" displayUnit="rpm"/>
     <Boolean name="rackEndStopReached" valueReference="16" description="True while |rackPosition| exceeds rackTravelLimit (a warning is logged when it starts)" causality="output" variability="discrete"/>
-    <Float64 name="columnInertia" valueReference="17" description="Steering wheel and column inertia Jc" causality="parameter" variability="fixed" unit="kg.m2" start="0.04" min="0.00001" max="10"/>
-    <Float64 name="columnDamping" valueReference="18" description="Column viscous damping βc" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.361001" min="0" max="100"/>
-    <Float64 name="torsionBarStiffness" valueReference="19" description="Torsion-bar stiffness Kc" causality="parameter" variability="fixed" unit="N.m/rad" start="172" min="1" max="100000"/>
-    <Float64 name="pinionRadius" valueReference="20" description="Pinion radius rp" causality="parameter" variability="fixed" unit="m" displayUnit="mm" start="0.0071" min="0.001" max="0.05"/>
-    <Float64 name="rackMass" valueReference="21" description="Rack mass with reflected wheels mr" causality="parameter" variability="fixed" unit="kg" start="32" min="0.1" max="1000"/>
-    <Float64 name="rackDamping" valueReference="22" description="Rack viscous damping βr" causality="parameter" variability="fixed" unit="N.s/m" start="3820" min="0" max="1000000"/>
-    <Float64 name="assistMotorInertia" valueReference="23" description="Assist motor inertia Ja" causality="parameter" variability="fixed" unit="kg.m2" start="0.00045" min="0" max="1"/>
-    <Float64 name="assistMotorDamping" valueReference="24" description="Assist motor viscous damping βa" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.002608437" min="0" max="10"/>
-    <Float64 name="assistGearRatio" valueReference="25" description="Assist motor to pinion reduction ratio Na" causality="parameter" variability="fixed" start="15.93369" min="0.1" max="1000"/>
-    <Float64 name="assistMotorTorqueConstant" valueReference="26" description="Assist motor torque constant kt,a" causality="parameter" variability="fixed" unit="N.m/A" start="0.05" min="0" max="10"/>
-    <Float64 name="loadMotorInertia" valueReference="27" description="Load motor inertia Jl" causality="parameter" variability="fixed" unit="kg.m2" start="0.00015" min="0" max="1"/>
-    <Float64 name="loadMotorDamping" valueReference="28" description="Load motor viscous damping βl" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.001" min="0" max="10"/>
-    <Float64 name="screwInertia" valueReference="29" description="Ball-screw inertia Js" causality="parameter" variability="fixed" unit="kg.m2" start="0.00015" min="0" max="1"/>
-    <Float64 name="screwDamping" valueReference="30" description="Ball-screw viscous damping βs" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.001" min="0" max="10"/>
-    <Float64 name="beltRatio" valueReference="31" description="Belt reduction ratio Nl (θl = Nl θs)" causality="parameter" variability="fixed" start="3" min="0.1" max="100"/>
-    <Float64 name="screwLead" valueReference="32" description="Ball-screw lead p" causality="parameter" variability="fixed" unit="m/rev" displayUnit="mm/rev" start="0.005" min="0.0001" max="0.1"/>
-    <Float64 name="screwEfficiency" valueReference="33" description="Ball-screw efficiency η" causality="parameter" variability="fixed" start="0.9" min="0.1" max="1"/>
-    <Float64 name="loadMotorTorqueConstant" valueReference="34" description="Load motor torque constant kt,l" causality="parameter" variability="fixed" unit="N.m/A" start="0.8" min="0" max="100"/>
-    <Float64 name="rackTravelLimit" valueReference="35" description="Rack end stop: |rackPosition| beyond this raises rackEndStopReached and a warning" causality="parameter" variability="fixed" unit="m" displayUnit="mm" start="0.08" min="0.001" max="1"/>
-    <Float64 name="steeringWheelAngleInitial" valueReference="36" description="Initial steering-wheel angle" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" start="0" min="-20" max="20"/>
-    <Float64 name="steeringWheelSpeedInitial" valueReference="37" description="Initial steering-wheel speed" causality="parameter" variability="fixed" unit="rad/s" displayUnit="deg/s" start="0" min="-100" max="100"/>
-    <Float64 name="rackPositionInitial" valueReference="38" description="Initial rack position" causality="parameter" variability="fixed" unit="m" displayUnit="mm" start="0" min="-0.2" max="0.2"/>
-    <Float64 name="rackSpeedInitial" valueReference="39" description="Initial rack speed" causality="parameter" variability="fixed" unit="m/s" displayUnit="mm/s" start="0" min="-2" max="2"/>
-    <Enumeration name="rackLoad" valueReference="40" description="What loads the rack: the load motor (eq 24) or an external force (eq 20)" causality="parameter" variability="fixed" declaredType="RackLoad" start="1"/>
-    <Enumeration name="integrationMethod" valueReference="41" description="Internal integrator: exact zero-order hold (default; exact for inputs held over a step) or RK4" causality="parameter" variability="fixed" declaredType="IntegrationMethod" start="1"/>
-    <Float64 name="integrationStep" valueReference="42" description="Internal integration step; communication steps are split into steps of this length and a shorter remainder" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.001" min="0.000001" max="1"/>
+    <Float64 name="loadForceGain" valueReference="17" description="Quasi-static rack force per load-motor current, dFr/dil = −2πη·Nl·kt,l/p (negative: a positive current pushes the rack towards +rackPosition)" causality="calculatedParameter" variability="fixed" unit="N/A"/>
+    <Float64 name="rackEquivalentMass" valueReference="18" description="meq = mr + Na²·Ja/rp² (eq 19)" causality="calculatedParameter" variability="fixed" unit="kg"/>
+    <Float64 name="rackEquivalentDamping" valueReference="19" description="βeq = βr + Na²·βa/rp² (eq 19)" causality="calculatedParameter" variability="fixed" unit="N.s/m"/>
+    <Float64 name="columnInertia" valueReference="20" description="Steering wheel and column inertia Jc" causality="parameter" variability="fixed" unit="kg.m2" start="0.04" min="0.00001" max="10"/>
+    <Float64 name="columnDamping" valueReference="21" description="Column viscous damping βc" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.361001" min="0" max="100"/>
+    <Float64 name="torsionBarStiffness" valueReference="22" description="Torsion-bar stiffness Kc" causality="parameter" variability="fixed" unit="N.m/rad" start="172" min="1" max="100000"/>
+    <Float64 name="pinionRadius" valueReference="23" description="Pinion radius rp" causality="parameter" variability="fixed" unit="m" displayUnit="mm" start="0.0071" min="0.001" max="0.05"/>
+    <Float64 name="rackMass" valueReference="24" description="Rack mass with reflected wheels mr" causality="parameter" variability="fixed" unit="kg" start="32" min="0.1" max="1000"/>
+    <Float64 name="rackDamping" valueReference="25" description="Rack viscous damping βr" causality="parameter" variability="fixed" unit="N.s/m" start="3820" min="0" max="1000000"/>
+    <Float64 name="assistMotorInertia" valueReference="26" description="Assist motor inertia Ja" causality="parameter" variability="fixed" unit="kg.m2" start="0.00045" min="0" max="1"/>
+    <Float64 name="assistMotorDamping" valueReference="27" description="Assist motor viscous damping βa" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.002608437" min="0" max="10"/>
+    <Float64 name="assistGearRatio" valueReference="28" description="Assist motor to pinion reduction ratio Na" causality="parameter" variability="fixed" start="15.93369" min="0.1" max="1000"/>
+    <Float64 name="assistMotorTorqueConstant" valueReference="29" description="Assist motor torque constant kt,a" causality="parameter" variability="fixed" unit="N.m/A" start="0.05" min="0" max="10"/>
+    <Float64 name="loadMotorInertia" valueReference="30" description="Load motor inertia Jl" causality="parameter" variability="fixed" unit="kg.m2" start="0.00015" min="0" max="1"/>
+    <Float64 name="loadMotorDamping" valueReference="31" description="Load motor viscous damping βl" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.001" min="0" max="10"/>
+    <Float64 name="screwInertia" valueReference="32" description="Ball-screw inertia Js" causality="parameter" variability="fixed" unit="kg.m2" start="0.00015" min="0" max="1"/>
+    <Float64 name="screwDamping" valueReference="33" description="Ball-screw viscous damping βs" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.001" min="0" max="10"/>
+    <Float64 name="beltRatio" valueReference="34" description="Belt reduction ratio Nl (θl = Nl θs)" causality="parameter" variability="fixed" start="3" min="0.1" max="100"/>
+    <Float64 name="screwLead" valueReference="35" description="Ball-screw lead p" causality="parameter" variability="fixed" unit="m/rev" displayUnit="mm/rev" start="0.005" min="0.0001" max="0.1"/>
+    <Float64 name="screwEfficiency" valueReference="36" description="Ball-screw efficiency η" causality="parameter" variability="fixed" start="0.9" min="0.1" max="1"/>
+    <Float64 name="loadMotorTorqueConstant" valueReference="37" description="Load motor torque constant kt,l" causality="parameter" variability="fixed" unit="N.m/A" start="0.8" min="0" max="100"/>
+    <Float64 name="rackTravelLimit" valueReference="38" description="Rack end stop: |rackPosition| beyond this raises rackEndStopReached and a warning" causality="parameter" variability="fixed" unit="m" displayUnit="mm" start="0.08" min="0.001" max="1"/>
+    <Float64 name="steeringWheelAngleInitial" valueReference="39" description="Initial steering-wheel angle" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" start="0" min="-20" max="20"/>
+    <Float64 name="steeringWheelSpeedInitial" valueReference="40" description="Initial steering-wheel speed" causality="parameter" variability="fixed" unit="rad/s" displayUnit="deg/s" start="0" min="-100" max="100"/>
+    <Float64 name="rackPositionInitial" valueReference="41" description="Initial rack position" causality="parameter" variability="fixed" unit="m" displayUnit="mm" start="0" min="-0.2" max="0.2"/>
+    <Float64 name="rackSpeedInitial" valueReference="42" description="Initial rack speed" causality="parameter" variability="fixed" unit="m/s" displayUnit="mm/s" start="0" min="-2" max="2"/>
+    <Enumeration name="rackLoad" valueReference="43" description="What loads the rack: the load motor (eq 24) or an external force (eq 20)" causality="parameter" variability="fixed" declaredType="RackLoad" start="1"/>
+    <Enumeration name="integrationMethod" valueReference="44" description="Internal integrator: exact zero-order hold (default; exact for inputs held over a step) or RK4" causality="parameter" variability="fixed" declaredType="IntegrationMethod" start="1"/>
+    <Float64 name="integrationStep" valueReference="45" description="Internal integration step; communication steps are split into steps of this length and a shorter remainder" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.001" min="0.000001" max="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="5" dependencies="" dependenciesKind=""/>
@@ -148,5 +154,8 @@
     <InitialUnknown valueReference="14"/>
     <InitialUnknown valueReference="15"/>
     <InitialUnknown valueReference="16"/>
+    <InitialUnknown valueReference="17"/>
+    <InitialUnknown valueReference="18"/>
+    <InitialUnknown valueReference="19"/>
   </ModelStructure>
 </fmiModelDescription>

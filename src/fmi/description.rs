@@ -221,6 +221,21 @@ fn start_attr(v: &crate::models::Var) -> Option<String> {
     })
 }
 
+/// Indices of the initial unknowns: outputs and calculated parameters, in order.
+fn initial_unknowns(m: &ModelType) -> Vec<usize> {
+    m.variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| {
+            matches!(
+                v.causality,
+                Causality::Output | Causality::CalculatedParameter
+            )
+        })
+        .map(|(i, _)| i)
+        .collect()
+}
+
 /// Outputs with their direct-feedthrough inputs (as variable indices).
 fn outputs(m: &ModelType) -> Vec<(usize, Vec<usize>)> {
     m.variables
@@ -486,9 +501,9 @@ fn fmi2_xml(m: &ModelType, guid: &str) -> String {
             },
             // Initial values depend on parameters too: no dependency list (= all knowns).
             initial: Fmi2Unknowns {
-                unknowns: outs
+                unknowns: initial_unknowns(m)
                     .iter()
-                    .map(|(i, _)| Fmi2Unknown {
+                    .map(|i| Fmi2Unknown {
                         index: i + 1,
                         dependencies: None,
                         kinds: None,
@@ -710,9 +725,9 @@ fn fmi3_xml(m: &ModelType, token: &str) -> String {
                     kinds: Some(kinds(deps)),
                 })
                 .collect(),
-            initial: outs
+            initial: initial_unknowns(m)
                 .iter()
-                .map(|(i, _)| Fmi3Unknown {
+                .map(|i| Fmi3Unknown {
                     vr: *i,
                     dependencies: None,
                     kinds: None,

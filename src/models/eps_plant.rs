@@ -83,6 +83,10 @@ crate::declare_variables! {
     LoadMotorAngle = Var::output("loadMotorAngle", "Load motor angle θl = Nl (2π/p) ur (eq 22)").unit(&RAD).display("deg"),
     LoadMotorSpeed = Var::output("loadMotorSpeed", "Load motor speed dθl/dt").unit(&RAD_PER_S).display("rpm"),
     RackEndStopReached = Var::bool_output("rackEndStopReached", "True while |rackPosition| exceeds rackTravelLimit (a warning is logged when it starts)"),
+    // calculated from the parameters
+    LoadForceGain = Var::calculated_parameter("loadForceGain", "Quasi-static rack force per load-motor current, dFr/dil = −2πη·Nl·kt,l/p (negative: a positive current pushes the rack towards +rackPosition)").unit(&N_PER_A),
+    RackEquivalentMass = Var::calculated_parameter("rackEquivalentMass", "meq = mr + Na²·Ja/rp² (eq 19)").unit(&KG),
+    RackEquivalentDamping = Var::calculated_parameter("rackEquivalentDamping", "βeq = βr + Na²·βa/rp² (eq 19)").unit(&N_S_PER_M),
     // parameters: DOMAIN.md §1.4 set A and §1.5
     ColumnInertia = Var::parameter("columnInertia", 0.04, "Steering wheel and column inertia Jc").unit(&KG_M2).range(1e-5, 10.0),
     ColumnDamping = Var::parameter("columnDamping", 0.361001, "Column viscous damping βc").unit(&N_M_S_PER_RAD).range(0.0, 100.0),
@@ -274,6 +278,8 @@ pub struct EpsPlant {
     rem_phi: Mat4,
     rem_gamma: Mat43,
     x: Vec4,
+    /// loadForceGain, meq, βeq (calculated parameters).
+    calculated: [f64; 3],
     travel_limit: f64,
     at_end_stop: bool,
 }
@@ -344,7 +350,10 @@ impl EpsPlant {
             v[Vr::RackSpeedInitial as usize],
             v[Vr::RackPositionInitial as usize],
         );
+        let (meq, beq) = params.rack_equivalent();
+        let calculated = [params.rack_force_screw_side(0.0, 0.0, 1.0), meq, beq];
         Ok(EpsPlant {
+            calculated,
             params,
             external,
             rk4,
@@ -484,6 +493,9 @@ impl Model for EpsPlant {
         v[Vr::LoadMotorAngle as usize] = kl * x[3];
         v[Vr::LoadMotorSpeed as usize] = kl * x[2];
         v[Vr::RackEndStopReached as usize] = if self.at_end_stop { 1.0 } else { 0.0 };
+        v[Vr::LoadForceGain as usize] = self.calculated[0];
+        v[Vr::RackEquivalentMass as usize] = self.calculated[1];
+        v[Vr::RackEquivalentDamping as usize] = self.calculated[2];
     }
 
     fn save_state(&self, out: &mut Vec<f64>) {

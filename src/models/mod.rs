@@ -4,6 +4,7 @@
 //! A model module declares its variables once with [`declare_variables!`], implements
 //! [`Model`] and exposes a [`ModelType`]; adding it to [`MODEL_TYPES`] is all the FMI layer
 //! and the packaging command need.
+#![forbid(unsafe_code)]
 
 use std::fmt;
 use std::path::Path;
@@ -183,6 +184,17 @@ impl Var {
             description,
         )
         .start(start)
+    }
+
+    /// A value computed from the parameters at initialisation (read-only).
+    pub const fn calculated_parameter(name: &'static str, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            VarType::Real,
+            description,
+        )
     }
 
     pub const fn output(name: &'static str, description: &'static str) -> Var {

@@ -78,3 +78,4 @@ pub static M_PER_REV: Unit = Unit {
     display: &[du("mm/rev", 1e3)],
 };
 pub static M_PER_S2: Unit = unit("m/s2", [0, 1, -2, 0, 0, 0, 0, 0], &[]);
+pub static N_PER_A: Unit = unit("N/A", [1, 1, -2, -1, 0, 0, 0, 0], &[]);

@@ -227,8 +227,22 @@ def signal_table(fmu: Path) -> list[str]:
     return rows
 
 
+def update_readme(model: str) -> None:
+    """Rewrites the variable table of `model` in README.md (the table after the
+    '### {model}' heading)."""
+    readme = ROOT / "README.md"
+    lines = readme.read_text().split("\n")
+    head = lines.index(f"### {model}")
+    start = next(i for i in range(head, len(lines)) if lines[i].startswith("| name | causality |"))
+    end = start
+    while end < len(lines) and lines[end].startswith("|"):
+        end += 1
+    lines[start:end] = signal_table(fmu_path(model, 2))
+    readme.write_text("\n".join(lines))
+
+
 if __name__ == "__main__":
-    # python tests/python/eps.py MODEL: print the README table of a model
+    # python tests/python/eps.py MODEL: rewrite the README table of a model
     import sys
 
-    print("\n".join(signal_table(fmu_path(sys.argv[1], 2))))
+    update_readme(sys.argv[1])

@@ -22,4 +22,4 @@ def test_signal_tables_match_the_model_descriptions():
     for model in ["EpsPlant"]:
         for row in signal_table(fmu_path(model, 2)):
             assert row in README, f"README.md lacks or has a stale row: {row}\n" \
-                                  f"(regenerate with: python tests/python/eps.py {model})"
+                                  f"(regenerate with: .venv/bin/python tests/python/eps.py {model})"
