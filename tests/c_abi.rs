@@ -204,7 +204,7 @@ fn fmi2_misuse_returns_error_with_reason() {
         let gain = vr("loadForceGain");
         assert_eq!(b.fmi2SetReal(c, &gain, 1, &1.0), ERROR);
         assert!(
-            last2(name).contains("'loadForceGain' has causality CalculatedParameter"),
+            last2(name).contains("'loadForceGain' has causality calculatedParameter"),
             "{}",
             last2(name)
         );

@@ -10,7 +10,7 @@ use sha2::{Digest, Sha256};
 use super::Version;
 use super::logger::CATEGORIES;
 use crate::models::units::BASE_UNIT_NAMES;
-use crate::models::{Causality, EnumType, MODEL_TYPES, ModelType, Unit, VarType, Variability};
+use crate::models::{Causality, EnumType, MODEL_TYPES, ModelType, Unit, VarType};
 
 pub const GENERATION_TOOL: &str = concat!("eps_testbed ", env!("CARGO_PKG_VERSION"));
 
@@ -18,27 +18,6 @@ fn num(x: f64) -> String {
     // Shortest representation that round-trips (Rust's Display for f64).
     let s = format!("{x}");
     if s.len() > 18 { format!("{x:e}") } else { s }
-}
-
-fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Independent => "independent",
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
 }
 
 // ---- pieces common to both versions --------------------------------------------------
@@ -440,8 +419,8 @@ fn fmi2_xml(m: &ModelType, guid: &str) -> String {
                 name: v.name,
                 vr: i,
                 description: v.description,
-                causality: causality(v.causality),
-                variability: variability(v.variability),
+                causality: v.causality.as_str(),
+                variability: v.variability.as_str(),
                 ty: match v.ty {
                     VarType::Real => Fmi2Type::Real(a),
                     VarType::Integer => Fmi2Type::Integer(a),
@@ -665,8 +644,8 @@ fn fmi3_xml(m: &ModelType, token: &str) -> String {
                 name: v.name,
                 vr: i,
                 description: v.description,
-                causality: causality(v.causality),
-                variability: variability(v.variability),
+                causality: v.causality.as_str(),
+                variability: v.variability.as_str(),
                 ty,
             };
             match v.ty {
@@ -822,7 +801,7 @@ pub fn documentation_html(m: &ModelType) -> String {
         rows.push_str(&format!(
             "<tr><td>{i}</td><td><code>{}</code></td><td>{}</td><td>{ty}</td><td>{}</td><td>{}</td><td>{range}</td><td>{}</td></tr>\n",
             v.name,
-            causality(v.causality),
+            v.causality.as_str(),
             v.unit.map(|u| u.name).unwrap_or(""),
             start_attr(v).unwrap_or_default(),
             html_escape(v.description)

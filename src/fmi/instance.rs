@@ -317,8 +317,10 @@ impl Instance {
             }
             _ => {
                 return Err(self.error(format_args!(
-                    "{func}: variable '{}' has causality {:?} and variability {:?}; only parameters and inputs can be set",
-                    var.name, var.causality, var.variability
+                    "{func}: variable '{}' has causality {} and variability {}; only parameters and inputs can be set",
+                    var.name,
+                    var.causality.as_str(),
+                    var.variability.as_str()
                 )));
             }
         };

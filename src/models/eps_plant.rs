@@ -640,6 +640,50 @@ mod tests {
         ));
     }
 
+    struct Recorder(Vec<(Severity, String)>);
+    impl Log for Recorder {
+        fn log(&mut self, s: Severity, m: std::fmt::Arguments<'_>) {
+            self.0.push((s, m.to_string()));
+        }
+    }
+
+    #[test]
+    fn end_stop_is_reported_once_per_excursion() {
+        let mut v = MODEL_TYPE.start_values();
+        v[Vr::RackLoad as usize] = RACK_LOAD_EXTERNAL as f64;
+        // rack near the limit and moving outwards, column at zero twist
+        v[Vr::RackPositionInitial as usize] = 0.079;
+        v[Vr::RackSpeedInitial as usize] = 0.01;
+        v[Vr::SteeringWheelAngleInitial as usize] = 0.079 / 0.0071;
+        v[Vr::SteeringWheelSpeedInitial as usize] = 0.01 / 0.0071;
+        let mut plant = EpsPlant::new(&v).unwrap();
+        let mut log = Recorder(Vec::new());
+        let mut t = 0.0;
+        let mut reached = false;
+        for _ in 0..300 {
+            plant.step(&mut v, t, 1e-3, &mut log).unwrap();
+            t += 1e-3;
+            reached |= v[Vr::RackEndStopReached as usize] == 1.0;
+        }
+        assert!(reached);
+        assert_eq!(log.0.len(), 1, "{:?}", log.0);
+        assert_eq!(log.0[0].0, Severity::Warning);
+        assert!(log.0[0].1.contains("exceeds rackTravelLimit = 0.08 m"));
+        // pushed back inside: the flag clears
+        v[Vr::RackForceExternal as usize] = 2000.0;
+        for _ in 0..500 {
+            plant.step(&mut v, t, 1e-3, &mut log).unwrap();
+            t += 1e-3;
+        }
+        assert!(
+            v[Vr::RackPosition as usize].abs() < 0.08,
+            "{}",
+            v[Vr::RackPosition as usize]
+        );
+        assert_eq!(v[Vr::RackEndStopReached as usize], 0.0);
+        assert_eq!(log.0.len(), 1);
+    }
+
     #[test]
     fn bad_enumeration_is_refused() {
         let mut v = MODEL_TYPE.start_values();

@@ -41,6 +41,33 @@ pub enum Variability {
     Continuous,
 }
 
+impl Causality {
+    /// The name used in model descriptions.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Independent => "independent",
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+impl Variability {
+    /// The name used in model descriptions.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
 /// One item of an enumeration type.
 #[derive(Debug)]
 pub struct EnumItem {

@@ -50,6 +50,7 @@ class Slave:
                                  instanceName=instance_name)
         self.fmu.instantiate(loggingOn=logging_on)
         self.time = 0.0
+        self.initialized = False
 
     def vr(self, name: str) -> int:
         return self.vars[name].valueReference
@@ -63,6 +64,7 @@ class Slave:
         self.set(**params)
         self.fmu.exitInitializationMode()
         self.time = start_time
+        self.initialized = True
 
     def set(self, **values):
         for name, value in values.items():
@@ -87,10 +89,8 @@ class Slave:
         self.time += h
 
     def close(self):
-        try:
+        if self.initialized:
             self.fmu.terminate()
-        except Exception:
-            pass
         self.fmu.freeInstance()
 
 
