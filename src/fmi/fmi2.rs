@@ -3,12 +3,13 @@
 #![allow(non_snake_case)]
 #![allow(clippy::missing_safety_doc)]
 
-use std::ffi::{c_char, c_void};
+use std::ffi::c_char;
 
 use fmi_sys::fmi2::*;
 
-use super::instance::{Access, Instance, Phase, READABLE, STATE_ACCESS, Version};
-use super::logger::{CATEGORIES, Callback, Logger, opt_str};
+use super::ffi::{self, get_num, null_arg, set_num};
+use super::instance::{Access, Instance, Phase, READABLE, Version};
+use super::logger::{Callback, Logger, opt_str};
 use super::{Status, guard, model_for_token, resource_dir_from_uri, with_instance};
 
 type C = fmi2Component;
@@ -17,45 +18,9 @@ fn st(s: Status) -> fmi2Status {
     s as fmi2Status
 }
 
-/// Builds a slice from an FMI array argument; `None` for a NULL pointer with n > 0.
-///
-/// # Safety
-/// A non-null `p` points to `n` valid elements.
-unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-null and, per the FMI contract, `n` elements long.
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-/// # Safety
-/// A non-null `p` points to `n` writable elements.
-unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-null and, per the FMI contract, `n` writable elements.
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-    }
-}
-
-fn null_arg(inst: &Instance, func: &str, what: &str) -> Status {
-    inst.error(format_args!("{func}: argument '{what}' is NULL"))
-}
-
 fn unsupported(c: C, func: &str, why: &str) -> fmi2Status {
-    // SAFETY: `c` comes from the importer; `with_instance` checks NULL and the magic tag.
-    st(unsafe {
-        with_instance(c, func, |inst| {
-            inst.error(format_args!("{func} is not supported: {why}"))
-        })
-    })
+    // SAFETY: `c` comes from the importer (NULL or an instance of this library).
+    st(unsafe { ffi::unsupported(c, func, why) })
 }
 
 const CS_ONLY: &str = "this FMU implements FMI 2.0 Co-Simulation only";
@@ -139,24 +104,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    guard((), || {
-        if c.is_null() {
-            return;
-        }
-        // SAFETY: a non-null `c` was returned by `fmi2Instantiate` (Box::into_raw) and is
-        // freed once; the magic check rejects an already freed or foreign pointer in most
-        // cases.
-        let mut inst = unsafe { Box::from_raw(c as *mut Instance) };
-        if !inst.is_valid() {
-            std::mem::forget(inst);
-            return;
-        }
-        inst.invalidate();
-        for p in inst.fmu_states.drain(..) {
-            // SAFETY: every pointer in `fmu_states` came from Box::into_raw and is live.
-            drop(unsafe { Box::from_raw(p) });
-        }
-    })
+    // SAFETY: `c` is NULL or an instance of this library, freed once (FMI contract).
+    guard((), || unsafe { ffi::free_instance(c) })
 }
 
 #[unsafe(no_mangle)]
@@ -170,29 +119,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     // SAFETY: see `with_instance`; the categories array has `nCategories` entries.
     st(unsafe {
         with_instance(c, F, |inst| {
-            if inst.phase == Phase::Fatal {
-                return Status::Fatal;
-            }
-            let Some(cats) = arr(categories, nCategories) else {
-                return null_arg(inst, F, "categories");
-            };
-            let mut enabled = [nCategories == 0; 5];
-            for &p in cats {
-                let name = opt_str(p).unwrap_or("(null)");
-                match CATEGORIES.iter().position(|(n, _)| *n == name) {
-                    Some(i) => enabled[i] = true,
-                    None => {
-                        let known: Vec<&str> = CATEGORIES.iter().map(|c| c.0).collect();
-                        return inst.error(format_args!(
-                            "{F}: unknown log category '{name}'; known: {}",
-                            known.join(", ")
-                        ));
-                    }
-                }
-            }
-            inst.logger.debug_logging = loggingOn != 0;
-            inst.logger.enabled = if loggingOn != 0 { enabled } else { [true; 5] };
-            Status::Ok
+            ffi::set_debug_logging(inst, F, loggingOn != 0, nCategories, categories)
         })
     })
 }
@@ -246,60 +173,6 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     st(unsafe { with_instance(c, F, |inst| inst.reset(F)) })
 }
 
-/// Shared body of the numeric getters.
-///
-/// # Safety
-/// `vr` and `value` point to `nvr` elements (or are NULL, which is reported).
-unsafe fn get_num<T>(
-    c: C,
-    func: &str,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut T,
-    access: Access,
-    conv: impl Fn(f64) -> T,
-) -> fmi2Status {
-    // SAFETY: see `with_instance`; arrays as per this function's contract.
-    st(unsafe {
-        with_instance(c, func, |inst| {
-            let Some(vrs) = arr(vr, nvr) else {
-                return null_arg(inst, func, "vr");
-            };
-            let Some(out) = arr_mut(value, nvr) else {
-                return null_arg(inst, func, "value");
-            };
-            inst.get_numeric(func, vrs, access, |i, x| out[i] = conv(x))
-        })
-    })
-}
-
-/// Shared body of the numeric setters.
-///
-/// # Safety
-/// `vr` and `value` point to `nvr` elements (or are NULL, which is reported).
-unsafe fn set_num<T: Copy>(
-    c: C,
-    func: &str,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const T,
-    access: Access,
-    conv: impl Fn(T) -> f64,
-) -> fmi2Status {
-    // SAFETY: see `with_instance`; arrays as per this function's contract.
-    st(unsafe {
-        with_instance(c, func, |inst| {
-            let Some(vrs) = arr(vr, nvr) else {
-                return null_arg(inst, func, "vr");
-            };
-            let Some(vals) = arr(value, nvr) else {
-                return null_arg(inst, func, "value");
-            };
-            inst.set_numeric(func, vrs, access, |i| conv(vals[i]))
-        })
-    })
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
@@ -308,7 +181,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe { get_num(c, "fmi2GetReal", vr, nvr, value, Access::Real, |x| x) }
+    st(unsafe { get_num(c, "fmi2GetReal", vr, nvr, value, None, Access::Real, |x| x) })
 }
 
 #[unsafe(no_mangle)]
@@ -318,18 +191,20 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
+    let conv = |x: f64| x as fmi2Integer;
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         get_num(
             c,
             "fmi2GetInteger",
             vr,
             nvr,
             value,
+            None,
             Access::IntegerOrEnum,
-            |x| x as fmi2Integer,
+            conv,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -339,12 +214,20 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
+    let conv = |x: f64| (x != 0.0) as fmi2Boolean;
     // SAFETY: forwarded FMI arguments.
-    unsafe {
-        get_num(c, "fmi2GetBoolean", vr, nvr, value, Access::Boolean, |x| {
-            (x != 0.0) as fmi2Boolean
-        })
-    }
+    st(unsafe {
+        get_num(
+            c,
+            "fmi2GetBoolean",
+            vr,
+            nvr,
+            value,
+            None,
+            Access::Boolean,
+            conv,
+        )
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -355,27 +238,8 @@ pub unsafe extern "C" fn fmi2GetString(
     value: *mut fmi2String,
 ) -> fmi2Status {
     const F: &str = "fmi2GetString";
-    // SAFETY: see `with_instance`; arrays of `nvr` elements. The returned pointers stay
-    // valid until the next GetString call on this instance.
-    st(unsafe {
-        with_instance(c, F, |inst| {
-            let Some(vrs) = arr(vr, nvr) else {
-                return null_arg(inst, F, "vr");
-            };
-            let Some(out) = arr_mut(value, nvr) else {
-                return null_arg(inst, F, "value");
-            };
-            match inst.get_strings(F, vrs) {
-                Ok(strings) => {
-                    for (o, s) in out.iter_mut().zip(strings) {
-                        *o = s.as_ptr();
-                    }
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
-        })
-    })
+    // SAFETY: see `with_instance`; arrays of `nvr` elements.
+    st(unsafe { with_instance(c, F, |inst| ffi::get_strings(inst, F, vr, nvr, value)) })
 }
 
 #[unsafe(no_mangle)]
@@ -386,7 +250,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     value: *const fmi2Real,
 ) -> fmi2Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe { set_num(c, "fmi2SetReal", vr, nvr, value, Access::Real, |x| x) }
+    st(unsafe { set_num(c, "fmi2SetReal", vr, nvr, value, None, Access::Real, |x| x) })
 }
 
 #[unsafe(no_mangle)]
@@ -396,18 +260,20 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
+    let conv = f64::from;
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         set_num(
             c,
             "fmi2SetInteger",
             vr,
             nvr,
             value,
+            None,
             Access::IntegerOrEnum,
-            f64::from,
+            conv,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -417,12 +283,20 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
+    let conv = |b: fmi2Boolean| if b != 0 { 1.0 } else { 0.0 };
     // SAFETY: forwarded FMI arguments.
-    unsafe {
-        set_num(c, "fmi2SetBoolean", vr, nvr, value, Access::Boolean, |b| {
-            if b != 0 { 1.0 } else { 0.0 }
-        })
-    }
+    st(unsafe {
+        set_num(
+            c,
+            "fmi2SetBoolean",
+            vr,
+            nvr,
+            value,
+            None,
+            Access::Boolean,
+            conv,
+        )
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -433,27 +307,11 @@ pub unsafe extern "C" fn fmi2SetString(
     value: *const fmi2String,
 ) -> fmi2Status {
     const F: &str = "fmi2SetString";
-    // SAFETY: see `with_instance`; arrays of `nvr` elements of NUL-terminated strings.
-    st(unsafe {
-        with_instance(c, F, |inst| {
-            let Some(vrs) = arr(vr, nvr) else {
-                return null_arg(inst, F, "vr");
-            };
-            let Some(vals) = arr(value, nvr) else {
-                return null_arg(inst, F, "value");
-            };
-            let strs: Vec<Option<&str>> = vals.iter().map(|&p| opt_str(p)).collect();
-            inst.set_strings(F, vrs, &strs)
-        })
-    })
+    // SAFETY: see `with_instance`; arrays of `nvr` NUL-terminated strings.
+    st(unsafe { with_instance(c, F, |inst| ffi::set_strings(inst, F, vr, nvr, value)) })
 }
 
 // ---- FMU state -----------------------------------------------------------------------
-
-fn owned_state(inst: &Instance, p: *mut c_void) -> Option<*mut Vec<u8>> {
-    let p = p as *mut Vec<u8>;
-    inst.fmu_states.contains(&p).then_some(p)
-}
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(
@@ -461,48 +319,15 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     const F: &str = "fmi2GetFMUstate";
-    // SAFETY: see `with_instance`; `FMUstate` is a writable pointer slot.
-    st(unsafe {
-        with_instance(c, F, |inst| {
-            if let Err(s) = inst.require(F, STATE_ACCESS) {
-                return s;
-            }
-            let Some(slot) = FMUstate.as_mut() else {
-                return null_arg(inst, F, "FMUstate");
-            };
-            let bytes = inst.save();
-            if let Some(p) = owned_state(inst, *slot) {
-                // Overwrite a state this instance handed out before.
-                *p = bytes;
-            } else {
-                let p = Box::into_raw(Box::new(bytes));
-                inst.fmu_states.push(p);
-                *slot = p as fmi2FMUstate;
-            }
-            Status::Ok
-        })
-    })
+    // SAFETY: see `with_instance`; `FMUstate` is NULL or a writable slot.
+    st(unsafe { with_instance(c, F, |inst| ffi::get_state(inst, F, FMUstate)) })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2SetFMUstate";
-    // SAFETY: see `with_instance`; the state pointer is only dereferenced when this
-    // instance handed it out and has not freed it.
-    st(unsafe {
-        with_instance(c, F, |inst| {
-            if let Err(s) = inst.require(F, STATE_ACCESS) {
-                return s;
-            }
-            let Some(p) = owned_state(inst, FMUstate) else {
-                return inst.error(format_args!(
-                    "{F}: FMUstate {FMUstate:p} was not created by this instance with fmi2GetFMUstate (or was freed)"
-                ));
-            };
-            let bytes = (*p).clone();
-            inst.restore(F, &bytes)
-        })
-    })
+    // SAFETY: see `with_instance`; the state is used only if this instance owns it.
+    st(unsafe { with_instance(c, F, |inst| ffi::set_state(inst, F, FMUstate)) })
 }
 
 #[unsafe(no_mangle)]
@@ -512,26 +337,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
 ) -> fmi2Status {
     const F: &str = "fmi2FreeFMUstate";
     // SAFETY: see `with_instance`; only states owned by this instance are freed.
-    st(unsafe {
-        with_instance(c, F, |inst| {
-            let Some(slot) = FMUstate.as_mut() else {
-                return null_arg(inst, F, "FMUstate");
-            };
-            if slot.is_null() {
-                return Status::Ok;
-            }
-            let Some(p) = owned_state(inst, *slot) else {
-                return inst.error(format_args!(
-                    "{F}: FMUstate {:p} is not owned by this instance",
-                    *slot
-                ));
-            };
-            inst.fmu_states.retain(|&q| q != p);
-            drop(Box::from_raw(p));
-            *slot = std::ptr::null_mut();
-            Status::Ok
-        })
-    })
+    st(unsafe { with_instance(c, F, |inst| ffi::free_state(inst, F, FMUstate)) })
 }
 
 #[unsafe(no_mangle)]
@@ -541,19 +347,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> fmi2Status {
     const F: &str = "fmi2SerializedFMUstateSize";
-    // SAFETY: see `with_instance`; the state is validated as owned before use.
-    st(unsafe {
-        with_instance(c, F, |inst| {
-            let Some(p) = owned_state(inst, FMUstate) else {
-                return inst.error(format_args!("{F}: FMUstate is not owned by this instance"));
-            };
-            let Some(size) = size.as_mut() else {
-                return null_arg(inst, F, "size");
-            };
-            *size = (*p).len();
-            Status::Ok
-        })
-    })
+    // SAFETY: see `with_instance`; `size` is NULL or writable.
+    st(unsafe { with_instance(c, F, |inst| ffi::state_size(inst, F, FMUstate, size)) })
 }
 
 #[unsafe(no_mangle)]
@@ -564,24 +359,11 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     const F: &str = "fmi2SerializeFMUstate";
+    let buf = serializedState as *mut u8;
     // SAFETY: see `with_instance`; the buffer has `size` writable bytes.
     st(unsafe {
         with_instance(c, F, |inst| {
-            let Some(p) = owned_state(inst, FMUstate) else {
-                return inst.error(format_args!("{F}: FMUstate is not owned by this instance"));
-            };
-            let bytes = &*p;
-            if size != bytes.len() {
-                return inst.error(format_args!(
-                    "{F}: buffer size {size} differs from fmi2SerializedFMUstateSize = {}",
-                    bytes.len()
-                ));
-            }
-            let Some(out) = arr_mut(serializedState as *mut u8, size) else {
-                return null_arg(inst, F, "serializedState");
-            };
-            out.copy_from_slice(bytes);
-            Status::Ok
+            ffi::serialize_state(inst, F, FMUstate, buf, size)
         })
     })
 }
@@ -594,23 +376,11 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     const F: &str = "fmi2DeSerializeFMUstate";
+    let buf = serializedState as *const u8;
     // SAFETY: see `with_instance`; the buffer has `size` readable bytes.
     st(unsafe {
         with_instance(c, F, |inst| {
-            let Some(bytes) = arr(serializedState as *const u8, size) else {
-                return null_arg(inst, F, "serializedState");
-            };
-            let Some(slot) = FMUstate.as_mut() else {
-                return null_arg(inst, F, "FMUstate");
-            };
-            // Validate by restoring into a scratch copy of this instance's view.
-            if let Err(why) = inst.check_state(bytes) {
-                return inst.error(format_args!("{F}: rejected serialized state: {why}"));
-            }
-            let p = Box::into_raw(Box::new(bytes.to_vec()));
-            inst.fmu_states.push(p);
-            *slot = p as fmi2FMUstate;
-            Status::Ok
+            ffi::deserialize_state(inst, F, buf, size, FMUstate)
         })
     })
 }

@@ -4,12 +4,13 @@
 #![allow(clippy::missing_safety_doc)]
 #![allow(clippy::too_many_arguments)]
 
-use std::ffi::{c_char, c_void};
+use std::ffi::c_char;
 
 use fmi_sys::fmi3::*;
 
-use super::instance::{Access, Instance, Phase, READABLE, STATE_ACCESS, Version};
-use super::logger::{CATEGORIES, Callback, Logger, opt_str};
+use super::ffi::{self, arr_mut, get_num, null_arg, set_num};
+use super::instance::{Access, Instance, Phase, READABLE, Version};
+use super::logger::{Callback, Logger, opt_str};
 use super::{Status, guard, model_for_token, with_instance};
 use crate::models::Causality;
 
@@ -19,43 +20,21 @@ fn st(s: Status) -> fmi3Status {
     s as fmi3Status
 }
 
-/// # Safety
-/// A non-null `p` points to `n` valid elements.
-unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-null and, per the FMI contract, `n` elements long.
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-/// # Safety
-/// A non-null `p` points to `n` writable elements.
-unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-null and, per the FMI contract, `n` writable elements.
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-    }
-}
-
-fn null_arg(inst: &Instance, func: &str, what: &str) -> Status {
-    inst.error(format_args!("{func}: argument '{what}' is NULL"))
+/// nValues differs from nValueReferences (all variables are scalars).
+fn count_mismatch(c: I, func: &str, n_values: usize, nvr: usize) -> fmi3Status {
+    // SAFETY: `c` comes from the importer (NULL or an instance of this library).
+    st(unsafe {
+        with_instance(c, func, |inst| {
+            inst.error(format_args!(
+                "{func}: nValues = {n_values} differs from nValueReferences = {nvr}"
+            ))
+        })
+    })
 }
 
 fn unsupported(c: I, func: &str, why: &str) -> fmi3Status {
-    // SAFETY: `c` comes from the importer; `with_instance` checks NULL and the magic tag.
-    st(unsafe {
-        with_instance(c, func, |inst| {
-            inst.error(format_args!("{func} is not supported: {why}"))
-        })
-    })
+    // SAFETY: `c` comes from the importer (NULL or an instance of this library).
+    st(unsafe { ffi::unsupported(c, func, why) })
 }
 
 const CS_ONLY: &str = "this FMU implements FMI 3.0 Co-Simulation only";
@@ -185,23 +164,8 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
-    guard((), || {
-        if instance.is_null() {
-            return;
-        }
-        // SAFETY: a non-null pointer was returned by fmi3InstantiateCoSimulation
-        // (Box::into_raw) and is freed once; the magic check rejects most stale pointers.
-        let mut inst = unsafe { Box::from_raw(instance as *mut Instance) };
-        if !inst.is_valid() {
-            std::mem::forget(inst);
-            return;
-        }
-        inst.invalidate();
-        for p in inst.fmu_states.drain(..) {
-            // SAFETY: every pointer in `fmu_states` came from Box::into_raw and is live.
-            drop(unsafe { Box::from_raw(p) });
-        }
-    })
+    // SAFETY: `instance` is NULL or an instance of this library, freed once (FMI contract).
+    guard((), || unsafe { ffi::free_instance(instance) })
 }
 
 #[unsafe(no_mangle)]
@@ -215,29 +179,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     // SAFETY: see `with_instance`; `categories` has `nCategories` entries.
     st(unsafe {
         with_instance(instance, F, |inst| {
-            if inst.phase == Phase::Fatal {
-                return Status::Fatal;
-            }
-            let Some(cats) = arr(categories, nCategories) else {
-                return null_arg(inst, F, "categories");
-            };
-            let mut enabled = [nCategories == 0; 5];
-            for &p in cats {
-                let name = opt_str(p).unwrap_or("(null)");
-                match CATEGORIES.iter().position(|(n, _)| *n == name) {
-                    Some(i) => enabled[i] = true,
-                    None => {
-                        let known: Vec<&str> = CATEGORIES.iter().map(|c| c.0).collect();
-                        return inst.error(format_args!(
-                            "{F}: unknown log category '{name}'; known: {}",
-                            known.join(", ")
-                        ));
-                    }
-                }
-            }
-            inst.logger.debug_logging = loggingOn;
-            inst.logger.enabled = if loggingOn { enabled } else { [true; 5] };
-            Status::Ok
+            ffi::set_debug_logging(inst, F, loggingOn, nCategories, categories)
         })
     })
 }
@@ -293,68 +235,6 @@ pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     st(unsafe { with_instance(instance, F, |inst| inst.reset(F)) })
 }
 
-/// # Safety
-/// `vr` has `nvr` elements and `values` `nValues` writable elements (NULL is reported).
-unsafe fn get_num<T>(
-    c: I,
-    func: &str,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *mut T,
-    n_values: usize,
-    access: Access,
-    conv: impl Fn(f64) -> T,
-) -> fmi3Status {
-    // SAFETY: see `with_instance`; arrays as per this function's contract.
-    st(unsafe {
-        with_instance(c, func, |inst| {
-            let Some(vrs) = arr(vr, nvr) else {
-                return null_arg(inst, func, "valueReferences");
-            };
-            if n_values != nvr {
-                return inst.error(format_args!(
-                    "{func}: nValues = {n_values} but the {nvr} scalar variables need {nvr}"
-                ));
-            }
-            let Some(out) = arr_mut(values, n_values) else {
-                return null_arg(inst, func, "values");
-            };
-            inst.get_numeric(func, vrs, access, |i, x| out[i] = conv(x))
-        })
-    })
-}
-
-/// # Safety
-/// `vr` has `nvr` elements and `values` `nValues` elements (NULL is reported).
-unsafe fn set_num<T: Copy>(
-    c: I,
-    func: &str,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *const T,
-    n_values: usize,
-    access: Access,
-    conv: impl Fn(T) -> f64,
-) -> fmi3Status {
-    // SAFETY: see `with_instance`; arrays as per this function's contract.
-    st(unsafe {
-        with_instance(c, func, |inst| {
-            let Some(vrs) = arr(vr, nvr) else {
-                return null_arg(inst, func, "valueReferences");
-            };
-            if n_values != nvr {
-                return inst.error(format_args!(
-                    "{func}: nValues = {n_values} but the {nvr} scalar variables need {nvr}"
-                ));
-            }
-            let Some(vals) = arr(values, n_values) else {
-                return null_arg(inst, func, "values");
-            };
-            inst.set_numeric(func, vrs, access, |i| conv(vals[i]))
-        })
-    })
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFloat64(
     instance: fmi3Instance,
@@ -364,18 +244,18 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         get_num(
             instance,
             "fmi3GetFloat64",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Real,
             |x| x,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -387,18 +267,18 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         set_num(
             instance,
             "fmi3SetFloat64",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Real,
             |x| x,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -410,18 +290,18 @@ pub unsafe extern "C" fn fmi3GetInt32(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         get_num(
             instance,
             "fmi3GetInt32",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Integer,
             |x| x as i32,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -433,18 +313,18 @@ pub unsafe extern "C" fn fmi3SetInt32(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         set_num(
             instance,
             "fmi3SetInt32",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Integer,
             f64::from,
         )
-    }
+    })
 }
 
 /// Enumerations are read and written as Int64 in FMI 3.
@@ -457,18 +337,18 @@ pub unsafe extern "C" fn fmi3GetInt64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         get_num(
             instance,
             "fmi3GetInt64",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Enumeration,
             |x| x as i64,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -480,18 +360,18 @@ pub unsafe extern "C" fn fmi3SetInt64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         set_num(
             instance,
             "fmi3SetInt64",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Enumeration,
             |x| x as f64,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -503,18 +383,18 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments.
-    unsafe {
+    st(unsafe {
         get_num(
             instance,
             "fmi3GetBoolean",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Boolean,
             |x| x != 0.0,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -527,20 +407,20 @@ pub unsafe extern "C" fn fmi3SetBoolean(
 ) -> fmi3Status {
     // A C caller may pass any byte as a bool: read bytes, not Rust bools.
     // SAFETY: forwarded FMI arguments; fmi3Boolean is one byte.
-    unsafe {
+    st(unsafe {
         set_num(
             instance,
             "fmi3SetBoolean",
             valueReferences,
             nValueReferences,
             values as *const u8,
-            nValues,
+            Some(nValues),
             Access::Boolean,
             |b| {
                 if b != 0 { 1.0 } else { 0.0 }
             },
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -552,30 +432,13 @@ pub unsafe extern "C" fn fmi3GetString(
     nValues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3GetString";
-    // SAFETY: see `with_instance`; arrays as given. Returned pointers stay valid until
-    // the next GetString call on this instance.
+    if nValues != nValueReferences {
+        return count_mismatch(instance, F, nValues, nValueReferences);
+    }
+    // SAFETY: see `with_instance`; arrays of `nValueReferences` elements.
     st(unsafe {
         with_instance(instance, F, |inst| {
-            let Some(vrs) = arr(valueReferences, nValueReferences) else {
-                return null_arg(inst, F, "valueReferences");
-            };
-            if nValues != nValueReferences {
-                return inst.error(format_args!(
-                    "{F}: nValues = {nValues} differs from nValueReferences = {nValueReferences}"
-                ));
-            }
-            let Some(out) = arr_mut(values, nValues) else {
-                return null_arg(inst, F, "values");
-            };
-            match inst.get_strings(F, vrs) {
-                Ok(strings) => {
-                    for (o, s) in out.iter_mut().zip(strings) {
-                        *o = s.as_ptr();
-                    }
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            ffi::get_strings(inst, F, valueReferences, nValueReferences, values)
         })
     })
 }
@@ -589,22 +452,13 @@ pub unsafe extern "C" fn fmi3SetString(
     nValues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SetString";
-    // SAFETY: see `with_instance`; arrays as given, strings NUL-terminated.
+    if nValues != nValueReferences {
+        return count_mismatch(instance, F, nValues, nValueReferences);
+    }
+    // SAFETY: see `with_instance`; arrays of `nValueReferences` NUL-terminated strings.
     st(unsafe {
         with_instance(instance, F, |inst| {
-            let Some(vrs) = arr(valueReferences, nValueReferences) else {
-                return null_arg(inst, F, "valueReferences");
-            };
-            if nValues != nValueReferences {
-                return inst.error(format_args!(
-                    "{F}: nValues = {nValues} differs from nValueReferences = {nValueReferences}"
-                ));
-            }
-            let Some(vals) = arr(values, nValues) else {
-                return null_arg(inst, F, "values");
-            };
-            let strs: Vec<Option<&str>> = vals.iter().map(|&p| opt_str(p)).collect();
-            inst.set_strings(F, vrs, &strs)
+            ffi::set_strings(inst, F, valueReferences, nValueReferences, values)
         })
     })
 }
@@ -622,7 +476,7 @@ macro_rules! unused_type_accessors {
             nValues: usize,
         ) -> fmi3Status {
             // SAFETY: forwarded FMI arguments.
-            unsafe { get_num(instance, stringify!($get), valueReferences, nValueReferences, values, nValues, Access::Unused, |_| Default::default()) }
+            st(unsafe { get_num(instance, stringify!($get), valueReferences, nValueReferences, values, Some(nValues), Access::Unused, |_| Default::default()) })
         }
 
         #[unsafe(no_mangle)]
@@ -634,7 +488,7 @@ macro_rules! unused_type_accessors {
             nValues: usize,
         ) -> fmi3Status {
             // SAFETY: forwarded FMI arguments.
-            unsafe { set_num(instance, stringify!($set), valueReferences, nValueReferences, values, nValues, Access::Unused, |_| 0.0) }
+            st(unsafe { set_num(instance, stringify!($set), valueReferences, nValueReferences, values, Some(nValues), Access::Unused, |_| 0.0) })
         }
     )*};
 }
@@ -659,18 +513,18 @@ pub unsafe extern "C" fn fmi3GetBinary(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments; nothing is written (no Binary variables).
-    unsafe {
+    st(unsafe {
         get_num(
             instance,
             "fmi3GetBinary",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Unused,
             |_| std::ptr::null(),
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -683,18 +537,18 @@ pub unsafe extern "C" fn fmi3SetBinary(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: forwarded FMI arguments; no Binary variables exist, so nothing is read.
-    unsafe {
+    st(unsafe {
         set_num(
             instance,
             "fmi3SetBinary",
             valueReferences,
             nValueReferences,
             values,
-            nValues,
+            Some(nValues),
             Access::Unused,
             |_| 0.0,
         )
-    }
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -814,37 +668,14 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 
 // ---- FMU state -----------------------------------------------------------------------
 
-fn owned_state(inst: &Instance, p: *mut c_void) -> Option<*mut Vec<u8>> {
-    let p = p as *mut Vec<u8>;
-    inst.fmu_states.contains(&p).then_some(p)
-}
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
     const F: &str = "fmi3GetFMUState";
-    // SAFETY: see `with_instance`; `FMUState` is a writable pointer slot.
-    st(unsafe {
-        with_instance(instance, F, |inst| {
-            if let Err(s) = inst.require(F, STATE_ACCESS) {
-                return s;
-            }
-            let Some(slot) = FMUState.as_mut() else {
-                return null_arg(inst, F, "FMUState");
-            };
-            let bytes = inst.save();
-            if let Some(p) = owned_state(inst, *slot) {
-                *p = bytes;
-            } else {
-                let p = Box::into_raw(Box::new(bytes));
-                inst.fmu_states.push(p);
-                *slot = p as fmi3FMUState;
-            }
-            Status::Ok
-        })
-    })
+    // SAFETY: see `with_instance`; `FMUState` is NULL or a writable slot.
+    st(unsafe { with_instance(instance, F, |inst| ffi::get_state(inst, F, FMUState)) })
 }
 
 #[unsafe(no_mangle)]
@@ -853,21 +684,8 @@ pub unsafe extern "C" fn fmi3SetFMUState(
     FMUState: fmi3FMUState,
 ) -> fmi3Status {
     const F: &str = "fmi3SetFMUState";
-    // SAFETY: see `with_instance`; the state is dereferenced only if this instance owns it.
-    st(unsafe {
-        with_instance(instance, F, |inst| {
-            if let Err(s) = inst.require(F, STATE_ACCESS) {
-                return s;
-            }
-            let Some(p) = owned_state(inst, FMUState) else {
-                return inst.error(format_args!(
-                    "{F}: FMUState {FMUState:p} was not created by this instance with fmi3GetFMUState (or was freed)"
-                ));
-            };
-            let bytes = (*p).clone();
-            inst.restore(F, &bytes)
-        })
-    })
+    // SAFETY: see `with_instance`; the state is used only if this instance owns it.
+    st(unsafe { with_instance(instance, F, |inst| ffi::set_state(inst, F, FMUState)) })
 }
 
 #[unsafe(no_mangle)]
@@ -877,26 +695,7 @@ pub unsafe extern "C" fn fmi3FreeFMUState(
 ) -> fmi3Status {
     const F: &str = "fmi3FreeFMUState";
     // SAFETY: see `with_instance`; only states owned by this instance are freed.
-    st(unsafe {
-        with_instance(instance, F, |inst| {
-            let Some(slot) = FMUState.as_mut() else {
-                return null_arg(inst, F, "FMUState");
-            };
-            if slot.is_null() {
-                return Status::Ok;
-            }
-            let Some(p) = owned_state(inst, *slot) else {
-                return inst.error(format_args!(
-                    "{F}: FMUState {:p} is not owned by this instance",
-                    *slot
-                ));
-            };
-            inst.fmu_states.retain(|&q| q != p);
-            drop(Box::from_raw(p));
-            *slot = std::ptr::null_mut();
-            Status::Ok
-        })
-    })
+    st(unsafe { with_instance(instance, F, |inst| ffi::free_state(inst, F, FMUState)) })
 }
 
 #[unsafe(no_mangle)]
@@ -906,19 +705,8 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     size: *mut usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SerializedFMUStateSize";
-    // SAFETY: see `with_instance`; the state is validated as owned before use.
-    st(unsafe {
-        with_instance(instance, F, |inst| {
-            let Some(p) = owned_state(inst, FMUState) else {
-                return inst.error(format_args!("{F}: FMUState is not owned by this instance"));
-            };
-            let Some(size) = size.as_mut() else {
-                return null_arg(inst, F, "size");
-            };
-            *size = (*p).len();
-            Status::Ok
-        })
-    })
+    // SAFETY: see `with_instance`; `size` is NULL or writable.
+    st(unsafe { with_instance(instance, F, |inst| ffi::state_size(inst, F, FMUState, size)) })
 }
 
 #[unsafe(no_mangle)]
@@ -932,21 +720,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     // SAFETY: see `with_instance`; the buffer has `size` writable bytes.
     st(unsafe {
         with_instance(instance, F, |inst| {
-            let Some(p) = owned_state(inst, FMUState) else {
-                return inst.error(format_args!("{F}: FMUState is not owned by this instance"));
-            };
-            let bytes = &*p;
-            if size != bytes.len() {
-                return inst.error(format_args!(
-                    "{F}: buffer size {size} differs from fmi3SerializedFMUStateSize = {}",
-                    bytes.len()
-                ));
-            }
-            let Some(out) = arr_mut(serializedState, size) else {
-                return null_arg(inst, F, "serializedState");
-            };
-            out.copy_from_slice(bytes);
-            Status::Ok
+            ffi::serialize_state(inst, F, FMUState, serializedState, size)
         })
     })
 }
@@ -962,19 +736,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     // SAFETY: see `with_instance`; the buffer has `size` readable bytes.
     st(unsafe {
         with_instance(instance, F, |inst| {
-            let Some(bytes) = arr(serializedState, size) else {
-                return null_arg(inst, F, "serializedState");
-            };
-            let Some(slot) = FMUState.as_mut() else {
-                return null_arg(inst, F, "FMUState");
-            };
-            if let Err(why) = inst.check_state(bytes) {
-                return inst.error(format_args!("{F}: rejected serialized state: {why}"));
-            }
-            let p = Box::into_raw(Box::new(bytes.to_vec()));
-            inst.fmu_states.push(p);
-            *slot = p as fmi3FMUState;
-            Status::Ok
+            ffi::deserialize_state(inst, F, serializedState, size, FMUState)
         })
     })
 }

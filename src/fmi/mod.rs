@@ -10,6 +10,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 
 pub mod description;
+mod ffi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod instance;

@@ -41,6 +41,17 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
             fmu.display()
         )
     });
+    // The FMU must hold the library as built now, not an older one.
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    let lib = root.join("target/release/libeps_testbed.so");
+    if let (Some(l), Some(f)) = (modified(&lib), modified(&fmu)) {
+        assert!(
+            l <= f,
+            "{} is older than {}: run `cargo run --release --bin package` first",
+            fmu.display(),
+            lib.display()
+        );
+    }
     let mut zip = zip::ZipArchive::new(file).expect("FMU is a zip archive");
     let dir = std::env::temp_dir().join(format!(
         "eps_testbed_{}_{model}_fmi{version}",
