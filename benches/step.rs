@@ -6,13 +6,11 @@
 mod common;
 
 use std::hint::black_box;
-use std::ptr::null;
 use std::time::Instant;
 
 use common::*;
 use eps_testbed::models::eps_plant::{EpsPlant, MODEL_TYPE, Vr};
 use eps_testbed::models::{Log, Model, Severity};
-use fmi_sys::fmi2::fmi2Type_fmi2CoSimulation;
 
 const N: usize = 200_000;
 const RUNS: usize = 7;
@@ -52,28 +50,12 @@ fn main() {
     let u = |k: usize| [0.01 * ((k % 1000) as f64 * 1e-3 - 0.5), 0.0, 0.0];
 
     let (b2, u2) = fmi2(MODEL);
-    let name = cstr("bench2");
-    let g = cstr(&u2.token);
-    // SAFETY: valid arguments; the instance is freed at the end.
-    let c = unsafe {
-        b2.fmi2Instantiate(
-            ptr(&name),
-            fmi2Type_fmi2CoSimulation,
-            ptr(&g),
-            null(),
-            callbacks2(),
-            0,
-            0,
-        )
-    };
-    assert!(!c.is_null());
+    let c = inst2(&b2, &u2, "bench2");
+    init2(&b2, c);
     let mut y = [0.0; 6];
     let mut t = 0.0;
     // SAFETY: live instance; arrays of matching length.
     let (fmi2_cycle, fmi2_step) = unsafe {
-        b2.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
-        b2.fmi2EnterInitializationMode(c);
-        b2.fmi2ExitInitializationMode(c);
         let cycle = median_ns(|k| {
             let v = u(k);
             b2.fmi2SetReal(c, ins.as_ptr(), 3, v.as_ptr());
@@ -92,26 +74,7 @@ fn main() {
 
     let (b3, u3) = fmi3(MODEL);
     let log = Log3::default();
-    let n3 = cstr("bench3");
-    let t3 = cstr(&u3.token);
-    // SAFETY: valid arguments; `log` outlives the instance.
-    let c3 = unsafe {
-        b3.fmi3InstantiateCoSimulation(
-            ptr(&n3),
-            ptr(&t3),
-            null(),
-            false,
-            false,
-            false,
-            false,
-            null(),
-            0,
-            env3(&log),
-            Some(log3),
-            None,
-        )
-    };
-    assert!(!c3.is_null());
+    let c3 = inst3(&b3, &u3, "bench3", &log);
     let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
     let mut t = 0.0;
     // SAFETY: live instance; arrays of matching length.

@@ -8,39 +8,8 @@ use std::ptr::{null, null_mut};
 
 use common::*;
 use fmi_sys::fmi2::*;
-use fmi_sys::fmi3::*;
 
-const OK: u32 = 0;
 const ERROR: u32 = 3;
-
-fn inst2(b: &Fmi2Binding, u: &Unpacked, name: &str) -> fmi2Component {
-    let n = cstr(name);
-    let g = cstr(&u.token);
-    let r = cstr(&file_uri(&u.dir.join("resources")));
-    // SAFETY: valid NUL-terminated strings and a static callback struct.
-    let c = unsafe {
-        b.fmi2Instantiate(
-            ptr(&n),
-            fmi2Type_fmi2CoSimulation,
-            ptr(&g),
-            ptr(&r),
-            callbacks2(),
-            0,
-            1,
-        )
-    };
-    assert!(!c.is_null(), "{:?}", messages2(name));
-    c
-}
-
-fn init2(b: &Fmi2Binding, c: fmi2Component) {
-    // SAFETY: live instance from `inst2`.
-    unsafe {
-        assert_eq!(b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
-        assert_eq!(b.fmi2EnterInitializationMode(c), OK);
-        assert_eq!(b.fmi2ExitInitializationMode(c), OK);
-    }
-}
 
 fn last2(name: &str) -> String {
     messages2(name).last().cloned().unwrap_or_default()
@@ -256,32 +225,6 @@ fn fmi2_misuse_returns_error_with_reason() {
         b.fmi2FreeInstance(c);
         b.fmi2FreeInstance(null_mut());
     }
-}
-
-fn inst3(b: &Fmi3Binding, u: &Unpacked, name: &str, log: &Log3) -> fmi3Instance {
-    let n = cstr(name);
-    let t = cstr(&u.token);
-    // Resource path without the trailing separator (accepted).
-    let r = cstr(&u.dir.join("resources").display().to_string());
-    // SAFETY: valid strings; `log` outlives the instance.
-    let c = unsafe {
-        b.fmi3InstantiateCoSimulation(
-            ptr(&n),
-            ptr(&t),
-            ptr(&r),
-            false,
-            true,
-            false,
-            false,
-            null(),
-            0,
-            env3(log),
-            Some(log3),
-            None,
-        )
-    };
-    assert!(!c.is_null(), "{:?}", log.lock().unwrap());
-    c
 }
 
 fn last3(log: &Log3) -> String {

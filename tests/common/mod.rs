@@ -7,8 +7,8 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
-use fmi_sys::fmi2::{Fmi2Binding, fmi2CallbackFunctions};
-use fmi_sys::fmi3::{Fmi3Binding, fmi3InstanceEnvironment, fmi3Status, fmi3String};
+use fmi_sys::fmi2::{Fmi2Binding, fmi2CallbackFunctions, fmi2Component, fmi2Type_fmi2CoSimulation};
+use fmi_sys::fmi3::{Fmi3Binding, fmi3Instance, fmi3InstanceEnvironment, fmi3Status, fmi3String};
 
 pub const MODEL: &str = "EpsPlant";
 
@@ -197,4 +197,64 @@ pub fn vr(name: &str) -> u32 {
     let m = eps_testbed::models::model_type(MODEL).unwrap();
     m.var_index(name)
         .unwrap_or_else(|| panic!("no variable {name}")) as u32
+}
+
+pub const OK: u32 = 0;
+
+/// A co-simulation instance (logging on, resources as a file URI).
+pub fn inst2(b: &Fmi2Binding, u: &Unpacked, name: &str) -> fmi2Component {
+    let n = cstr(name);
+    let g = cstr(&u.token);
+    let r = cstr(&file_uri(&u.dir.join("resources")));
+    // SAFETY: valid NUL-terminated strings and a static callback struct.
+    let c = unsafe {
+        b.fmi2Instantiate(
+            ptr(&n),
+            fmi2Type_fmi2CoSimulation,
+            ptr(&g),
+            ptr(&r),
+            callbacks2(),
+            0,
+            1,
+        )
+    };
+    assert!(!c.is_null(), "{:?}", messages2(name));
+    c
+}
+
+/// setupExperiment, enter and exit initialization mode.
+pub fn init2(b: &Fmi2Binding, c: fmi2Component) {
+    // SAFETY: live instance from `inst2`.
+    unsafe {
+        assert_eq!(b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(b.fmi2EnterInitializationMode(c), OK);
+        assert_eq!(b.fmi2ExitInitializationMode(c), OK);
+    }
+}
+
+/// A co-simulation instance logging into `log` (resource path without the trailing separator).
+pub fn inst3(b: &Fmi3Binding, u: &Unpacked, name: &str, log: &Log3) -> fmi3Instance {
+    let n = cstr(name);
+    let t = cstr(&u.token);
+    // Resource path without the trailing separator (accepted).
+    let r = cstr(&u.dir.join("resources").display().to_string());
+    // SAFETY: valid strings; `log` outlives the instance.
+    let c = unsafe {
+        b.fmi3InstantiateCoSimulation(
+            ptr(&n),
+            ptr(&t),
+            ptr(&r),
+            false,
+            true,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            env3(log),
+            Some(log3),
+            None,
+        )
+    };
+    assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+    c
 }
