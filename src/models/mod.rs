@@ -10,6 +10,8 @@ use std::fmt;
 use std::path::Path;
 
 pub mod eps_plant;
+pub mod front_geometry;
+pub mod tire;
 pub mod units;
 
 pub use units::Unit;
