@@ -72,17 +72,20 @@ fn run() -> Result<(), String> {
             let fmu_dir = out.join(dir);
             fs::create_dir_all(&fmu_dir).map_err(|e| e.to_string())?;
             let path = fmu_dir.join(format!("{}.fmu", m.name));
-            write_fmu(
-                &path,
-                &[
-                    ("modelDescription.xml", xml.as_bytes()),
-                    (
-                        &format!("binaries/{platform}/{}.so", m.name),
-                        binary.as_slice(),
-                    ),
-                    ("documentation/index.html", documentation_html(m).as_bytes()),
-                ],
-            )?;
+            let so = format!("binaries/{platform}/{}.so", m.name);
+            let doc = documentation_html(m);
+            let resources: Vec<(String, &[u8])> = m
+                .resources
+                .iter()
+                .map(|(p, data)| (format!("resources/{p}"), *data))
+                .collect();
+            let mut files: Vec<(&str, &[u8])> = vec![
+                ("modelDescription.xml", xml.as_bytes()),
+                (&so, binary.as_slice()),
+                ("documentation/index.html", doc.as_bytes()),
+            ];
+            files.extend(resources.iter().map(|(p, d)| (p.as_str(), *d)));
+            write_fmu(&path, &files)?;
             println!("wrote {}", path.display());
         }
     }

@@ -128,6 +128,7 @@ pub static MODEL_TYPE: ModelType = ModelType {
         <p>rackForce is positive when it resists +rackPosition; a positive loadCurrent \
         pushes the rack towards +rackPosition (negative rackForce).</p>",
     create,
+    resources: &[],
 };
 
 const N_X: usize = 4;

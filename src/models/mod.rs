@@ -10,6 +10,7 @@ use std::fmt;
 use std::path::Path;
 
 pub mod eps_plant;
+pub mod front_assembly;
 pub mod front_geometry;
 pub mod tire;
 pub mod units;
@@ -17,7 +18,7 @@ pub mod units;
 pub use units::Unit;
 
 /// Every model that is exported as an FMU.
-pub static MODEL_TYPES: &[&ModelType] = &[&eps_plant::MODEL_TYPE];
+pub static MODEL_TYPES: &[&ModelType] = &[&eps_plant::MODEL_TYPE, &front_assembly::MODEL_TYPE];
 
 /// Looks a model up by its FMI model identifier.
 pub fn model_type(name: &str) -> Option<&'static ModelType> {
@@ -188,6 +189,23 @@ impl Var {
         .start(start)
     }
 
+    /// A text parameter, fixed after initialisation (file names and the like).
+    pub const fn string_parameter(
+        name: &'static str,
+        start: &'static str,
+        description: &'static str,
+    ) -> Var {
+        let mut v = Var::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            VarType::String,
+            description,
+        );
+        v.start_string = start;
+        v
+    }
+
     pub const fn enum_parameter(
         name: &'static str,
         ty: &'static EnumType,
@@ -338,6 +356,24 @@ impl Config<'_> {
     pub fn real(&self, vr: usize) -> f64 {
         self.values[vr]
     }
+
+    /// A file named by a parameter: absolute, or relative to the FMU's resources folder.
+    pub fn resource_path(
+        &self,
+        parameter: &str,
+        value: &str,
+    ) -> Result<std::path::PathBuf, String> {
+        let p = Path::new(value);
+        if p.is_absolute() {
+            return Ok(p.to_path_buf());
+        }
+        match self.resources {
+            Some(dir) => Ok(dir.join(p)),
+            None => Err(format!(
+                "{parameter} = '{value}' is relative, but the importer gave no resource location; give an absolute path"
+            )),
+        }
+    }
 }
 
 /// A running model instance.
@@ -378,6 +414,8 @@ pub struct ModelType {
     pub documentation: &'static str,
     /// Builds an instance from validated parameters; errors name the parameter and value.
     pub create: fn(&Config<'_>) -> Result<Box<dyn Model>, String>,
+    /// Files shipped in the FMU's `resources/` folder: (relative path, contents).
+    pub resources: &'static [(&'static str, &'static [u8])],
 }
 
 impl ModelType {

@@ -378,6 +378,15 @@ fn sgn(x: f64) -> f64 {
 }
 
 impl Compiled {
+    /// The same tyre on a road whose friction is `mu` times the file's (scales LMUX, LMUY;
+    /// a copy on the stack, no allocation).
+    pub fn with_friction_scale(&self, mu: f64) -> Compiled {
+        let mut c = self.clone();
+        c.v[idx!("LMUX")] *= mu;
+        c.v[idx!("LMUY")] *= mu;
+        c
+    }
+
     /// Pure-slip Fx(κ), Fy(α, γ), Mz(α, γ) at load `fz` (all inputs already in range).
     pub fn forces(&self, fz: f64, kappa: f64, alpha: f64, gamma: f64) -> TireForces {
         let c = &self.v;
@@ -612,6 +621,16 @@ mod tests {
         assert!(e.contains("LENGTH"), "{e}");
         let e = parse_err(&SEDAN.replace("FZMAX                    = 10125", "FZMAX = 100"));
         assert!(e.contains("FZMIN = 225 must be < FZMAX = 100"), "{e}");
+    }
+
+    #[test]
+    fn friction_scale_scales_the_peaks_not_the_stiffness() {
+        let t = sedan();
+        let half = t.with_friction_scale(0.5);
+        let (m1, _) = t.friction(4000.0, 0.0);
+        let (m2, _) = half.friction(4000.0, 0.0);
+        close(m2, 0.5 * m1, 1e-12);
+        assert_eq!(t.stiffness(4000.0, 0.0), half.stiffness(4000.0, 0.0));
     }
 
     #[test]

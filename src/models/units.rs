@@ -79,3 +79,8 @@ pub static M_PER_REV: Unit = Unit {
 };
 pub static M_PER_S2: Unit = unit("m/s2", [0, 1, -2, 0, 0, 0, 0, 0], &[]);
 pub static N_PER_A: Unit = unit("N/A", [1, 1, -2, -1, 0, 0, 0, 0], &[]);
+pub static RAD_PER_M: Unit = unit(
+    "rad/m",
+    [0, -1, 0, 0, 0, 0, 0, 1],
+    &[du("deg/mm", DEG * 1e-3)],
+);
