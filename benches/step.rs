@@ -104,9 +104,60 @@ fn main() {
         black_box(values[Vr::RackForce as usize]);
     });
 
+    // FrontAssembly: set rack position and speed + doStep + get the rack force
+    let (bf, uf) = fmi2("FrontAssembly");
+    let cf = inst2(&bf, &uf, "bench_fa");
+    init2(&bf, cf);
+    let fa = eps_testbed::models::model_type("FrontAssembly").unwrap();
+    let fvr = |n: &str| fa.var_index(n).unwrap() as u32;
+    let fins = [fvr("rackPosition"), fvr("rackSpeed")];
+    let fout = fvr("rackForceReference");
+    let mut t = 0.0;
+    let rack = |k: usize| {
+        let t = k as f64 * 1e-2;
+        [0.06 * (0.6 * t).sin(), 0.036 * (0.6 * t).cos()]
+    };
+    // SAFETY: live instance; arrays of matching length.
+    let fa_cycle = unsafe {
+        let cycle = median_ns(|k| {
+            let v = rack(k);
+            bf.fmi2SetReal(cf, fins.as_ptr(), 2, v.as_ptr());
+            bf.fmi2DoStep(cf, t, 1e-2, 1);
+            t += 1e-2;
+            bf.fmi2GetReal(cf, &fout, 1, y.as_mut_ptr());
+            black_box(&y);
+        });
+        bf.fmi2FreeInstance(cf);
+        cycle
+    };
+    let mut fvalues = fa.start_values();
+    let fstrings = fa.start_strings();
+    let res = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources");
+    let cfg = eps_testbed::models::Config {
+        values: &fvalues.clone(),
+        strings: &fstrings,
+        resources: Some(&res),
+    };
+    let mut fmodel = (fa.create)(&cfg).unwrap();
+    let ir = fa.var_index("rackPosition").unwrap();
+    let is = fa.var_index("rackSpeed").unwrap();
+    let io = fa.var_index("rackForceReference").unwrap();
+    let mut t = 0.0;
+    let fa_direct = median_ns(|k| {
+        let v = rack(k);
+        fvalues[ir] = v[0];
+        fvalues[is] = v[1];
+        fmodel.step(&mut fvalues, t, 1e-2, &mut NoLog).unwrap();
+        t += 1e-2;
+        black_box(fvalues[io]);
+    });
+
     println!("EpsPlant, 1 ms communication step, median of {RUNS} runs of {N} steps:");
     println!("  FMI 2 C ABI: set 3 + doStep + get 6  {fmi2_cycle:8.1} ns");
     println!("  FMI 2 C ABI: doStep alone             {fmi2_step:8.1} ns");
     println!("  FMI 3 C ABI: set 3 + doStep + get 6  {fmi3_cycle:8.1} ns");
     println!("  Rust, EpsPlant::step (set 1 input)   {direct:8.1} ns");
+    println!("FrontAssembly, 10 ms communication step, parking sweep:");
+    println!("  FMI 2 C ABI: set 2 + doStep + get 1  {fa_cycle:8.1} ns");
+    println!("  Rust, FrontAssembly step (set 2)      {fa_direct:8.1} ns");
 }

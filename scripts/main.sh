@@ -6,3 +6,4 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo run --release --bin package
 .venv/bin/python tests/scenarios/eps_step_response.py --out out/eps_step_response
+.venv/bin/python tests/scenarios/front_assembly_sweep.py --out out/front_assembly

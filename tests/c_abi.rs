@@ -447,3 +447,112 @@ fn instances_in_threads_match_serial_runs() {
     }
     assert!(serial[0] != serial[1]);
 }
+
+/// FrontAssembly reads its tyre file from the resources: every form of resource location
+/// that masters use works, and a missing one fails initialisation with a reason.
+#[test]
+fn resource_locations_of_all_forms_are_accepted() {
+    let (b, u) = fmi2("FrontAssembly");
+    let dir = u.dir.join("resources");
+    let plain = dir.display().to_string();
+    let escaped = plain.replace(' ', "%20");
+    for (k, uri) in [
+        format!("file://{escaped}"),
+        format!("file:{escaped}"),
+        format!("file://localhost{escaped}"),
+        format!("file://{escaped}/"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let name = format!("res2_{k}");
+        let n = cstr(&name);
+        let g = cstr(&u.token);
+        let r = cstr(uri);
+        // SAFETY: valid strings and callbacks; the instance is freed below.
+        unsafe {
+            let c = b.fmi2Instantiate(
+                ptr(&n),
+                fmi2Type_fmi2CoSimulation,
+                ptr(&g),
+                ptr(&r),
+                callbacks2(),
+                0,
+                1,
+            );
+            assert!(!c.is_null(), "{uri}: {:?}", messages2(&name));
+            assert_eq!(b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(b.fmi2EnterInitializationMode(c), OK);
+            assert_eq!(
+                b.fmi2ExitInitializationMode(c),
+                OK,
+                "{uri}: {:?}",
+                messages2(&name)
+            );
+            b.fmi2FreeInstance(c);
+        }
+    }
+    // no resource location: the relative default tyre file cannot be found
+    let n = cstr("res2_none");
+    let g = cstr(&u.token);
+    // SAFETY: as above.
+    unsafe {
+        let c = b.fmi2Instantiate(
+            ptr(&n),
+            fmi2Type_fmi2CoSimulation,
+            ptr(&g),
+            null(),
+            callbacks2(),
+            0,
+            1,
+        );
+        assert!(!c.is_null());
+        assert_eq!(b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(b.fmi2EnterInitializationMode(c), OK);
+        assert_eq!(b.fmi2ExitInitializationMode(c), ERROR);
+        assert!(
+            last2("res2_none").contains("tyreFile = 'tires/Sedan_Pac02Tire.tir' is relative"),
+            "{}",
+            last2("res2_none")
+        );
+        b.fmi2FreeInstance(c);
+    }
+
+    let (b3, u3) = fmi3("FrontAssembly");
+    let log = Log3::default();
+    let dir3 = u3.dir.join("resources").display().to_string();
+    for path in [dir3.clone(), format!("{dir3}/")] {
+        let n = cstr("res3");
+        let t = cstr(&u3.token);
+        let r = cstr(&path);
+        // SAFETY: valid strings; `log` outlives the instance.
+        unsafe {
+            let c = b3.fmi3InstantiateCoSimulation(
+                ptr(&n),
+                ptr(&t),
+                ptr(&r),
+                false,
+                true,
+                false,
+                false,
+                null(),
+                0,
+                env3(&log),
+                Some(log3),
+                None,
+            );
+            assert!(!c.is_null());
+            assert_eq!(
+                b3.fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+                OK
+            );
+            assert_eq!(
+                b3.fmi3ExitInitializationMode(c),
+                OK,
+                "{path}: {:?}",
+                log.lock().unwrap()
+            );
+            b3.fmi3FreeInstance(c);
+        }
+    }
+}

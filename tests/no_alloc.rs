@@ -177,3 +177,81 @@ fn fmi2_step_loop_does_not_allocate() {
         fmi2FreeInstance(c);
     }
 }
+
+#[test]
+fn front_assembly_step_loop_does_not_allocate() {
+    let m = model_type("FrontAssembly").unwrap();
+    let vr = |n: &str| m.var_index(n).unwrap() as u32;
+    let tok = std::ffi::CString::new(token(m, Version::Fmi3)).unwrap();
+    let res = std::ffi::CString::new(concat!(env!("CARGO_MANIFEST_DIR"), "/resources")).unwrap();
+    let messages = Cell::new(0usize);
+    // SAFETY: valid strings; `messages` outlives the instance.
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"noalloc_fa".as_ptr(),
+            tok.as_ptr(),
+            res.as_ptr(),
+            false,
+            true,
+            false,
+            false,
+            null(),
+            0,
+            &messages as *const Cell<usize> as *mut _,
+            Some(quiet_log3),
+            None,
+        )
+    };
+    assert!(!c.is_null());
+    let ins = [
+        vr("rackPosition"),
+        vr("rackSpeed"),
+        vr("longitudinalSpeed"),
+        vr("lateralSpeed"),
+        vr("yawRate"),
+    ];
+    let outs = [
+        vr("rackForceReference"),
+        vr("steerAngleFrontLeft"),
+        vr("tyreForceYFrontRight"),
+        vr("boreTorqueFrontLeft"),
+    ];
+    let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+    let mut y = [0.0; 4];
+    // SAFETY: live instance, arrays of matching lengths.
+    unsafe {
+        assert_eq!(
+            fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+            0
+        );
+        assert_eq!(fmi3ExitInitializationMode(c), 0);
+        let before = allocations();
+        let mut t = 0.0;
+        for k in 0..5000 {
+            let h = 1e-2;
+            // a rack sweep that overshoots the travel limit, at standstill then rolling
+            let u = [
+                0.085 * (t * 0.7f64).sin(),
+                0.0595 * (t * 0.7f64).cos(),
+                if k > 2500 { 15.0 } else { 0.0 },
+                0.3,
+                0.05,
+            ];
+            assert_eq!(fmi3SetFloat64(c, ins.as_ptr(), 5, u.as_ptr(), 5), 0);
+            let s = fmi3DoStep(c, t, h, true, &mut ev, &mut term, &mut early, &mut last);
+            assert!(s <= 1, "status {s}");
+            assert_eq!(fmi3GetFloat64(c, outs.as_ptr(), 4, y.as_mut_ptr(), 4), 0);
+            t += h;
+        }
+        let during = allocations() - before;
+        assert!(
+            messages.get() >= 1,
+            "the travel-limit warning was not logged"
+        );
+        assert_eq!(
+            during, 0,
+            "{during} allocations in 5000 set/doStep/get cycles"
+        );
+        fmi3FreeInstance(c);
+    }
+}

@@ -108,3 +108,38 @@ def test_state_of_other_instance_parameters(version):
     finally:
         a.close()
         b.close()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_front_assembly_state_keeps_the_hysteresis(version):
+    """The Dahl twist is part of the FMU state: after a restore the loop replays exactly,
+    also in a fresh instance."""
+    import math
+
+    def sweep(s, k0, k1):
+        out = []
+        for k in range(k0, k1):
+            t = k * 1e-2
+            s.set(rackPosition=0.065 * math.sin(0.6 * t), rackSpeed=0.039 * math.cos(0.6 * t))
+            out.append(s.get("rackForceReference", "boreTorqueFrontLeft")[0])
+            s.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-2)
+        return out
+
+    s = Slave("FrontAssembly", version)
+    try:
+        s.init()
+        sweep(s, 0, 500)
+        st = s.fmu.getFMUState()
+        first = sweep(s, 500, 1000)
+        s.fmu.setFMUState(st)
+        assert sweep(s, 500, 1000) == first
+        blob = s.fmu.serializeFMUState(st)
+    finally:
+        s.close()
+    fresh = Slave("FrontAssembly", version, instance_name="fresh")
+    try:
+        fresh.init()
+        fresh.fmu.setFMUState(deserialize(fresh, blob))
+        assert sweep(fresh, 500, 1000) == first
+    finally:
+        fresh.close()
