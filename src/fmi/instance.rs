@@ -220,6 +220,8 @@ impl Instance {
 
     /// Builds the model from the current parameters.
     fn build_model(&mut self) -> Result<(), Status> {
+        // models may read the start time from the independent variable
+        self.values[0] = self.time;
         match (self.model_type.create)(&self.config()) {
             Ok(m) => {
                 self.model = Some(m);
@@ -265,10 +267,10 @@ impl Instance {
             // In Initialization Mode parameters may still change: build from them.
             self.build_model()?;
         }
+        self.values[0] = self.time;
         if let Some(m) = &self.model {
             m.update_outputs(&mut self.values);
         }
-        self.values[0] = self.time;
         self.dirty = false;
         Ok(())
     }

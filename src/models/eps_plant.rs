@@ -63,6 +63,58 @@ pub const RACK_LOAD_EXTERNAL: i64 = 2;
 pub const METHOD_ZOH: i64 = 1;
 pub const METHOD_RK4: i64 = 2;
 
+/// Parameters of the column and rack side (DOMAIN.md §1.4 set A), shared by the models of
+/// eq (20) (EpsPlant, Observer) so that a master can set both from one parameter set.
+pub const COLUMN_INERTIA: Var = Var::parameter(
+    "columnInertia",
+    0.04,
+    "Steering wheel and column inertia Jc",
+)
+.unit(&KG_M2)
+.range(1e-5, 10.0);
+pub const COLUMN_DAMPING: Var =
+    Var::parameter("columnDamping", 0.361001, "Column viscous damping βc")
+        .unit(&N_M_S_PER_RAD)
+        .range(0.0, 100.0);
+pub const TORSION_BAR_STIFFNESS: Var =
+    Var::parameter("torsionBarStiffness", 172.0, "Torsion-bar stiffness Kc")
+        .unit(&N_M_PER_RAD)
+        .range(1.0, 1e5);
+pub const PINION_RADIUS: Var = Var::parameter("pinionRadius", 0.0071, "Pinion radius rp")
+    .unit(&M)
+    .display("mm")
+    .range(1e-3, 0.05);
+pub const RACK_MASS: Var = Var::parameter("rackMass", 32.0, "Rack mass with reflected wheels mr")
+    .unit(&KG)
+    .range(0.1, 1000.0);
+pub const RACK_DAMPING: Var = Var::parameter("rackDamping", 3820.0, "Rack viscous damping βr")
+    .unit(&N_S_PER_M)
+    .range(0.0, 1e6);
+pub const ASSIST_MOTOR_INERTIA: Var =
+    Var::parameter("assistMotorInertia", 4.5e-4, "Assist motor inertia Ja")
+        .unit(&KG_M2)
+        .range(0.0, 1.0);
+pub const ASSIST_MOTOR_DAMPING: Var = Var::parameter(
+    "assistMotorDamping",
+    2.608437e-3,
+    "Assist motor viscous damping βa",
+)
+.unit(&N_M_S_PER_RAD)
+.range(0.0, 10.0);
+pub const ASSIST_GEAR_RATIO: Var = Var::parameter(
+    "assistGearRatio",
+    15.93369,
+    "Assist motor to pinion reduction ratio Na",
+)
+.range(0.1, 1000.0);
+pub const ASSIST_MOTOR_TORQUE_CONSTANT: Var = Var::parameter(
+    "assistMotorTorqueConstant",
+    0.05,
+    "Assist motor torque constant kt,a",
+)
+.unit(&N_M_PER_A)
+.range(0.0, 10.0);
+
 crate::declare_variables! {
     Time = Var::time(),
     // inputs
@@ -88,16 +140,16 @@ crate::declare_variables! {
     RackEquivalentMass = Var::calculated_parameter("rackEquivalentMass", "meq = mr + Na²·Ja/rp² (eq 19)").unit(&KG),
     RackEquivalentDamping = Var::calculated_parameter("rackEquivalentDamping", "βeq = βr + Na²·βa/rp² (eq 19)").unit(&N_S_PER_M),
     // parameters: DOMAIN.md §1.4 set A and §1.5
-    ColumnInertia = Var::parameter("columnInertia", 0.04, "Steering wheel and column inertia Jc").unit(&KG_M2).range(1e-5, 10.0),
-    ColumnDamping = Var::parameter("columnDamping", 0.361001, "Column viscous damping βc").unit(&N_M_S_PER_RAD).range(0.0, 100.0),
-    TorsionBarStiffness = Var::parameter("torsionBarStiffness", 172.0, "Torsion-bar stiffness Kc").unit(&N_M_PER_RAD).range(1.0, 1e5),
-    PinionRadius = Var::parameter("pinionRadius", 0.0071, "Pinion radius rp").unit(&M).display("mm").range(1e-3, 0.05),
-    RackMass = Var::parameter("rackMass", 32.0, "Rack mass with reflected wheels mr").unit(&KG).range(0.1, 1000.0),
-    RackDamping = Var::parameter("rackDamping", 3820.0, "Rack viscous damping βr").unit(&N_S_PER_M).range(0.0, 1e6),
-    AssistMotorInertia = Var::parameter("assistMotorInertia", 4.5e-4, "Assist motor inertia Ja").unit(&KG_M2).range(0.0, 1.0),
-    AssistMotorDamping = Var::parameter("assistMotorDamping", 2.608437e-3, "Assist motor viscous damping βa").unit(&N_M_S_PER_RAD).range(0.0, 10.0),
-    AssistGearRatio = Var::parameter("assistGearRatio", 15.93369, "Assist motor to pinion reduction ratio Na").range(0.1, 1000.0),
-    AssistMotorTorqueConstant = Var::parameter("assistMotorTorqueConstant", 0.05, "Assist motor torque constant kt,a").unit(&N_M_PER_A).range(0.0, 10.0),
+    ColumnInertia = COLUMN_INERTIA,
+    ColumnDamping = COLUMN_DAMPING,
+    TorsionBarStiffness = TORSION_BAR_STIFFNESS,
+    PinionRadius = PINION_RADIUS,
+    RackMass = RACK_MASS,
+    RackDamping = RACK_DAMPING,
+    AssistMotorInertia = ASSIST_MOTOR_INERTIA,
+    AssistMotorDamping = ASSIST_MOTOR_DAMPING,
+    AssistGearRatio = ASSIST_GEAR_RATIO,
+    AssistMotorTorqueConstant = ASSIST_MOTOR_TORQUE_CONSTANT,
     LoadMotorInertia = Var::parameter("loadMotorInertia", 1.5e-4, "Load motor inertia Jl").unit(&KG_M2).range(0.0, 1.0),
     LoadMotorDamping = Var::parameter("loadMotorDamping", 1e-3, "Load motor viscous damping βl").unit(&N_M_S_PER_RAD).range(0.0, 10.0),
     ScrewInertia = Var::parameter("screwInertia", 1.5e-4, "Ball-screw inertia Js").unit(&KG_M2).range(0.0, 1.0),
@@ -184,6 +236,18 @@ impl Params {
             eta: g(Vr::ScrewEfficiency),
             ktl: g(Vr::LoadMotorTorqueConstant),
         }
+    }
+
+    /// From any model that declares (some of) these parameters by EpsPlant's names; the
+    /// others take EpsPlant's defaults.
+    pub fn from_named(model: &ModelType, v: &[f64]) -> Params {
+        let mut all = MODEL_TYPE.start_values();
+        for (i, var) in MODEL_TYPE.variables.iter().enumerate() {
+            if let Some(j) = model.var_index(var.name) {
+                all[i] = v[j];
+            }
+        }
+        Params::from_values(&all)
     }
 
     pub fn defaults() -> Params {

@@ -9,16 +9,25 @@
 use std::fmt;
 use std::path::Path;
 
+pub mod driver;
 pub mod eps_plant;
 pub mod front_assembly;
 pub mod front_geometry;
+pub mod load_controller;
+pub mod observer;
 pub mod tire;
 pub mod units;
 
 pub use units::Unit;
 
 /// Every model that is exported as an FMU.
-pub static MODEL_TYPES: &[&ModelType] = &[&eps_plant::MODEL_TYPE, &front_assembly::MODEL_TYPE];
+pub static MODEL_TYPES: &[&ModelType] = &[
+    &eps_plant::MODEL_TYPE,
+    &front_assembly::MODEL_TYPE,
+    &observer::MODEL_TYPE,
+    &load_controller::MODEL_TYPE,
+    &driver::MODEL_TYPE,
+];
 
 /// Looks a model up by its FMI model identifier.
 pub fn model_type(name: &str) -> Option<&'static ModelType> {

@@ -84,3 +84,6 @@ pub static RAD_PER_M: Unit = unit(
     [0, -1, 0, 0, 0, 0, 0, 1],
     &[du("deg/mm", DEG * 1e-3)],
 );
+pub static PER_S: Unit = unit("1/s", [0, 0, -1, 0, 0, 0, 0, 0], &[]);
+pub static RAD_PER_S4: Unit = unit("rad/s4", [0, 0, -4, 0, 0, 0, 0, 1], &[]);
+pub static M_PER_S4: Unit = unit("m/s4", [0, 1, -4, 0, 0, 0, 0, 0], &[]);

@@ -1,0 +1,78 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="LoadController" guid="{baecc3cc-b1a0-b0b7-9d8e-5f5b0a6c393c}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="LoadController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+      <DisplayUnit name="kN" factor="0.001" offset="0"/>
+    </Unit>
+    <Unit name="N/A">
+      <BaseUnit kg="1" m="1" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000" offset="0"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Warnings: a value clamped, a limit exceeded"/>
+    <Category name="logStatusDiscard" description="A step or call whose result was discarded"/>
+    <Category name="logStatusError" description="Errors: invalid arguments, calls in the wrong state, invalid parameters"/>
+    <Category name="logStatusFatal" description="Fatal errors: internal failures"/>
+    <Category name="logEvents" description="Information on state changes of the instance"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="12" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackForceReference" valueReference="1" description="Reference rack force Fr,ref (FrontAssembly), positive resisting +rackPosition" causality="input" variability="continuous">
+      <Real unit="N" displayUnit="kN" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rackForceEstimated" valueReference="2" description="Estimated rack force F̂r (Observer)" causality="input" variability="continuous">
+      <Real unit="N" displayUnit="kN" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="loadCurrentReference" valueReference="3" description="Load-motor current reference il" causality="output" variability="continuous">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="forceError" valueReference="4" description="Rack force error Fr,ref − F̂r at the last sample" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="currentSaturated" valueReference="5" description="True while the current reference is at its limit" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="loadForceGain" valueReference="6" description="Quasi-static rack force per load current G = dFr/dil (EpsPlant's loadForceGain: −2πη·Nl·kt,l/p)" causality="parameter" variability="fixed">
+      <Real unit="N/A" start="-2714.336" min="-1000000" max="1000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="proportionalGain" valueReference="7" description="Kp of the PI on the force error" causality="parameter" variability="fixed">
+      <Real start="0.5" min="0" max="1000"/>
+    </ScalarVariable>
+    <ScalarVariable name="integralGain" valueReference="8" description="Ki of the PI on the force error" causality="parameter" variability="fixed">
+      <Real unit="1/s" start="20" min="0" max="100000"/>
+    </ScalarVariable>
+    <ScalarVariable name="currentLimit" valueReference="9" description="|il| limit of the load motor's current" causality="parameter" variability="fixed">
+      <Real unit="A" start="10" min="0.001" max="1000"/>
+    </ScalarVariable>
+    <ScalarVariable name="controllerStep" valueReference="10" description="Sample period of the controller (paper: 1 ms)" causality="parameter" variability="fixed">
+      <Real unit="s" displayUnit="ms" start="0.001" min="0.00001" max="1"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="4" dependencies="" dependenciesKind=""/>
+      <Unknown index="5" dependencies="" dependenciesKind=""/>
+      <Unknown index="6" dependencies="" dependenciesKind=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
