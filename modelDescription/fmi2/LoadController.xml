@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="LoadController" guid="{baecc3cc-b1a0-b0b7-9d8e-5f5b0a6c393c}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="LoadController" guid="{e933a8f7-ba9a-ec80-0ea6-2ba3d55c2fe1}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="LoadController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -50,11 +50,11 @@
     <ScalarVariable name="loadForceGain" valueReference="6" description="Quasi-static rack force per load current G = dFr/dil (EpsPlant's loadForceGain: −2πη·Nl·kt,l/p)" causality="parameter" variability="fixed">
       <Real unit="N/A" start="-2714.336" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="proportionalGain" valueReference="7" description="Kp of the PI on the force error" causality="parameter" variability="fixed">
-      <Real start="0.5" min="0" max="1000"/>
+    <ScalarVariable name="proportionalGain" valueReference="7" description="Kp of the PI on the force error (the loop closes through the observer's estimate, which limits its bandwidth)" causality="parameter" variability="fixed">
+      <Real start="0.1" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="integralGain" valueReference="8" description="Ki of the PI on the force error" causality="parameter" variability="fixed">
-      <Real unit="1/s" start="20" min="0" max="100000"/>
+      <Real unit="1/s" start="2" min="0" max="100000"/>
     </ScalarVariable>
     <ScalarVariable name="currentLimit" valueReference="9" description="|il| limit of the load motor's current" causality="parameter" variability="fixed">
       <Real unit="A" start="10" min="0.001" max="1000"/>

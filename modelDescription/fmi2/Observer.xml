@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Observer" guid="{1e6e0e74-2524-5bef-398d-ff5c7d495889}" description="Higher-order sliding-mode observer (Nehaoua et al. 2013, section IV, eqs 25-29, corrected): states, driver torque and rack force from the measured column angle and rack position" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Observer" guid="{0c89e0b2-05e1-c600-d189-3d99e0a42788}" description="Higher-order sliding-mode observer (Nehaoua et al. 2013, section IV, eqs 25-29, corrected): states, driver torque and rack force from the measured column angle and rack position" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Observer" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -132,10 +132,10 @@
       <Real unit="N.m/A" start="0.05" min="0" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="columnPole1" valueReference="20" description="First pole of A − LC assigned to the column block (θ̇c, θc)" causality="parameter" variability="fixed">
-      <Real unit="1/s" start="-10" min="-10000" max="-0.001"/>
+      <Real unit="1/s" start="-8" min="-10000" max="-0.001"/>
     </ScalarVariable>
     <ScalarVariable name="columnPole2" valueReference="21" description="Second pole of the column block" causality="parameter" variability="fixed">
-      <Real unit="1/s" start="-14" min="-10000" max="-0.001"/>
+      <Real unit="1/s" start="-10" min="-10000" max="-0.001"/>
     </ScalarVariable>
     <ScalarVariable name="rackPole1" valueReference="22" description="First pole of A − LC assigned to the rack block (u̇r, ur)" causality="parameter" variability="fixed">
       <Real unit="1/s" start="-8" min="-10000" max="-0.001"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="LoadController" instantiationToken="{5ff7e968-61f6-5a0c-6fe2-36ac9d2f7bf8}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="LoadController" instantiationToken="{50af60dc-6cbd-fa5f-c3af-eca49edca912}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="LoadController" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canBeInstantiatedOnlyOncePerProcess="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -36,8 +36,8 @@
     <Float64 name="forceError" valueReference="4" description="Rack force error Fr,ref − F̂r at the last sample" causality="output" variability="continuous" unit="N"/>
     <Boolean name="currentSaturated" valueReference="5" description="True while the current reference is at its limit" causality="output" variability="discrete"/>
     <Float64 name="loadForceGain" valueReference="6" description="Quasi-static rack force per load current G = dFr/dil (EpsPlant's loadForceGain: −2πη·Nl·kt,l/p)" causality="parameter" variability="fixed" unit="N/A" start="-2714.336" min="-1000000" max="1000000"/>
-    <Float64 name="proportionalGain" valueReference="7" description="Kp of the PI on the force error" causality="parameter" variability="fixed" start="0.5" min="0" max="1000"/>
-    <Float64 name="integralGain" valueReference="8" description="Ki of the PI on the force error" causality="parameter" variability="fixed" unit="1/s" start="20" min="0" max="100000"/>
+    <Float64 name="proportionalGain" valueReference="7" description="Kp of the PI on the force error (the loop closes through the observer's estimate, which limits its bandwidth)" causality="parameter" variability="fixed" start="0.1" min="0" max="1000"/>
+    <Float64 name="integralGain" valueReference="8" description="Ki of the PI on the force error" causality="parameter" variability="fixed" unit="1/s" start="2" min="0" max="100000"/>
     <Float64 name="currentLimit" valueReference="9" description="|il| limit of the load motor's current" causality="parameter" variability="fixed" unit="A" start="10" min="0.001" max="1000"/>
     <Float64 name="controllerStep" valueReference="10" description="Sample period of the controller (paper: 1 ms)" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.001" min="0.00001" max="1"/>
   </ModelVariables>

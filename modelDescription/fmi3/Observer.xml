@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Observer" instantiationToken="{0c7f5f38-dfad-265c-35fc-7865287b21e8}" description="Higher-order sliding-mode observer (Nehaoua et al. 2013, section IV, eqs 25-29, corrected): states, driver torque and rack force from the measured column angle and rack position" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Observer" instantiationToken="{42b856a2-dac1-ccf9-b32b-e9faf5317575}" description="Higher-order sliding-mode observer (Nehaoua et al. 2013, section IV, eqs 25-29, corrected): states, driver torque and rack force from the measured column angle and rack position" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Observer" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canBeInstantiatedOnlyOncePerProcess="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -91,8 +91,8 @@
     <Float64 name="assistMotorDamping" valueReference="17" description="Assist motor viscous damping βa" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.002608437" min="0" max="10"/>
     <Float64 name="assistGearRatio" valueReference="18" description="Assist motor to pinion reduction ratio Na" causality="parameter" variability="fixed" start="15.93369" min="0.1" max="1000"/>
     <Float64 name="assistMotorTorqueConstant" valueReference="19" description="Assist motor torque constant kt,a" causality="parameter" variability="fixed" unit="N.m/A" start="0.05" min="0" max="10"/>
-    <Float64 name="columnPole1" valueReference="20" description="First pole of A − LC assigned to the column block (θ̇c, θc)" causality="parameter" variability="fixed" unit="1/s" start="-10" min="-10000" max="-0.001"/>
-    <Float64 name="columnPole2" valueReference="21" description="Second pole of the column block" causality="parameter" variability="fixed" unit="1/s" start="-14" min="-10000" max="-0.001"/>
+    <Float64 name="columnPole1" valueReference="20" description="First pole of A − LC assigned to the column block (θ̇c, θc)" causality="parameter" variability="fixed" unit="1/s" start="-8" min="-10000" max="-0.001"/>
+    <Float64 name="columnPole2" valueReference="21" description="Second pole of the column block" causality="parameter" variability="fixed" unit="1/s" start="-10" min="-10000" max="-0.001"/>
     <Float64 name="rackPole1" valueReference="22" description="First pole of A − LC assigned to the rack block (u̇r, ur)" causality="parameter" variability="fixed" unit="1/s" start="-8" min="-10000" max="-0.001"/>
     <Float64 name="rackPole2" valueReference="23" description="Second pole of the rack block" causality="parameter" variability="fixed" unit="1/s" start="-12" min="-10000" max="-0.001"/>
     <Float64 name="differentiatorGainAngle" valueReference="24" description="Levant differentiator gain M1 of the angle channel (bound of the 4th derivative of the output error)" causality="parameter" variability="fixed" unit="rad/s4" start="20000" min="0.000001" max="1000000000000"/>

@@ -22,8 +22,8 @@ crate::declare_variables! {
     ForceError = Var::output("forceError", "Rack force error Fr,ref − F̂r at the last sample").unit(&N).depends_on(NONE),
     CurrentSaturated = Var::bool_output("currentSaturated", "True while the current reference is at its limit"),
     LoadForceGain = Var::parameter("loadForceGain", -2714.336, "Quasi-static rack force per load current G = dFr/dil (EpsPlant's loadForceGain: −2πη·Nl·kt,l/p)").unit(&N_PER_A).range(-1e6, 1e6),
-    ProportionalGain = Var::parameter("proportionalGain", 0.5, "Kp of the PI on the force error").range(0.0, 1e3),
-    IntegralGain = Var::parameter("integralGain", 20.0, "Ki of the PI on the force error").unit(&PER_S).range(0.0, 1e5),
+    ProportionalGain = Var::parameter("proportionalGain", 0.1, "Kp of the PI on the force error (the loop closes through the observer's estimate, which limits its bandwidth)").range(0.0, 1e3),
+    IntegralGain = Var::parameter("integralGain", 2.0, "Ki of the PI on the force error").unit(&PER_S).range(0.0, 1e5),
     CurrentLimit = Var::parameter("currentLimit", 10.0, "|il| limit of the load motor's current").unit(&A).range(1e-3, 1e3),
     ControllerStep = Var::parameter("controllerStep", 1e-3, "Sample period of the controller (paper: 1 ms)").unit(&S).display("ms").range(1e-5, 1.0),
 }

@@ -1,0 +1,230 @@
+"""The paper's Case 1, parking at standstill, as a co-simulation of five FMUs driven by a
+scripted fmpy master (FMU2Slave/FMU3Slave):
+
+    Driver --driverTorque--> EpsPlant --steeringWheelAngle, rackPosition--> Observer
+    EpsPlant --rackPosition, rackSpeed--> FrontAssembly --rackForceReference--> LoadController
+    Observer --rackForceEstimated--> LoadController --loadCurrentReference--> EpsPlant
+    EpsPlant --steeringWheelAngle, steeringWheelSpeed--> Driver
+
+Assist off (ia = 0), as in the paper. Rates: plant and controller 1 ms, observer 5 ms,
+driver and front assembly 10 ms. The measured signals come straight from the plant (plus
+seeded white noise in the `noise` variant) until the hardware adapter exists.
+
+Each FMU is stepped on its own grid; at a communication point its outputs are read first
+(the value at that time), then its inputs are set from the latest outputs of the others,
+then it steps. The driver and the front assembly have direct feedthrough: they are read
+after their inputs are set.
+
+    python tests/scenarios/parking.py [--variant nominal|uncertain|noise] [--fmi 2|3] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+
+from eps import Slave  # noqa: E402
+
+STOP = 24.0            # two periods of the 12 s reference
+H = 1e-3               # base tick: plant and controller
+OBSERVER_EVERY = 5     # 5 ms
+SLOW_EVERY = 10        # 10 ms: driver and front assembly
+# DOMAIN.md §6.4: +20 % on these plant parameters while the observer keeps the nominal
+UNCERTAIN = ["columnInertia", "columnDamping", "torsionBarStiffness", "rackMass",
+             "rackDamping", "assistMotorInertia", "assistMotorDamping"]
+# 12-bit encoder angle noise and a fine rack sensor (DOMAIN.md §6.4)
+NOISE = {"angle": 4.4e-4, "rack": 1e-6}
+PLANT_OUT = ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
+             "torsionBarTorque", "rackForce"]
+OBS_OUT = ["steeringWheelSpeedEstimated", "steeringWheelAngleEstimated", "rackSpeedEstimated",
+           "rackPositionEstimated", "driverTorqueEstimated", "rackForceEstimated"]
+
+
+def plant_parameters(variant: str, nominal: dict[str, float]) -> dict[str, float]:
+    if variant == "uncertain":
+        return {k: 1.2 * nominal[k] for k in UNCERTAIN}
+    return {}
+
+
+def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float = STOP):
+    plant = Slave("EpsPlant", version, instance_name="plant")
+    fa = Slave("FrontAssembly", version, instance_name="frontAssembly")
+    obs = Slave("Observer", version, instance_name="observer")
+    ctl = Slave("LoadController", version, instance_name="loadController")
+    drv = Slave("Driver", version, instance_name="driver")
+    slaves = [plant, fa, obs, ctl, drv]
+    try:
+        nominal = dict(zip(UNCERTAIN, [plant.vars[n].start for n in UNCERTAIN]))
+        nominal = {k: float(v) for k, v in nominal.items()}
+        plant.init(**plant_parameters(variant, nominal))
+        gain, = plant.get("loadForceGain")
+        for s in (fa, obs, drv):
+            s.init()
+        ctl.init(loadForceGain=gain)
+        rng = np.random.default_rng(seed)
+        n = round(stop / H)
+        rows = []
+        td = fr_ref = 0.0
+        est = obs.get(*OBS_OUT)
+        il = 0.0
+        wall = time.perf_counter()
+        for k in range(n + 1):
+            t = k * H
+            y = dict(zip(PLANT_OUT, plant.get(*PLANT_OUT)))
+            theta_m, rack_m = y["steeringWheelAngle"], y["rackPosition"]
+            if variant == "noise":
+                theta_m += NOISE["angle"] * rng.standard_normal()
+                rack_m += NOISE["rack"] * rng.standard_normal()
+            if k % SLOW_EVERY == 0:
+                drv.set(steeringWheelAngle=y["steeringWheelAngle"], steeringWheelSpeed=y["steeringWheelSpeed"])
+                td, ref = drv.get("driverTorque", "steeringWheelAngleReference")
+                fa.set(rackPosition=y["rackPosition"], rackSpeed=y["rackSpeed"])
+                fr_ref, = fa.get("rackForceReference")
+            if k % OBSERVER_EVERY == 0:
+                est = obs.get(*OBS_OUT)
+            il, = ctl.get("loadCurrentReference")
+            rows.append((t, ref, td, fr_ref, il, *y.values(), *est))
+            if k == n:
+                break
+            # inputs, then steps
+            if k % SLOW_EVERY == 0:
+                drv.step(SLOW_EVERY * H)
+                fa.step(SLOW_EVERY * H)
+            if k % OBSERVER_EVERY == 0:
+                obs.set(steeringWheelAngleMeasured=theta_m, rackPositionMeasured=rack_m, assistCurrent=0.0)
+                obs.step(OBSERVER_EVERY * H)
+            ctl.set(rackForceReference=fr_ref, rackForceEstimated=est[5])
+            ctl.step(H)
+            plant.set(driverTorque=td, assistCurrent=0.0, loadCurrent=il)
+            plant.step(H)
+        wall = time.perf_counter() - wall
+    finally:
+        for s in slaves:
+            s.close()
+    names = ["time", "steeringWheelAngleReference", "driverTorque", "rackForceReference",
+             "loadCurrentReference", *PLANT_OUT, *OBS_OUT]
+    data = np.array(rows, dtype=float)
+    return {name: data[:, i] for i, name in enumerate(names)}, wall
+
+
+def rms(x):
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def errors(r, after=0.5):
+    """Estimation and tracking errors; the truth is the plant's (Td as applied, Fr)."""
+    m = r["time"] >= after
+    td_err = r["driverTorqueEstimated"][m] - r["driverTorque"][m]
+    fr_err = r["rackForceEstimated"][m] - r["rackForce"][m]
+    track = r["rackForce"] - r["rackForceReference"]
+    peak = float(np.max(np.abs(r["rackForceReference"])))
+    return {
+        "Td estimate rms [N.m]": rms(td_err),
+        "Td estimate max [N.m]": float(np.max(np.abs(td_err))),
+        "Fr estimate rms [N]": rms(fr_err),
+        "Fr estimate max [N]": float(np.max(np.abs(fr_err))),
+        "angle estimate max [rad]": float(np.max(np.abs(r["steeringWheelAngleEstimated"][m] - r["steeringWheelAngle"][m]))),
+        "rack estimate max [m]": float(np.max(np.abs(r["rackPositionEstimated"][m] - r["rackPosition"][m]))),
+        "Fr tracking rms / peak [-]": rms(track) / peak,
+        "Fr reference peak [N]": peak,
+        "angle tracking max [rad]": float(np.max(np.abs(r["steeringWheelAngleReference"] - r["steeringWheelAngle"]))),
+    }
+
+
+def write_csv(r, path: Path):
+    names = list(r)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(names)
+        for row in zip(*(r[n] for n in names)):
+            w.writerow([f"{x:.10g}" for x in row])
+
+
+def plot(r, out: Path, variant: str):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = r["time"]
+    deg = np.degrees
+    # Fig. 7(c): driver torque and torsion-bar torque against the steering-wheel angle
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    ax.plot(deg(r["steeringWheelAngle"]), r["driverTorque"], label="driver torque Td")
+    ax.plot(deg(r["steeringWheelAngle"]), r["torsionBarTorque"], "--", label="torsion-bar torque Tcc")
+    ax.set_xlabel("steering-wheel angle θc [deg]")
+    ax.set_ylabel("N·m")
+    ax.grid(True)
+    ax.legend()
+    ax.set_title(f"Parking at standstill ({variant}): torque vs angle (cf. Fig. 7(c))")
+    fig.tight_layout()
+    fig.savefig(out / f"parking_{variant}_torque_angle.png", dpi=110)
+    plt.close(fig)
+    # Fig. 8: states and estimates
+    fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    pairs = [("steeringWheelAngle", "steeringWheelAngleEstimated", "θc [deg]", deg),
+             ("steeringWheelSpeed", "steeringWheelSpeedEstimated", "θ̇c [deg/s]", deg),
+             ("rackPosition", "rackPositionEstimated", "ur [mm]", lambda x: 1e3 * x),
+             ("rackSpeed", "rackSpeedEstimated", "u̇r [mm/s]", lambda x: 1e3 * x)]
+    for a, (true, est, label, f) in zip(ax, pairs):
+        a.plot(t, f(r[true]), label="plant")
+        a.plot(t, f(r[est]), "--", label="estimate")
+        a.set_ylabel(label)
+        a.grid(True)
+    ax[0].legend(loc="upper right")
+    ax[-1].set_xlabel("time [s]")
+    fig.suptitle(f"States and their estimates ({variant}, cf. Fig. 8)")
+    fig.tight_layout()
+    fig.savefig(out / f"parking_{variant}_states.png", dpi=110)
+    plt.close(fig)
+    # Fig. 9: unknown inputs and their estimates, and the load-force tracking
+    fig, ax = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    ax[0].plot(t, r["driverTorque"], label="driver torque Td (applied)")
+    ax[0].plot(t, r["driverTorqueEstimated"], "--", label="estimate")
+    ax[0].set_ylabel("N·m")
+    ax[1].plot(t, 1e-3 * r["rackForceReference"], label="rackForceReference (front assembly)")
+    ax[1].plot(t, 1e-3 * r["rackForce"], label="rackForce (plant)")
+    ax[1].plot(t, 1e-3 * r["rackForceEstimated"], "--", label="estimate")
+    ax[1].set_ylabel("kN")
+    ax[1].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(True)
+        a.legend(loc="upper right", fontsize=8)
+    fig.suptitle(f"Unknown inputs and their estimates ({variant}, cf. Fig. 9)")
+    fig.tight_layout()
+    fig.savefig(out / f"parking_{variant}_inputs.png", dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--variant", choices=["nominal", "uncertain", "noise"], default="nominal")
+    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--stop", type=float, default=STOP)
+    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "parking")
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    r, wall = run(args.variant, args.fmi, args.seed, args.stop)
+    write_csv(r, args.out / f"parking_{args.variant}.csv")
+    plot(r, args.out, args.variant)
+    e = errors(r)
+    print(f"Parking at standstill, {args.variant}, FMI {args.fmi}: {args.stop:g} s simulated in {wall:.2f} s "
+          f"(wall/simulated = {wall / args.stop:.3f})")
+    print(f"{'quantity (after 0.5 s)':32s} {'value':>12s}")
+    for k, v in e.items():
+        print(f"{k:32s} {v:12.4g}")
+    print(f"wrote {args.out}")
+    return r, e, wall
+
+
+if __name__ == "__main__":
+    main()
