@@ -9,7 +9,7 @@ from fmpy.validation import validate_fmu
 
 from eps import fmu_path
 
-MODELS = ["EpsPlant", "FrontAssembly"]
+MODELS = ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver"]
 
 
 @pytest.mark.parametrize("version", [2, 3])

@@ -54,7 +54,10 @@ def plant_parameters(variant: str, nominal: dict[str, float]) -> dict[str, float
     return {}
 
 
-def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float = STOP):
+def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float = STOP,
+        scheme: str = "gauss-seidel", driver: dict | None = None):
+    if scheme == "jacobi":
+        return run_jacobi(variant, version, stop, driver or {})
     plant = Slave("EpsPlant", version, instance_name="plant")
     fa = Slave("FrontAssembly", version, instance_name="frontAssembly")
     obs = Slave("Observer", version, instance_name="observer")
@@ -66,8 +69,9 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         nominal = {k: float(v) for k, v in nominal.items()}
         plant.init(**plant_parameters(variant, nominal))
         gain, = plant.get("loadForceGain")
-        for s in (fa, obs, drv):
+        for s in (fa, obs):
             s.init()
+        drv.init(**(driver or {}))
         ctl.init(loadForceGain=gain)
         rng = np.random.default_rng(seed)
         n = round(stop / H)
@@ -115,13 +119,79 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     return {name: data[:, i] for i, name in enumerate(names)}, wall
 
 
+def run_jacobi(variant: str, version: int, stop: float, driver: dict):
+    """The schedule of OSP libcosim's fixed-step algorithm: at each 1 ms base step every
+    simulator that is due steps from the inputs it has; then each simulator that just
+    completed a step has its outputs transferred to the inputs it feeds. So an output is
+    seen one step of its source later than in the Gauss-Seidel schedule of `run`."""
+    from parking_osp import CONNECTIONS, LOAD_FORCE_GAIN, MODELS, RECORD, STEPS
+
+    if variant != "nominal":
+        raise ValueError("the Jacobi schedule is provided for the nominal variant")
+    sims = {name: Slave(model, version, instance_name=name) for name, model in MODELS.items()}
+    try:
+        for name, s in sims.items():
+            params = {"loadForceGain": LOAD_FORCE_GAIN} if name == "loadController" else {}
+            if name == "driver":
+                params = dict(driver)
+            s.init(**params)
+        every = {name: round(step / H) for name, step in STEPS.items()}
+        # outputs are read right after a simulator's step and cached: transfers and
+        # recordings use these values, not ones recomputed after later input changes
+        outputs = {name: sorted({x for a, x, _, _ in CONNECTIONS if a == name} | set(RECORD.get(name, [])))
+                   for name in sims}
+        cache, visible = {}, {}
+
+        def read(name):
+            cache[name] = dict(zip(outputs[name], sims[name].get(*outputs[name])))
+
+        def transfer(source):
+            visible[source] = cache[source]
+            for a, x, b, y in CONNECTIONS:
+                if a == source:
+                    sims[b].set(**{y: cache[a][x]})
+
+        for _ in range(2):  # initial values through the feedthrough chain
+            for name in sims:
+                read(name)
+                transfer(name)
+        rows = []
+        wall = time.perf_counter()
+        for n in range(round(stop / H)):
+            for name, s in sims.items():
+                if n % every[name] == 0:
+                    # libcosim's times: integer nanoseconds, converted to seconds; the
+                    # step is the difference of the converted end and start times
+                    t0 = n * 1_000_000 / 1e9
+                    t1 = (n + every[name]) * 1_000_000 / 1e9
+                    s.fmu.doStep(currentCommunicationPoint=t0, communicationStepSize=t1 - t0)
+                    read(name)
+            for name in sims:
+                if (n + 1) % every[name] == 0:
+                    transfer(name)
+            row = [(n + 1) * H]
+            for sim, names in RECORD.items():
+                row += [visible[sim][x] for x in names]
+            rows.append(row)
+        wall = time.perf_counter() - wall
+    finally:
+        for s in sims.values():
+            s.close()
+    names = ["time"] + [n for sim in RECORD for n in RECORD[sim]]
+    data = np.array(rows)
+    return {name: data[:, i] for i, name in enumerate(names)}, wall
+
+
 def rms(x):
     return float(np.sqrt(np.mean(np.square(x))))
 
 
 def errors(r, after=0.5):
-    """Estimation and tracking errors; the truth is the plant's (Td as applied, Fr)."""
-    m = r["time"] >= after
+    """Estimation and tracking errors; the truth is the plant's (Td as applied, Fr).
+    Estimates are compared at the observer's sample instants, where they are defined
+    (between samples they are held)."""
+    k = np.arange(len(r["time"]))
+    m = (r["time"] >= after) & (k % OBSERVER_EVERY == 0)
     td_err = r["driverTorqueEstimated"][m] - r["driverTorque"][m]
     fr_err = r["rackForceEstimated"][m] - r["rackForce"][m]
     track = r["rackForce"] - r["rackForceReference"]
