@@ -255,3 +255,78 @@ fn front_assembly_step_loop_does_not_allocate() {
         fmi3FreeInstance(c);
     }
 }
+
+/// Every model: set all real inputs, step, get all outputs, through the FMI 3 functions,
+/// without allocating (default parameters; resources from the source tree).
+#[test]
+fn every_model_steps_without_allocating() {
+    use eps_testbed::models::{Causality, MODEL_TYPES, VarType};
+    let res = std::ffi::CString::new(concat!(env!("CARGO_MANIFEST_DIR"), "/resources")).unwrap();
+    for m in MODEL_TYPES {
+        let tok = std::ffi::CString::new(token(m, Version::Fmi3)).unwrap();
+        let messages = Cell::new(0usize);
+        // SAFETY: valid strings; `messages` outlives the instance.
+        let c = unsafe {
+            fmi3InstantiateCoSimulation(
+                c"noalloc_all".as_ptr(),
+                tok.as_ptr(),
+                res.as_ptr(),
+                false,
+                true,
+                false,
+                false,
+                null(),
+                0,
+                &messages as *const Cell<usize> as *mut _,
+                Some(quiet_log3),
+                None,
+            )
+        };
+        assert!(!c.is_null(), "{}", m.name);
+        let real = |causality| {
+            m.variables
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.causality == causality && matches!(v.ty, VarType::Real))
+                .map(|(i, _)| i as u32)
+                .collect::<Vec<u32>>()
+        };
+        let ins = real(Causality::Input);
+        let outs = real(Causality::Output);
+        let mut y = vec![0.0; outs.len()];
+        let starts: Vec<f64> = ins.iter().map(|&i| m.variables[i as usize].start).collect();
+        let mut u = vec![0.0; ins.len()];
+        let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+        // SAFETY: live instance, arrays of matching lengths.
+        unsafe {
+            assert_eq!(
+                fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+                0,
+                "{}",
+                m.name
+            );
+            assert_eq!(fmi3ExitInitializationMode(c), 0, "{}", m.name);
+            let before = allocations();
+            let mut t = 0.0;
+            for k in 0..2000 {
+                for (j, x) in u.iter_mut().enumerate() {
+                    // small variations about the start values, inside every declared range
+                    *x = starts[j] + 1e-3 * ((k + 7 * j) as f64 * 0.01).sin();
+                }
+                assert_eq!(
+                    fmi3SetFloat64(c, ins.as_ptr(), ins.len(), u.as_ptr(), u.len()),
+                    0
+                );
+                let s = fmi3DoStep(c, t, 1e-3, true, &mut ev, &mut term, &mut early, &mut last);
+                assert!(s <= 1, "{}: status {s}", m.name);
+                assert_eq!(
+                    fmi3GetFloat64(c, outs.as_ptr(), outs.len(), y.as_mut_ptr(), y.len()),
+                    0
+                );
+                t += 1e-3;
+            }
+            assert_eq!(allocations() - before, 0, "{} allocates in doStep", m.name);
+            fmi3FreeInstance(c);
+        }
+    }
+}
