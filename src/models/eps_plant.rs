@@ -349,8 +349,9 @@ pub struct EpsPlant {
     at_end_stop: bool,
 }
 
-/// `[Φ Γ] = first 4 rows of exp([A B; 0 0] h)`. Static sizes: no allocation.
-fn zoh(a: &Mat4, b: &Mat43, h: f64) -> (Mat4, Mat43) {
+/// `[Φ Γ] = first 4 rows of exp([A B; 0 0] h)`: the exact discretisation of
+/// ẋ = A x + B u with u held over h. Static sizes: no allocation.
+pub fn zoh(a: &Mat4, b: &Mat43, h: f64) -> (Mat4, Mat43) {
     let mut m = SMatrix::<f64, 7, 7>::zeros();
     m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * h));
     m.fixed_view_mut::<4, 3>(0, 4).copy_from(&(b * h));

@@ -20,7 +20,7 @@ use nalgebra::{Matrix2, SMatrix, SVector};
 use super::eps_plant::{
     ASSIST_GEAR_RATIO, ASSIST_MOTOR_DAMPING, ASSIST_MOTOR_INERTIA, ASSIST_MOTOR_TORQUE_CONSTANT,
     COLUMN_DAMPING, COLUMN_INERTIA, PINION_RADIUS, Params, RACK_DAMPING, RACK_MASS,
-    TORSION_BAR_STIFFNESS,
+    TORSION_BAR_STIFFNESS, zoh,
 };
 use super::units::*;
 use super::{Config, Log, Model, ModelType, StepError, Var};
@@ -215,10 +215,7 @@ impl Observer {
         bu.set_column(0, &gain.column(0));
         bu.set_column(1, &gain.column(1));
         bu.set_column(2, &b);
-        let mut big = SMatrix::<f64, 7, 7>::zeros();
-        big.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a_tilde * tau));
-        big.fixed_view_mut::<4, 3>(0, 4).copy_from(&(bu * tau));
-        let e = big.exp();
+        let (phi, gamma) = zoh(&a_tilde, &bu, tau);
         let z = Vec4::new(
             g(Vr::SteeringWheelSpeedInitialEstimate),
             g(Vr::SteeringWheelAngleInitialEstimate),
@@ -226,8 +223,8 @@ impl Observer {
             g(Vr::RackPositionInitialEstimate),
         );
         let mut obs = Observer {
-            phi: e.fixed_view::<4, 4>(0, 0).into_owned(),
-            gamma: e.fixed_view::<4, 3>(0, 4).into_owned(),
+            phi,
+            gamma,
             c,
             p_inv,
             q_inv,
@@ -438,13 +435,11 @@ mod tests {
     fn estimates_converge_on_the_linear_plant() {
         let p = Params::defaults();
         let (a, b, d) = p.matrices_eq20();
-        let mut big = SMatrix::<f64, 7, 7>::zeros();
-        big.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * 1e-3));
-        big.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * 1e-3));
-        big.fixed_view_mut::<4, 2>(0, 5).copy_from(&(d * 1e-3));
-        let e = big.exp();
-        let phi = e.fixed_view::<4, 4>(0, 0).into_owned();
-        let gam = e.fixed_view::<4, 3>(0, 4).into_owned();
+        let mut bu = Mat43::zeros();
+        bu.set_column(0, &b);
+        bu.set_column(1, &d.column(0));
+        bu.set_column(2, &d.column(1));
+        let (phi, gam) = zoh(&a, &bu, 1e-3);
         let v = MODEL_TYPE.start_values();
         let mut obs = Observer::new(&v).unwrap();
         let mut vals = v.clone();

@@ -395,21 +395,19 @@ impl Compiled {
                 c[idx!($n)]
             };
         }
-        let fz0 = self.fnomin * p!("LFZO");
-        let dfz = (fz - fz0) / fz0;
-        let g2 = gamma * gamma;
+        let (fz0, dfz) = self.load(fz);
+        let (kya, kxk) = self.stiffness(fz, gamma);
+        let (mux, muy) = self.friction(fz, gamma);
 
         // longitudinal
         let shx = (p!("PHX1") + p!("PHX2") * dfz) * p!("LHX");
         let kx = kappa + shx;
         let cx = p!("PCX1") * p!("LCX");
-        let mux = (p!("PDX1") + p!("PDX2") * dfz) * (1.0 - p!("PDX3") * g2) * p!("LMUX");
         let dx = mux * fz;
         let ex = ((p!("PEX1") + p!("PEX2") * dfz + p!("PEX3") * dfz * dfz)
             * (1.0 - p!("PEX4") * sgn(kx))
             * p!("LEX"))
         .min(1.0);
-        let kxk = fz * (p!("PKX1") + p!("PKX2") * dfz) * (p!("PKX3") * dfz).exp() * p!("LKX");
         let bx = kxk / (cx * dx);
         let svx = fz * (p!("PVX1") + p!("PVX2") * dfz) * p!("LVX") * p!("LMUX");
         let fx = dx * (cx * (bx * kx - ex * (bx * kx - (bx * kx).atan())).atan()).sin() + svx;
@@ -418,17 +416,11 @@ impl Compiled {
         let shy = (p!("PHY1") + p!("PHY2") * dfz) * p!("LHY") + p!("PHY3") * gamma;
         let ay = alpha + shy;
         let cy = p!("PCY1") * p!("LCY");
-        let muy = (p!("PDY1") + p!("PDY2") * dfz) * (1.0 - p!("PDY3") * g2) * p!("LMUY");
         let dy = muy * fz;
         let ey = ((p!("PEY1") + p!("PEY2") * dfz)
             * (1.0 - (p!("PEY3") + p!("PEY4") * gamma) * sgn(ay))
             * p!("LEY"))
         .min(1.0);
-        let kya = p!("PKY1")
-            * fz0
-            * (2.0 * (fz / (p!("PKY2") * fz0)).atan()).sin()
-            * (1.0 - p!("PKY3") * gamma.abs())
-            * p!("LKY");
         let by = kya / (cy * dy);
         let svy = fz
             * ((p!("PVY1") + p!("PVY2") * dfz) * p!("LVY")
@@ -447,7 +439,7 @@ impl Compiled {
         let ct = p!("QCZ1");
         let dt = fz
             * (p!("QDZ1") + p!("QDZ2") * dfz)
-            * (1.0 + p!("QDZ3") * gamma + p!("QDZ4") * g2)
+            * (1.0 + p!("QDZ3") * gamma + p!("QDZ4") * gamma * gamma)
             * (self.r0 / fz0)
             * p!("LTR");
         let et = ((p!("QEZ1") + p!("QEZ2") * dfz + p!("QEZ3") * dfz * dfz)
@@ -469,39 +461,44 @@ impl Compiled {
         }
     }
 
+    fn p(&self, i: usize) -> f64 {
+        self.v[i]
+    }
+
+    /// Fz0' and dfz of DOMAIN.md §3.1.
+    fn load(&self, fz: f64) -> (f64, f64) {
+        let fz0 = self.fnomin * self.p(idx!("LFZO"));
+        (fz0, (fz - fz0) / fz0)
+    }
+
     /// Cornering stiffness Kyα [N/rad] and longitudinal slip stiffness Kxκ [N].
     pub fn stiffness(&self, fz: f64, gamma: f64) -> (f64, f64) {
-        let c = &self.v;
-        macro_rules! p {
-            ($n:literal) => {
-                c[idx!($n)]
-            };
-        }
-        let fz0 = self.fnomin * p!("LFZO");
-        let dfz = (fz - fz0) / fz0;
-        let kya = p!("PKY1")
+        let p = |i| self.p(i);
+        let (fz0, dfz) = self.load(fz);
+        let kya = p(idx!("PKY1"))
             * fz0
-            * (2.0 * (fz / (p!("PKY2") * fz0)).atan()).sin()
-            * (1.0 - p!("PKY3") * gamma.abs())
-            * p!("LKY");
-        let kxk = fz * (p!("PKX1") + p!("PKX2") * dfz) * (p!("PKX3") * dfz).exp() * p!("LKX");
+            * (2.0 * (fz / (p(idx!("PKY2")) * fz0)).atan()).sin()
+            * (1.0 - p(idx!("PKY3")) * gamma.abs())
+            * p(idx!("LKY"));
+        let kxk = fz
+            * (p(idx!("PKX1")) + p(idx!("PKX2")) * dfz)
+            * (p(idx!("PKX3")) * dfz).exp()
+            * p(idx!("LKX"));
         (kya, kxk)
     }
 
     /// Peak friction coefficients μx, μy at load `fz`.
     pub fn friction(&self, fz: f64, gamma: f64) -> (f64, f64) {
-        let c = &self.v;
-        macro_rules! p {
-            ($n:literal) => {
-                c[idx!($n)]
-            };
-        }
-        let fz0 = self.fnomin * p!("LFZO");
-        let dfz = (fz - fz0) / fz0;
+        let p = |i| self.p(i);
+        let (_, dfz) = self.load(fz);
         let g2 = gamma * gamma;
         (
-            (p!("PDX1") + p!("PDX2") * dfz) * (1.0 - p!("PDX3") * g2) * p!("LMUX"),
-            (p!("PDY1") + p!("PDY2") * dfz) * (1.0 - p!("PDY3") * g2) * p!("LMUY"),
+            (p(idx!("PDX1")) + p(idx!("PDX2")) * dfz)
+                * (1.0 - p(idx!("PDX3")) * g2)
+                * p(idx!("LMUX")),
+            (p(idx!("PDY1")) + p(idx!("PDY2")) * dfz)
+                * (1.0 - p(idx!("PDY3")) * g2)
+                * p(idx!("LMUY")),
         )
     }
 }
