@@ -429,6 +429,29 @@ mod tests {
         assert!(e.contains("rank"), "{e}");
     }
 
+    /// The internal step is the observer's own: 1 ms or 5 ms communication steps (inputs
+    /// held over 5 ms) give the same estimates on the 5 ms grid.
+    #[test]
+    fn estimates_do_not_depend_on_the_communication_step() {
+        let v = MODEL_TYPE.start_values();
+        let mut a = Observer::new(&v).unwrap();
+        let mut b = Observer::new(&v).unwrap();
+        let (mut va, mut vb) = (v.clone(), v.clone());
+        for k in 0..400 {
+            let t = k as f64 * 5e-3;
+            for w in [&mut va, &mut vb] {
+                w[Vr::SteeringWheelAngleMeasured as usize] = (t * 0.7).sin();
+                w[Vr::RackPositionMeasured as usize] = 0.01 * (t * 0.7).sin();
+            }
+            a.step(&mut va, t, 5e-3, &mut NoLog).unwrap();
+            for j in 0..5 {
+                b.step(&mut vb, t + j as f64 * 1e-3, 1e-3, &mut NoLog)
+                    .unwrap();
+            }
+            assert_eq!(a.estimate(), b.estimate(), "t = {t}");
+        }
+    }
+
     /// On the linear plant alone (eq 20, exact ZOH at 1 ms) with known Td(t), Fr(t), the
     /// estimates converge to the truth.
     #[test]
