@@ -132,7 +132,7 @@ impl Table {
     /// Angle and rate at `time` (held at the ends). Binary search: no allocation.
     pub fn at(&self, time: f64) -> (f64, f64) {
         let n = self.t.len();
-        if time <= self.t[0] {
+        if time < self.t[0] {
             return (self.angle[0], 0.0);
         }
         if time >= self.t[n - 1] {
@@ -251,6 +251,7 @@ mod tests {
     fn table_interpolates_and_holds() {
         let t = Table::parse("t.csv", "time,angle\n0, 0\n1, 2 # ramp\n3; 2\n").unwrap();
         assert_eq!(t.at(0.5), (1.0, 2.0));
+        assert_eq!(t.at(0.0), (0.0, 2.0));
         assert_eq!(t.at(2.0), (2.0, 0.0));
         assert_eq!(t.at(-1.0), (0.0, 0.0));
         assert_eq!(t.at(9.0), (2.0, 0.0));

@@ -4,6 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
@@ -30,11 +31,13 @@ def test_validate_cli(model, version):
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_simulate_with_validation(version):
+@pytest.mark.parametrize("model", MODELS)
+def test_simulate_with_validation(model, version):
     """`fmpy simulate` loads the binary (validate only reads the XML)."""
     from fmpy import simulate_fmu
 
-    r = simulate_fmu(str(fmu_path("EpsPlant", version)), validate=True, stop_time=0.1,
-                     step_size=1e-3, start_values={"rackLoad": 2})
+    r = simulate_fmu(str(fmu_path(model, version)), validate=True, stop_time=0.1, step_size=1e-3)
     assert len(r) > 10
     assert r["time"][-1] == pytest.approx(0.1)
+    for name in r.dtype.names:
+        assert np.all(np.isfinite(r[name].astype(float))), name

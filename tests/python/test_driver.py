@@ -1,0 +1,72 @@
+"""The Driver FMU: the sine reference and the arm impedance, and a CSV table reference
+(including a malformed one)."""
+
+import math
+
+import pytest
+
+from eps import Slave
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_sine_reference_and_impedance(version):
+    d = Slave("Driver", version)
+    try:
+        d.init()
+        for k in range(301):
+            t = k * 1e-2
+            d.set(steeringWheelAngle=0.1, steeringWheelSpeed=-0.2)
+            td, ref, rate = d.get("driverTorque", "steeringWheelAngleReference", "steeringWheelSpeedReference")
+            want = 3 * math.pi * math.sin(2 * math.pi * t / 12)
+            assert ref == pytest.approx(want, abs=1e-12)
+            assert rate == pytest.approx(3 * math.pi * 2 * math.pi / 12 * math.cos(2 * math.pi * t / 12), abs=1e-12)
+            assert td == pytest.approx(300 * (ref - 0.1) + 4 * (rate + 0.2), abs=1e-9)
+            d.step(1e-2)
+    finally:
+        d.close()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_table_reference(tmp_path, version):
+    path = tmp_path / "reference.csv"
+    path.write_text("time, angle\n0, 0\n2, 4\n4, 4\n")
+    d = Slave("Driver", version)
+    try:
+        init = dict(referenceProfile=2)
+        if version == 2:
+            d.fmu.setupExperiment(startTime=0)
+            d.fmu.enterInitializationMode()
+        else:
+            d.fmu.enterInitializationMode(startTime=0)
+        d.set(**init)
+        d.fmu.setString([d.vr("referenceTable")], [str(path)])
+        d.fmu.exitInitializationMode()
+        d.initialized = True
+        seen = []
+        for k in range(6):
+            seen.append(tuple(d.get("steeringWheelAngleReference", "steeringWheelSpeedReference")))
+            d.step(1.0)
+        assert seen == [(0, 2), (2, 2), (4, 0), (4, 0), (4, 0), (4, 0)]
+    finally:
+        d.close()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_malformed_table_fails_initialisation(tmp_path, capsys, version):
+    path = tmp_path / "bad.csv"
+    path.write_text("0, 0\n1, one\n")
+    d = Slave("Driver", version, instance_name="badtable")
+    try:
+        if version == 2:
+            d.fmu.setupExperiment(startTime=0)
+            d.fmu.enterInitializationMode()
+        else:
+            d.fmu.enterInitializationMode(startTime=0)
+        d.set(referenceProfile=2)
+        d.fmu.setString([d.vr("referenceTable")], [str(path)])
+        with pytest.raises(Exception):
+            d.fmu.exitInitializationMode()
+        log = capsys.readouterr().out
+        assert "bad.csv, line 2" in log and "'1, one'" in log, log
+    finally:
+        d.fmu.freeInstance()
