@@ -556,3 +556,40 @@ fn resource_locations_of_all_forms_are_accepted() {
         }
     }
 }
+
+#[test]
+fn reset_starts_over_with_the_start_values() {
+    let (b, u) = fmi2(MODEL);
+    let c = inst2(&b, &u, "reset2");
+    let ins = [vr("driverTorque"), vr("columnInertia")];
+    let out = vr("steeringWheelAngle");
+    let run = |jc: Option<f64>| {
+        let mut y = 0.0;
+        // SAFETY: live instance; arrays of matching length.
+        unsafe {
+            assert_eq!(b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(b.fmi2EnterInitializationMode(c), OK);
+            if let Some(jc) = jc {
+                assert_eq!(b.fmi2SetReal(c, &ins[1], 1, &jc), OK);
+            }
+            assert_eq!(b.fmi2ExitInitializationMode(c), OK);
+            for k in 0..500 {
+                assert_eq!(b.fmi2SetReal(c, &ins[0], 1, &1.0), OK);
+                assert_eq!(b.fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), OK);
+            }
+            assert_eq!(b.fmi2GetReal(c, &out, 1, &mut y), OK);
+            assert_eq!(b.fmi2Reset(c), OK);
+        }
+        y
+    };
+    let first = run(None);
+    let heavier = run(Some(0.08));
+    let again = run(None);
+    assert_eq!(
+        first, again,
+        "reset must restore the start values, not keep columnInertia = 0.08"
+    );
+    assert_ne!(first, heavier);
+    // SAFETY: freed once.
+    unsafe { b.fmi2FreeInstance(c) };
+}
