@@ -66,29 +66,37 @@ unsafe extern "C" fn quiet_log3(
     n.set(n.get() + 1);
 }
 
-#[test]
-fn fmi3_step_loop_does_not_allocate() {
-    let m = model_type("EpsPlant").unwrap();
+/// A co-simulation instance of `model` (resources from the source tree) whose messages
+/// are counted in `messages`, which must outlive it.
+fn instantiate3(model: &str, messages: &Cell<usize>) -> *mut std::ffi::c_void {
+    let m = model_type(model).unwrap();
     let tok = std::ffi::CString::new(token(m, Version::Fmi3)).unwrap();
-    let messages = Cell::new(0usize);
-    // SAFETY: valid strings; `messages` outlives the instance.
+    let res = std::ffi::CString::new(concat!(env!("CARGO_MANIFEST_DIR"), "/resources")).unwrap();
+    // SAFETY: valid strings, copied by the FMU; `messages` outlives the instance.
     let c = unsafe {
         fmi3InstantiateCoSimulation(
-            c"noalloc3".as_ptr(),
+            c"noalloc".as_ptr(),
             tok.as_ptr(),
-            null(),
+            res.as_ptr(),
             false,
             true,
             false,
             false,
             null(),
             0,
-            &messages as *const Cell<usize> as *mut _,
+            messages as *const Cell<usize> as *mut _,
             Some(quiet_log3),
             None,
         )
     };
-    assert!(!c.is_null());
+    assert!(!c.is_null(), "{model}");
+    c
+}
+
+#[test]
+fn fmi3_step_loop_does_not_allocate() {
+    let messages = Cell::new(0usize);
+    let c = instantiate3("EpsPlant", &messages);
     let ins = [vr("driverTorque"), vr("assistCurrent"), vr("loadCurrent")];
     let outs = [
         vr("steeringWheelAngle"),
@@ -182,27 +190,8 @@ fn fmi2_step_loop_does_not_allocate() {
 fn front_assembly_step_loop_does_not_allocate() {
     let m = model_type("FrontAssembly").unwrap();
     let vr = |n: &str| m.var_index(n).unwrap() as u32;
-    let tok = std::ffi::CString::new(token(m, Version::Fmi3)).unwrap();
-    let res = std::ffi::CString::new(concat!(env!("CARGO_MANIFEST_DIR"), "/resources")).unwrap();
     let messages = Cell::new(0usize);
-    // SAFETY: valid strings; `messages` outlives the instance.
-    let c = unsafe {
-        fmi3InstantiateCoSimulation(
-            c"noalloc_fa".as_ptr(),
-            tok.as_ptr(),
-            res.as_ptr(),
-            false,
-            true,
-            false,
-            false,
-            null(),
-            0,
-            &messages as *const Cell<usize> as *mut _,
-            Some(quiet_log3),
-            None,
-        )
-    };
-    assert!(!c.is_null());
+    let c = instantiate3("FrontAssembly", &messages);
     let ins = [
         vr("rackPosition"),
         vr("rackSpeed"),
@@ -261,28 +250,9 @@ fn front_assembly_step_loop_does_not_allocate() {
 #[test]
 fn every_model_steps_without_allocating() {
     use eps_testbed::models::{Causality, MODEL_TYPES, VarType};
-    let res = std::ffi::CString::new(concat!(env!("CARGO_MANIFEST_DIR"), "/resources")).unwrap();
     for m in MODEL_TYPES {
-        let tok = std::ffi::CString::new(token(m, Version::Fmi3)).unwrap();
         let messages = Cell::new(0usize);
-        // SAFETY: valid strings; `messages` outlives the instance.
-        let c = unsafe {
-            fmi3InstantiateCoSimulation(
-                c"noalloc_all".as_ptr(),
-                tok.as_ptr(),
-                res.as_ptr(),
-                false,
-                true,
-                false,
-                false,
-                null(),
-                0,
-                &messages as *const Cell<usize> as *mut _,
-                Some(quiet_log3),
-                None,
-            )
-        };
-        assert!(!c.is_null(), "{}", m.name);
+        let c = instantiate3(m.name, &messages);
         let real = |causality| {
             m.variables
                 .iter()

@@ -1,7 +1,7 @@
 //! Logging through the importer's callback, without heap allocation (messages are
 //! formatted into a stack buffer, so models may log from `doStep`).
 
-use std::ffi::{CStr, c_char, c_void};
+use std::ffi::{CStr, c_char};
 use std::fmt::{self, Write};
 
 use fmi_sys::fmi2::{fmi2CallbackLogger, fmi2ComponentEnvironment};
@@ -190,9 +190,6 @@ pub unsafe fn opt_str<'a>(p: *const c_char) -> Option<&'a str> {
         unsafe { CStr::from_ptr(p) }.to_str().ok()
     }
 }
-
-/// An opaque pointer for the importer environment (unused but kept for symmetry).
-pub type Env = *mut c_void;
 
 #[cfg(test)]
 mod tests {

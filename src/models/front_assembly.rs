@@ -23,7 +23,7 @@
 //! there is no internal step parameter.
 
 use super::front_geometry::{HardPoints, Pose, Side, V3};
-use super::tire::{Compiled, Pac2002, TireFile};
+use super::tire::{Pac2002, TireFile};
 use super::units::*;
 use super::{Config, Log, Model, ModelType, Severity, StepError, Var};
 
@@ -172,7 +172,6 @@ struct Eval {
 
 pub struct FrontAssembly {
     sides: [Side; 2],
-    tyre: Compiled,
     tyre_model: Pac2002,
     parking: Parking,
     lf: f64,
@@ -205,7 +204,6 @@ impl FrontAssembly {
             strut_top: p3(Vr::StrutTopX, Vr::StrutTopY, Vr::StrutTopZ),
             tie_rod_outer: p3(Vr::TieRodOuterX, Vr::TieRodOuterY, Vr::TieRodOuterZ),
             tie_rod_inner: p3(Vr::TieRodInnerX, Vr::TieRodInnerY, Vr::TieRodInnerZ),
-            wheel_centre: V3::zeros(),
             contact_point: p3(Vr::ContactPointX, Vr::ContactPointY, Vr::ContactPointZ),
         };
         let sides = [
@@ -233,7 +231,6 @@ impl FrontAssembly {
         }
         let mut fa = FrontAssembly {
             sides,
-            tyre: tyre_model.tire.clone(),
             tyre_model,
             parking,
             lf: v[Vr::FrontAxleDistance as usize],
@@ -277,7 +274,7 @@ impl FrontAssembly {
         let vy = v[Vr::LateralSpeed as usize];
         let r = v[Vr::YawRate as usize];
         let mu_road = v[Vr::RoadFriction as usize];
-        let tyre = self.tyre.with_friction_scale(mu_road);
+        let tyre = self.tyre_model.tire.with_friction_scale(mu_road);
         let m = &self.tyre_model;
         let fz_in = [
             v[Vr::WheelLoadFrontLeft as usize],
@@ -507,18 +504,6 @@ impl Model for FrontAssembly {
     fn state_len(&self) -> usize {
         5
     }
-}
-
-/// Static gain of the standstill model at ur = 0 once the bore torque has saturated:
-/// `Σ |∂δ_i/∂ur|·(e_i·k)·Mmax + Fc` (for tests and documentation).
-pub fn standstill_half_width(fa: &FrontAssembly, fz: f64) -> f64 {
-    let p = &fa.parking;
-    let mmax = (2.0 / 3.0) * p.mu * fz * p.patch_radius;
-    fa.sides
-        .iter()
-        .map(|s| s.pose(0.0).unwrap().gear_ratio.abs() * s.e.z * mmax)
-        .sum::<f64>()
-        + p.rack_friction
 }
 
 #[cfg(test)]

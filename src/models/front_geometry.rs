@@ -22,7 +22,6 @@ pub struct HardPoints {
     pub tie_rod_outer: V3,
     /// W0: tie-rod inner point at ur = 0.
     pub tie_rod_inner: V3,
-    pub wheel_centre: V3,
     pub contact_point: V3,
 }
 
@@ -34,7 +33,6 @@ impl HardPoints {
             strut_top: V3::new(-0.0399, 0.5468, 0.88),
             tie_rod_outer: V3::new(-0.1295, 0.6735, 0.25),
             tie_rod_inner: V3::new(-0.1295, 0.36, 0.25),
-            wheel_centre: V3::new(0.0, 0.76, 0.31),
             contact_point: V3::new(0.0, 0.76, 0.0),
         }
     }

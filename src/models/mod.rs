@@ -362,10 +362,6 @@ pub struct Config<'a> {
 }
 
 impl Config<'_> {
-    pub fn real(&self, vr: usize) -> f64 {
-        self.values[vr]
-    }
-
     /// A file named by a parameter: absolute, or relative to the FMU's resources folder.
     pub fn resource_path(
         &self,

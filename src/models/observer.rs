@@ -245,22 +245,6 @@ impl Observer {
         Ok(obs)
     }
 
-    pub fn a_tilde_poles(v: &[f64]) -> Vec<(f64, f64)> {
-        let params = Params::from_named(&MODEL_TYPE, v);
-        let (a, _, _) = params.matrices_eq20();
-        let g = |vr: Vr| v[vr as usize];
-        let l = decoupling_gain(
-            &a,
-            [g(Vr::ColumnPole1), g(Vr::ColumnPole2)],
-            [g(Vr::RackPole1), g(Vr::RackPole2)],
-        );
-        (a - l * c_matrix())
-            .complex_eigenvalues()
-            .iter()
-            .map(|c| (c.re, c.im))
-            .collect()
-    }
-
     fn reconstruct(&mut self) {
         let omega = Vec4::new(
             self.diff[0].v[0],
@@ -373,11 +357,14 @@ mod tests {
     #[test]
     fn gain_places_the_poles() {
         let v = MODEL_TYPE.start_values();
-        let mut poles: Vec<f64> = Observer::a_tilde_poles(&v)
+        let obs = Observer::new(&v).unwrap();
+        let (a, _, _) = Params::defaults().matrices_eq20();
+        let mut poles: Vec<f64> = (a - obs.gain * c_matrix())
+            .complex_eigenvalues()
             .iter()
-            .map(|&(re, im)| {
-                assert!(im.abs() < 1e-9);
-                re
+            .map(|c| {
+                assert!(c.im.abs() < 1e-9);
+                c.re
             })
             .collect();
         poles.sort_by(|a, b| a.partial_cmp(b).unwrap());
