@@ -3,7 +3,9 @@
 //!
 //! * [`models`]: the blocks as plain safe Rust.
 //! * [`fmi`]: the FMI export layer, written once for all models (the only `unsafe` code).
+//! * [`rig`]: the physical rig's frames and transports, used by the `HardwareAdapter`.
 #![deny(clippy::undocumented_unsafe_blocks)]
 
 pub mod fmi;
 pub mod models;
+pub mod rig;

@@ -222,6 +222,8 @@ impl Instance {
     fn build_model(&mut self) -> Result<(), Status> {
         // models may read the start time from the independent variable
         self.values[0] = self.time;
+        // release what the old model holds (a socket, say) before the new one opens it
+        self.model = None;
         match (self.model_type.create)(&self.config()) {
             Ok(m) => {
                 self.model = Some(m);
@@ -531,8 +533,15 @@ impl Instance {
         if let Err(s) = self.require(func, &[Phase::Step, Phase::Initialization]) {
             return s;
         }
+        let mut log = StepLog {
+            logger: &self.logger,
+            worst: Status::Ok,
+        };
+        if let Some(m) = self.model.as_mut() {
+            m.terminate(&mut log);
+        }
         self.phase = Phase::Terminated;
-        Status::Ok
+        log.worst.min(Status::Warning)
     }
 
     pub fn reset(&mut self, func: &str) -> Status {

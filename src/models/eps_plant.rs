@@ -58,6 +58,15 @@ pub static INTEGRATION_METHOD: EnumType = EnumType {
     ],
 };
 
+/// Load-side transmission, shared with the HardwareAdapter (rack position from the
+/// load-motor encoder).
+pub const BELT_RATIO: Var =
+    Var::parameter("beltRatio", 3.0, "Belt reduction ratio Nl (θl = Nl θs)").range(0.1, 100.0);
+pub const SCREW_LEAD: Var = Var::parameter("screwLead", 0.005, "Ball-screw lead p")
+    .unit(&M_PER_REV)
+    .display("mm/rev")
+    .range(1e-4, 0.1);
+
 pub const RACK_LOAD_MOTOR: i64 = 1;
 pub const RACK_LOAD_EXTERNAL: i64 = 2;
 pub const METHOD_ZOH: i64 = 1;
@@ -154,8 +163,8 @@ crate::declare_variables! {
     LoadMotorDamping = Var::parameter("loadMotorDamping", 1e-3, "Load motor viscous damping βl").unit(&N_M_S_PER_RAD).range(0.0, 10.0),
     ScrewInertia = Var::parameter("screwInertia", 1.5e-4, "Ball-screw inertia Js").unit(&KG_M2).range(0.0, 1.0),
     ScrewDamping = Var::parameter("screwDamping", 1e-3, "Ball-screw viscous damping βs").unit(&N_M_S_PER_RAD).range(0.0, 10.0),
-    BeltRatio = Var::parameter("beltRatio", 3.0, "Belt reduction ratio Nl (θl = Nl θs)").range(0.1, 100.0),
-    ScrewLead = Var::parameter("screwLead", 0.005, "Ball-screw lead p").unit(&M_PER_REV).display("mm/rev").range(1e-4, 0.1),
+    BeltRatio = BELT_RATIO,
+    ScrewLead = SCREW_LEAD,
     ScrewEfficiency = Var::parameter("screwEfficiency", 0.9, "Ball-screw efficiency η").range(0.1, 1.0),
     LoadMotorTorqueConstant = Var::parameter("loadMotorTorqueConstant", 0.8, "Load motor torque constant kt,l").unit(&N_M_PER_A).range(0.0, 100.0),
     RackTravelLimit = Var::parameter("rackTravelLimit", 0.08, "Rack end stop: |rackPosition| beyond this raises rackEndStopReached and a warning").unit(&M).display("mm").range(1e-3, 1.0),

@@ -13,6 +13,7 @@ pub mod driver;
 pub mod eps_plant;
 pub mod front_assembly;
 pub mod front_geometry;
+pub mod hardware_adapter;
 pub mod load_controller;
 pub mod observer;
 pub mod tire;
@@ -27,6 +28,7 @@ pub static MODEL_TYPES: &[&ModelType] = &[
     &observer::MODEL_TYPE,
     &load_controller::MODEL_TYPE,
     &driver::MODEL_TYPE,
+    &hardware_adapter::MODEL_TYPE,
 ];
 
 /// Looks a model up by its FMI model identifier.
@@ -231,6 +233,40 @@ impl Var {
         .start(start as f64)
     }
 
+    /// An integer parameter, fixed after initialisation.
+    pub const fn int_parameter(name: &'static str, start: i32, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            VarType::Integer,
+            description,
+        )
+        .start(start as f64)
+    }
+
+    /// A boolean parameter, fixed after initialisation.
+    pub const fn bool_parameter(name: &'static str, start: bool, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            VarType::Boolean,
+            description,
+        )
+        .start(if start { 1.0 } else { 0.0 })
+    }
+
+    pub const fn int_output(name: &'static str, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::Output,
+            Variability::Discrete,
+            VarType::Integer,
+            description,
+        )
+    }
+
     pub const fn input(name: &'static str, start: f64, description: &'static str) -> Var {
         Var::base(
             name,
@@ -405,6 +441,9 @@ pub trait Model: Send {
 
     /// Number of values `save_state` writes.
     fn state_len(&self) -> usize;
+
+    /// The simulation ends (fmi2Terminate / fmi3Terminate): put hardware in a safe state.
+    fn terminate(&mut self, _log: &mut dyn Log) {}
 }
 
 /// A model as the FMI layer and the packaging see it.

@@ -87,3 +87,4 @@ pub static RAD_PER_M: Unit = unit(
 pub static PER_S: Unit = unit("1/s", [0, 0, -1, 0, 0, 0, 0, 0], &[]);
 pub static RAD_PER_S4: Unit = unit("rad/s4", [0, 0, -4, 0, 0, 0, 0, 1], &[]);
 pub static M_PER_S4: Unit = unit("m/s4", [0, 1, -4, 0, 0, 0, 0, 0], &[]);
+pub static HZ: Unit = unit("Hz", [0, 0, -1, 0, 0, 0, 0, 0], &[]);

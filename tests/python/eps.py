@@ -75,8 +75,18 @@ class Slave:
                 (self.fmu.setInteger if self.version == 2 else self.fmu.setInt64)([v.valueReference], [int(value)])
             elif v.type == "Boolean":
                 self.fmu.setBoolean([v.valueReference], [bool(value)])
+            elif v.type in ("Integer", "Int32"):
+                (self.fmu.setInteger if self.version == 2 else self.fmu.setInt32)([v.valueReference], [int(value)])
+            elif v.type == "String":
+                self.fmu.setString([v.valueReference], [str(value)])
             else:
                 raise TypeError(f"{name}: {v.type}")
+
+    def get_int(self, name: str) -> int:
+        v = self.vars[name]
+        if v.type == "Boolean":
+            return int(self.fmu.getBoolean([v.valueReference])[0])
+        return int((self.fmu.getInteger if self.version == 2 else self.fmu.getInt32)([v.valueReference])[0])
 
     def get(self, *names) -> list[float]:
         vrs = [self.vr(n) for n in names]
@@ -90,7 +100,10 @@ class Slave:
 
     def close(self):
         if self.initialized:
-            self.fmu.terminate()
+            try:
+                self.fmu.terminate()
+            except Exception:  # noqa: BLE001 - an instance in Error cannot terminate
+                pass
         self.fmu.freeInstance()
 
 

@@ -17,7 +17,9 @@ HERE = Path(__file__).parent
 
 @pytest.fixture(scope="module")
 def nominal():
-    return parking.run("nominal", 2)
+    """Ideal sensors: the measured signals straight from the plant (the adapter's own
+    runs are in test_hardware_adapter.py)."""
+    return parking.run("nominal", 2, adapter="none")
 
 
 def test_nominal_estimates_and_tracking(nominal):
@@ -53,7 +55,7 @@ def test_torque_angle_hysteresis(nominal):
 
 def test_fmi3_run_is_identical(nominal):
     r2, _ = nominal
-    r3, _ = parking.run("nominal", 3, stop=3.0)
+    r3, _ = parking.run("nominal", 3, stop=3.0, adapter="none")
     n = len(r3["time"])
     for name in ["rackForce", "driverTorque", "rackForceEstimated", "loadCurrentReference"]:
         assert np.array_equal(r2[name][:n], r3[name]), name

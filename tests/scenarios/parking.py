@@ -54,16 +54,56 @@ def plant_parameters(variant: str, nominal: dict[str, float]) -> dict[str, float
     return {}
 
 
+# rack travel per load-motor radian, screwLead / beltRatio / 2π (the defaults), computed
+# as the HardwareAdapter does: the rig measures the rack through the load-motor encoder
+RACK_PER_RADIAN = 0.005 / 3.0 / (2.0 * math.pi)
+ADAPTER_OUT = ["loadCurrent", "assistCurrent", "steeringWheelAngleMeasured", "steeringWheelSpeedMeasured",
+               "rackPositionMeasured", "rackSpeedMeasured", "torsionBarTorqueMeasured",
+               "loadCurrentMeasured", "assistCurrentMeasured"]
+EMULATOR = Path(__file__).resolve().parents[2] / "target" / "release" / "rig-emulator"
+# the rig-emulator's plant trace (truth) under the master's names
+TRACE = ["driverTorque", "steeringWheelAngleReference", "steeringWheelAngle", "steeringWheelSpeed",
+         "rackPosition", "rackSpeed", "torsionBarTorque", "rackForce"]
+
+
+def adapter_parameters(variant: str, ideal: bool, extra: dict | None, seed: int = 1) -> dict:
+    """The simulated adapter's settings: quantisation, delay and current loop as the rig
+    has them, or ideal (no quantisation, no delay, an instantaneous current loop)."""
+    p = {}
+    if ideal:
+        p.update(quantization=False, transportDelay=0, currentLoopBandwidth=1e7)
+    if variant == "noise":
+        p.update(angleNoise=NOISE["angle"], noiseSeed=seed)
+    p.update(extra or {})
+    return p
+
+
 def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float = STOP,
-        scheme: str = "gauss-seidel", driver: dict | None = None):
+        scheme: str = "gauss-seidel", driver: dict | None = None, adapter: str = "simulated",
+        adapter_params: dict | None = None, ideal: bool = False, front: str | None = None,
+        emulator_args: list[str] | None = None, ports: tuple[int, int] = (20000, 20001)):
+    """One run of Case 1. `adapter`: "none" (the measured signals straight from the plant),
+    "simulated" (the HardwareAdapter's in-process rig between the controllers and the plant)
+    or "udp" (the HardwareAdapter over UDP to rig-emulator, which holds plant and driver).
+    `front`: where FrontAssembly reads the rack: "plant" (default with the plant in the
+    master) or "measured" (the adapter's; always so over UDP)."""
     if scheme == "jacobi":
         return run_jacobi(variant, version, stop, driver or {})
+    if adapter not in ("none", "simulated", "udp"):
+        raise ValueError(f"adapter {adapter!r}: allowed none, simulated, udp")
+    front = front or ("measured" if adapter == "udp" else "plant")
+    if adapter == "udp":
+        return run_udp(variant, version, stop, driver or {}, adapter_params or {}, emulator_args or [], ports)
     plant = Slave("EpsPlant", version, instance_name="plant")
     fa = Slave("FrontAssembly", version, instance_name="frontAssembly")
     obs = Slave("Observer", version, instance_name="observer")
     ctl = Slave("LoadController", version, instance_name="loadController")
     drv = Slave("Driver", version, instance_name="driver")
     slaves = [plant, fa, obs, ctl, drv]
+    hw = None
+    if adapter == "simulated":
+        hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter")
+        slaves.append(hw)
     try:
         nominal = dict(zip(UNCERTAIN, [plant.vars[n].start for n in UNCERTAIN]))
         nominal = {k: float(v) for k, v in nominal.items()}
@@ -73,29 +113,50 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
             s.init()
         drv.init(**(driver or {}))
         ctl.init(loadForceGain=gain)
+        if hw:
+            hw.init(**adapter_parameters(variant, ideal, adapter_params, seed))
         rng = np.random.default_rng(seed)
         n = round(stop / H)
         rows = []
         td = fr_ref = 0.0
         est = obs.get(*OBS_OUT)
-        il = 0.0
+        il = ia = 0.0
+        meas = [0.0] * len(ADAPTER_OUT)
         wall = time.perf_counter()
         for k in range(n + 1):
             t = k * H
             y = dict(zip(PLANT_OUT, plant.get(*PLANT_OUT)))
-            theta_m, rack_m = y["steeringWheelAngle"], y["rackPosition"]
-            if variant == "noise":
-                theta_m += NOISE["angle"] * rng.standard_normal()
-                rack_m += NOISE["rack"] * rng.standard_normal()
+            if hw:
+                theta_l, = plant.get("loadMotorAngle")
+                hw.set(steeringWheelAngle=y["steeringWheelAngle"], loadMotorAngle=theta_l,
+                       torsionBarTorque=y["torsionBarTorque"])
+                m = dict(zip(ADAPTER_OUT, hw.get(*ADAPTER_OUT)))
+                theta_m, rack_m = m["steeringWheelAngleMeasured"], m["rackPositionMeasured"]
+            else:
+                # an ideal rack sensor on the rig's load motor, as the adapter converts it
+                theta_l, = plant.get("loadMotorAngle")
+                theta_m, rack_m = y["steeringWheelAngle"], theta_l * RACK_PER_RADIAN
+                if variant == "noise":
+                    theta_m += NOISE["angle"] * rng.standard_normal()
+                    rack_m += NOISE["rack"] * rng.standard_normal()
             if k % SLOW_EVERY == 0:
                 drv.set(steeringWheelAngle=y["steeringWheelAngle"], steeringWheelSpeed=y["steeringWheelSpeed"])
                 td, ref = drv.get("driverTorque", "steeringWheelAngleReference")
-                fa.set(rackPosition=y["rackPosition"], rackSpeed=y["rackSpeed"])
+                if front == "measured":
+                    fa.set(rackPosition=m["rackPositionMeasured"], rackSpeed=m["rackSpeedMeasured"])
+                else:
+                    fa.set(rackPosition=y["rackPosition"], rackSpeed=y["rackSpeed"])
                 fr_ref, = fa.get("rackForceReference")
             if k % OBSERVER_EVERY == 0:
                 est = obs.get(*OBS_OUT)
-            il, = ctl.get("loadCurrentReference")
-            rows.append((t, ref, td, fr_ref, il, *y.values(), *est))
+            il_ref, = ctl.get("loadCurrentReference")
+            if hw:
+                hw.set(loadCurrentReference=il_ref, assistCurrentReference=0.0)
+                meas = hw.get(*ADAPTER_OUT)
+                il, ia = meas[0], meas[1]
+            else:
+                il, ia = il_ref, 0.0
+            rows.append((t, ref, td, fr_ref, il_ref, *y.values(), *est, *meas))
             if k == n:
                 break
             # inputs, then steps
@@ -103,20 +164,132 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
                 drv.step(SLOW_EVERY * H)
                 fa.step(SLOW_EVERY * H)
             if k % OBSERVER_EVERY == 0:
-                obs.set(steeringWheelAngleMeasured=theta_m, rackPositionMeasured=rack_m, assistCurrent=0.0)
+                obs.set(steeringWheelAngleMeasured=theta_m, rackPositionMeasured=rack_m, assistCurrent=ia)
                 obs.step(OBSERVER_EVERY * H)
             ctl.set(rackForceReference=fr_ref, rackForceEstimated=est[5])
             ctl.step(H)
-            plant.set(driverTorque=td, assistCurrent=0.0, loadCurrent=il)
+            if hw:
+                hw.step(H)
+            plant.set(driverTorque=td, assistCurrent=ia, loadCurrent=il)
             plant.step(H)
         wall = time.perf_counter() - wall
     finally:
         for s in slaves:
             s.close()
     names = ["time", "steeringWheelAngleReference", "driverTorque", "rackForceReference",
-             "loadCurrentReference", *PLANT_OUT, *OBS_OUT]
+             "loadCurrentReference", *PLANT_OUT, *OBS_OUT, *ADAPTER_OUT]
     data = np.array(rows, dtype=float)
     return {name: data[:, i] for i, name in enumerate(names)}, wall
+
+
+def start_emulator(args: list[str], ports: tuple[int, int]):
+    """Starts rig-emulator on loopback and waits until it listens."""
+    import subprocess
+
+    if not EMULATOR.exists():
+        raise FileNotFoundError(f"{EMULATOR} is missing: run `cargo build --release --bins` first")
+    cmd = [str(EMULATOR), "--listen", f"127.0.0.1:{ports[0]}", "--adapter", f"127.0.0.1:{ports[1]}",
+           "--idle-exit", "2", *args]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = p.stdout.readline()
+    if "listening" not in line:
+        p.kill()
+        raise RuntimeError(f"rig-emulator did not start: {line}{p.stderr.read()}")
+    return p
+
+
+def read_trace(path: Path) -> dict[str, np.ndarray]:
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return {n: np.asarray(data[n], dtype=float) for n in data.dtype.names}
+
+
+def run_udp(variant: str, version: int, stop: float, driver: dict, adapter_params: dict,
+            emulator_args: list[str], ports: tuple[int, int], out: Path | None = None):
+    """Case 1 with the plant and the driver in rig-emulator: the master runs FrontAssembly,
+    Observer, LoadController and the HardwareAdapter (udp backend, lockstep). The plant's
+    truth for the error figures comes from the emulator's trace."""
+    import tempfile
+
+    if variant != "nominal":
+        raise ValueError("over UDP the emulator holds the nominal plant")
+    tmp = Path(tempfile.mkdtemp(prefix="parking_udp_")) if out is None else out
+    trace_file, record_file = tmp / "emulator_trace.csv", tmp / "emulator_frames.csv"
+    emu_args = ["--trace", str(trace_file), "--record", str(record_file), *emulator_args]
+    for name, value in driver.items():
+        emu_args += ["--driver", f"{name}={value}"]
+    emu = start_emulator(emu_args, ports)
+    fa = Slave("FrontAssembly", version, instance_name="frontAssembly")
+    obs = Slave("Observer", version, instance_name="observer")
+    ctl = Slave("LoadController", version, instance_name="loadController")
+    hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter")
+    slaves = [fa, obs, ctl, hw]
+    # the load PI's feed-forward gain from the plant model the emulator runs (its defaults)
+    model = Slave("EpsPlant", version, instance_name="gain")
+    try:
+        model.init()
+        gain, = model.get("loadForceGain")
+    finally:
+        model.close()
+    try:
+        for s in (fa, obs):
+            s.init()
+        ctl.init(loadForceGain=gain)
+        hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}",
+                **adapter_params)
+        n = round(stop / H)
+        rows = []
+        fr_ref = 0.0
+        est = obs.get(*OBS_OUT)
+        wall = time.perf_counter()
+        for k in range(n + 1):
+            t = k * H
+            meas = hw.get(*ADAPTER_OUT)
+            m = dict(zip(ADAPTER_OUT, meas))
+            if k % SLOW_EVERY == 0:
+                fa.set(rackPosition=m["rackPositionMeasured"], rackSpeed=m["rackSpeedMeasured"])
+                fr_ref, = fa.get("rackForceReference")
+            if k % OBSERVER_EVERY == 0:
+                est = obs.get(*OBS_OUT)
+            il_ref, = ctl.get("loadCurrentReference")
+            rows.append((t, fr_ref, il_ref, *est, *meas))
+            if k == n:
+                break
+            if k % SLOW_EVERY == 0:
+                fa.step(SLOW_EVERY * H)
+            if k % OBSERVER_EVERY == 0:
+                obs.set(steeringWheelAngleMeasured=m["steeringWheelAngleMeasured"],
+                        rackPositionMeasured=m["rackPositionMeasured"], assistCurrent=0.0)
+                obs.step(OBSERVER_EVERY * H)
+            ctl.set(rackForceReference=fr_ref, rackForceEstimated=est[5])
+            ctl.step(H)
+            hw.set(loadCurrentReference=il_ref, assistCurrentReference=0.0)
+            hw.step(H)
+        wall = time.perf_counter() - wall
+        rejected = hw.get_int("framesRejected")
+    finally:
+        for s in slaves:
+            s.close()
+        try:
+            emu.wait(timeout=10)
+        except Exception:  # noqa: BLE001
+            emu.kill()
+    names = ["time", "rackForceReference", "loadCurrentReference", *OBS_OUT, *ADAPTER_OUT]
+    data = np.array(rows, dtype=float)
+    r = {name: data[:, i] for i, name in enumerate(names)}
+    # truth at the master's rows: the plant state at t_k is the trace row of period k-1
+    # (the state after it); the driver torque of row k is the one applied in period k
+    tr = read_trace(trace_file)
+    for name in TRACE:
+        col = tr[name][: n + 1]
+        if name in ("driverTorque", "steeringWheelAngleReference"):
+            r[name] = np.concatenate([col, col[-1:]])[: n + 1]
+        else:
+            r[name] = np.concatenate([[0.0], col[:n]])
+    # the last row's driver torque is that of a period the emulator never ran: drop the row
+    r = {name: v[:n] for name, v in r.items()}
+    r["framesRejected"] = rejected
+    r["emulatorFrames"] = record_file
+    return r, wall
 
 
 def run_jacobi(variant: str, version: int, stop: float, driver: dict):
@@ -280,15 +453,23 @@ def main(argv=None):
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--stop", type=float, default=STOP)
+    ap.add_argument("--adapter", choices=["simulated", "udp", "none"], default="simulated",
+                    help="simulated: HardwareAdapter with its in-process rig (default); udp: over "
+                         "UDP to rig-emulator (plant and driver there); none: ideal sensors")
+    ap.add_argument("--ideal", action="store_true",
+                    help="simulated adapter without quantisation, delay or current-loop lag")
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "parking")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    r, wall = run(args.variant, args.fmi, args.seed, args.stop)
+    r, wall = run(args.variant, args.fmi, args.seed, args.stop, adapter=args.adapter, ideal=args.ideal)
+    r = {k: v for k, v in r.items() if isinstance(v, np.ndarray)}
     write_csv(r, args.out / f"parking_{args.variant}.csv")
     plot(r, args.out, args.variant)
     e = errors(r)
-    print(f"Parking at standstill, {args.variant}, FMI {args.fmi}: {args.stop:g} s simulated in {wall:.2f} s "
-          f"(wall/simulated = {wall / args.stop:.3f})")
+    sensors = {"none": "ideal sensors", "simulated": "simulated rig" + (" (ideal)" if args.ideal else ""),
+               "udp": "rig-emulator over UDP"}[args.adapter]
+    print(f"Parking at standstill, {args.variant}, FMI {args.fmi}, {sensors}: {args.stop:g} s simulated "
+          f"in {wall:.2f} s (wall/simulated = {wall / args.stop:.3f})")
     print(f"{'quantity (after 0.5 s)':32s} {'value':>12s}")
     for k, v in e.items():
         print(f"{k:32s} {v:12.4g}")

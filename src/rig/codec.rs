@@ -1,0 +1,809 @@
+//! The rig's frames as the DBC file describes them (`resources/rig/eps_rig.dbc`): signal
+//! layouts read with `can-dbc` at initialisation, packing and unpacking of physical
+//! values, and the CRC-8/SAE-J1850 checksum. A rig with other ids, positions, scalings or
+//! counters needs an edited DBC file, not other code; the adapter checks that every signal
+//! it needs is there and fits its message.
+
+use std::path::Path;
+
+use can_dbc::{ByteOrder, Dbc, MessageId, NumericValue, ValueType};
+
+use super::{CAN_EFF_FLAG, CAN_ERR_FLAG, CAN_RTR_FLAG, CanFrame, Reject};
+
+/// CRC-8/SAE-J1850: polynomial 0x1D, initial value 0xFF, no reflection, final XOR 0xFF.
+pub fn crc8_j1850(bytes: &[u8]) -> u8 {
+    let mut crc = 0xFFu8;
+    for &b in bytes {
+        crc ^= b;
+        for _ in 0..8 {
+            crc = if crc & 0x80 != 0 {
+                (crc << 1) ^ 0x1D
+            } else {
+                crc << 1
+            };
+        }
+    }
+    crc ^ 0xFF
+}
+
+/// Where one signal sits in its frame and how its raw value scales.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Signal {
+    pub name: &'static str,
+    /// DBC start bit: the least significant bit (Intel) or the most significant (Motorola).
+    pub start: u16,
+    pub size: u8,
+    pub little_endian: bool,
+    pub signed: bool,
+    pub factor: f64,
+    pub offset: f64,
+    /// Physical range from the DBC; not enforced when min = max (the DBC's "no range").
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Signal {
+    /// Bit positions from the least significant bit up, as frame bit numbers (byte·8 + bit).
+    fn bit(&self, i: u8) -> u16 {
+        if self.little_endian {
+            self.start + u16::from(i)
+        } else {
+            // Motorola: from the MSB at `start`, walk towards the LSB in DBC sawtooth order
+            let mut pos = self.start;
+            for _ in 0..(self.size - 1 - i) {
+                pos = if pos.is_multiple_of(8) {
+                    pos + 15
+                } else {
+                    pos - 1
+                };
+            }
+            pos
+        }
+    }
+
+    fn raw_range(&self) -> (i64, i64) {
+        let n = u32::from(self.size);
+        if self.signed {
+            (-(1i64 << (n - 1)), (1i64 << (n - 1)) - 1)
+        } else if n == 64 {
+            (0, i64::MAX)
+        } else {
+            (0, (1i64 << n) - 1)
+        }
+    }
+
+    pub fn insert_raw(&self, data: &mut [u8; 8], raw: i64) {
+        for i in 0..self.size {
+            let p = self.bit(i);
+            let (byte, bit) = (usize::from(p / 8), p % 8);
+            if (raw >> i) & 1 == 1 {
+                data[byte] |= 1 << bit;
+            } else {
+                data[byte] &= !(1 << bit);
+            }
+        }
+    }
+
+    pub fn extract_raw(&self, data: &[u8; 8]) -> i64 {
+        let mut raw: u64 = 0;
+        for i in 0..self.size {
+            let p = self.bit(i);
+            let (byte, bit) = (usize::from(p / 8), p % 8);
+            raw |= u64::from((data[byte] >> bit) & 1) << i;
+        }
+        if self.signed && self.size < 64 && raw >> (self.size - 1) & 1 == 1 {
+            (raw | (u64::MAX << self.size)) as i64
+        } else {
+            raw as i64
+        }
+    }
+
+    /// Writes a physical value, rounded to the signal's resolution and limited to its
+    /// range; returns true when the value had to be limited.
+    pub fn encode(&self, data: &mut [u8; 8], value: f64) -> bool {
+        let mut v = value;
+        let mut clipped = false;
+        if self.min < self.max && (v < self.min || v > self.max) {
+            v = v.clamp(self.min, self.max);
+            clipped = true;
+        }
+        let (lo, hi) = self.raw_range();
+        let r = ((v - self.offset) / self.factor).round();
+        let raw = if r < lo as f64 {
+            clipped = true;
+            lo
+        } else if r > hi as f64 {
+            clipped = true;
+            hi
+        } else {
+            r as i64
+        };
+        self.insert_raw(data, raw);
+        clipped
+    }
+
+    pub fn decode(&self, data: &[u8; 8]) -> f64 {
+        self.extract_raw(data) as f64 * self.factor + self.offset
+    }
+
+    /// The physical value a frame carries for `value` (rounding and limits applied).
+    pub fn quantize(&self, value: f64) -> f64 {
+        let mut d = [0u8; 8];
+        self.encode(&mut d, value);
+        self.decode(&d)
+    }
+}
+
+/// A message of the DBC: its name, CAN id (with the extended flag as in `<linux/can.h>`)
+/// and size in bytes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Message {
+    pub name: &'static str,
+    pub id: u32,
+    pub size: u8,
+    pub checksum: Signal,
+    pub counter: Signal,
+}
+
+impl Message {
+    fn seal(&self, data: &mut [u8; 8]) {
+        let crc = self.crc(data);
+        self.checksum.insert_raw(data, i64::from(crc));
+    }
+
+    /// CRC over every byte of the message but the checksum's own.
+    fn crc(&self, data: &[u8; 8]) -> u8 {
+        let skip = usize::from(self.checksum.start / 8);
+        let mut buf = [0u8; 8];
+        let mut n = 0;
+        for (i, &b) in data[..usize::from(self.size)].iter().enumerate() {
+            if i != skip {
+                buf[n] = b;
+                n += 1;
+            }
+        }
+        crc8_j1850(&buf[..n])
+    }
+
+    /// Checks length and checksum of a received frame of this message.
+    fn check(&self, f: &CanFrame) -> Result<(), Reject> {
+        if f.len != self.size {
+            return Err(Reject::WrongLength);
+        }
+        if self.checksum.extract_raw(&f.data) != i64::from(self.crc(&f.data)) {
+            return Err(Reject::WrongChecksum);
+        }
+        Ok(())
+    }
+
+    fn frame(&self, data: [u8; 8]) -> CanFrame {
+        CanFrame {
+            id: self.id,
+            len: self.size,
+            data,
+        }
+    }
+}
+
+/// `RigCommand`, adapter → rig.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// Load-motor current reference [A].
+    pub load_current: f64,
+    /// Assist-motor current reference [A].
+    pub assist_current: f64,
+    pub enable: bool,
+    pub counter: u8,
+}
+
+/// `RigEncoders`, rig → adapter: encoder counts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Encoders {
+    pub column: f64,
+    pub load_motor: f64,
+    pub counter: u8,
+    pub fault: bool,
+}
+
+/// `RigAnalog`, rig → adapter: torque sensor [N·m] and the drives' currents [A].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Analog {
+    pub torque: f64,
+    pub load_current: f64,
+    pub assist_current: f64,
+    pub counter: u8,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Answer {
+    Encoders(Encoders),
+    Analog(Analog),
+}
+
+/// The three frames of the rig with the signals the adapter uses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigCodec {
+    pub command: Message,
+    pub load_command: Signal,
+    pub assist_command: Signal,
+    pub enable: Signal,
+    pub encoders: Message,
+    pub column_count: Signal,
+    pub load_motor_count: Signal,
+    pub fault: Signal,
+    pub analog: Message,
+    pub torque: Signal,
+    pub load_measured: Signal,
+    pub assist_measured: Signal,
+}
+
+const COMMAND: (&str, &[&str]) = (
+    "RigCommand",
+    &[
+        "LoadCurrentCommand",
+        "AssistCurrentCommand",
+        "Enable",
+        "Counter",
+        "Checksum",
+    ],
+);
+const ENCODERS: (&str, &[&str]) = (
+    "RigEncoders",
+    &[
+        "ColumnEncoderCount",
+        "LoadMotorEncoderCount",
+        "Counter",
+        "Fault",
+        "Checksum",
+    ],
+);
+const ANALOG: (&str, &[&str]) = (
+    "RigAnalog",
+    &[
+        "TorqueSensor",
+        "LoadCurrentMeasured",
+        "AssistCurrentMeasured",
+        "Counter",
+        "Checksum",
+    ],
+);
+
+fn number(v: &NumericValue) -> f64 {
+    match *v {
+        NumericValue::Uint(u) => u as f64,
+        NumericValue::Int(i) => i as f64,
+        NumericValue::Double(d) => d,
+    }
+}
+
+struct Reader<'a> {
+    file: &'a str,
+    dbc: Dbc,
+}
+
+impl Reader<'_> {
+    fn message(&self, (name, signals): (&'static str, &[&'static str])) -> Result<Message, String> {
+        let m = self
+            .dbc
+            .messages
+            .iter()
+            .find(|m| m.name == name)
+            .ok_or_else(|| {
+                format!(
+                    "DBC file {}: no message {name}; the adapter needs RigCommand, RigEncoders and RigAnalog",
+                    self.file
+                )
+            })?;
+        if m.size == 0 || m.size > 8 {
+            return Err(format!(
+                "DBC file {}: message {name} has {} bytes; a CAN 2.0 frame has 1 to 8",
+                self.file, m.size
+            ));
+        }
+        for s in signals {
+            if !m.signals.iter().any(|x| x.name == *s) {
+                return Err(format!(
+                    "DBC file {}: message {name} has no signal {s}; the adapter needs {}",
+                    self.file,
+                    signals.join(", ")
+                ));
+            }
+        }
+        let id = match m.id {
+            MessageId::Standard(id) => u32::from(id),
+            MessageId::Extended(id) => id | CAN_EFF_FLAG,
+        };
+        let checksum = self.signal(name, "Checksum")?;
+        if checksum.size != 8 || !checksum.little_endian || checksum.start % 8 != 0 {
+            return Err(format!(
+                "DBC file {}: {name}.Checksum must be one whole byte (8 bits, Intel, byte-aligned)",
+                self.file
+            ));
+        }
+        let counter = self.signal(name, "Counter")?;
+        if counter.signed || counter.size > 8 || counter.factor != 1.0 || counter.offset != 0.0 {
+            return Err(format!(
+                "DBC file {}: {name}.Counter must be an unsigned integer of at most 8 bits with factor 1, offset 0",
+                self.file
+            ));
+        }
+        Ok(Message {
+            name,
+            id,
+            size: m.size as u8,
+            checksum,
+            counter,
+        })
+    }
+
+    fn signal(&self, message: &'static str, name: &'static str) -> Result<Signal, String> {
+        let m = self
+            .dbc
+            .messages
+            .iter()
+            .find(|m| m.name == message)
+            .expect("message checked");
+        let s = m
+            .signals
+            .iter()
+            .find(|s| s.name == name)
+            .expect("signal checked");
+        let bad = |why: &str| format!("DBC file {}: signal {message}.{name}: {why}", self.file);
+        if s.size == 0 || s.size > 64 {
+            return Err(bad(&format!("size {} bits; allowed 1 to 64", s.size)));
+        }
+        if !(s.factor.is_finite() && s.factor != 0.0 && s.offset.is_finite()) {
+            return Err(bad(&format!(
+                "factor {} and offset {} must be finite, factor not 0",
+                s.factor, s.offset
+            )));
+        }
+        let sig = Signal {
+            name,
+            start: s.start_bit as u16,
+            size: s.size as u8,
+            little_endian: s.byte_order == ByteOrder::LittleEndian,
+            signed: s.value_type == ValueType::Signed,
+            factor: s.factor,
+            offset: s.offset,
+            min: number(&s.min),
+            max: number(&s.max),
+        };
+        let bits = 8 * m.size as u16;
+        if s.start_bit >= u64::from(bits) || (0..sig.size).any(|i| sig.bit(i) >= bits) {
+            return Err(bad(&format!(
+                "start bit {} and size {} do not fit the {}-byte message",
+                s.start_bit, s.size, m.size
+            )));
+        }
+        Ok(sig)
+    }
+}
+
+impl RigCodec {
+    /// Reads the DBC text; `file` names it in messages.
+    pub fn from_dbc(file: &str, text: &str) -> Result<RigCodec, String> {
+        let dbc = Dbc::try_from(text).map_err(|e| format!("DBC file {file}: {e}"))?;
+        let r = Reader { file, dbc };
+        let command = r.message(COMMAND)?;
+        let encoders = r.message(ENCODERS)?;
+        let analog = r.message(ANALOG)?;
+        let codec = RigCodec {
+            load_command: r.signal("RigCommand", "LoadCurrentCommand")?,
+            assist_command: r.signal("RigCommand", "AssistCurrentCommand")?,
+            enable: r.signal("RigCommand", "Enable")?,
+            column_count: r.signal("RigEncoders", "ColumnEncoderCount")?,
+            load_motor_count: r.signal("RigEncoders", "LoadMotorEncoderCount")?,
+            fault: r.signal("RigEncoders", "Fault")?,
+            torque: r.signal("RigAnalog", "TorqueSensor")?,
+            load_measured: r.signal("RigAnalog", "LoadCurrentMeasured")?,
+            assist_measured: r.signal("RigAnalog", "AssistCurrentMeasured")?,
+            command,
+            encoders,
+            analog,
+        };
+        let ids = [codec.command.id, codec.encoders.id, codec.analog.id];
+        if ids[0] == ids[1] || ids[0] == ids[2] || ids[1] == ids[2] {
+            return Err(format!(
+                "DBC file {file}: RigCommand, RigEncoders and RigAnalog need distinct ids, found {ids:#x?}"
+            ));
+        }
+        if codec.command.counter.size != codec.encoders.counter.size
+            || codec.command.counter.size != codec.analog.counter.size
+        {
+            return Err(format!(
+                "DBC file {file}: the Counter signals of the three messages must have the same size"
+            ));
+        }
+        Ok(codec)
+    }
+
+    /// Reads and checks a DBC file.
+    pub fn load(path: &Path) -> Result<RigCodec, String> {
+        let name = path.display().to_string();
+        let bytes =
+            std::fs::read(path).map_err(|e| format!("DBC file {name}: cannot read: {e}"))?;
+        // DBC files are often Windows-1252; the rig's is ASCII. Refuse anything else.
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|e| format!("DBC file {name}: not UTF-8/ASCII text: {e}"))?;
+        RigCodec::from_dbc(&name, text)
+    }
+
+    /// Counters run modulo this (16 for the rig's 4-bit counters).
+    pub fn counter_modulus(&self) -> u64 {
+        1u64 << self.command.counter.size
+    }
+
+    /// Packs a command; returns true when a current had to be limited to the frame's range.
+    pub fn encode_command(&self, c: &Command) -> (CanFrame, bool) {
+        let mut d = [0u8; 8];
+        let a = self.load_command.encode(&mut d, c.load_current);
+        let b = self.assist_command.encode(&mut d, c.assist_current);
+        self.enable.insert_raw(&mut d, i64::from(c.enable));
+        self.command
+            .counter
+            .insert_raw(&mut d, i64::from(c.counter));
+        self.command.seal(&mut d);
+        (self.command.frame(d), a || b)
+    }
+
+    /// The rig's side: unpacks a command.
+    pub fn decode_command(&self, f: &CanFrame) -> Result<Command, Reject> {
+        if f.id != self.command.id {
+            return Err(Reject::UnknownId);
+        }
+        self.command.check(f)?;
+        Ok(Command {
+            load_current: self.load_command.decode(&f.data),
+            assist_current: self.assist_command.decode(&f.data),
+            enable: self.enable.extract_raw(&f.data) != 0,
+            counter: self.command.counter.extract_raw(&f.data) as u8,
+        })
+    }
+
+    pub fn encode_encoders(&self, e: &Encoders) -> CanFrame {
+        let mut d = [0u8; 8];
+        self.column_count.encode(&mut d, e.column);
+        self.load_motor_count.encode(&mut d, e.load_motor);
+        self.fault.insert_raw(&mut d, i64::from(e.fault));
+        self.encoders
+            .counter
+            .insert_raw(&mut d, i64::from(e.counter));
+        self.encoders.seal(&mut d);
+        self.encoders.frame(d)
+    }
+
+    pub fn encode_analog(&self, a: &Analog) -> CanFrame {
+        let mut d = [0u8; 8];
+        self.torque.encode(&mut d, a.torque);
+        self.load_measured.encode(&mut d, a.load_current);
+        self.assist_measured.encode(&mut d, a.assist_current);
+        self.analog.counter.insert_raw(&mut d, i64::from(a.counter));
+        self.analog.seal(&mut d);
+        self.analog.frame(d)
+    }
+
+    /// The adapter's side: unpacks an answer of the rig, checking id, length and checksum
+    /// (the counter is the caller's to judge).
+    pub fn decode_answer(&self, f: &CanFrame) -> Result<Answer, Reject> {
+        if f.id & (CAN_RTR_FLAG | CAN_ERR_FLAG) != 0 {
+            return Err(Reject::UnknownId);
+        }
+        if f.id == self.encoders.id {
+            self.encoders.check(f)?;
+            Ok(Answer::Encoders(Encoders {
+                column: self.column_count.decode(&f.data),
+                load_motor: self.load_motor_count.decode(&f.data),
+                counter: self.encoders.counter.extract_raw(&f.data) as u8,
+                fault: self.fault.extract_raw(&f.data) != 0,
+            }))
+        } else if f.id == self.analog.id {
+            self.analog.check(f)?;
+            Ok(Answer::Analog(Analog {
+                torque: self.torque.decode(&f.data),
+                load_current: self.load_measured.decode(&f.data),
+                assist_current: self.assist_measured.decode(&f.data),
+                counter: self.analog.counter.extract_raw(&f.data) as u8,
+            }))
+        } else {
+            Err(Reject::UnknownId)
+        }
+    }
+}
+
+/// The rig's DBC as shipped in the FMU's resources.
+pub const RIG_DBC: &str = include_str!("../../resources/rig/eps_rig.dbc");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn codec() -> RigCodec {
+        RigCodec::from_dbc("eps_rig.dbc", RIG_DBC).unwrap()
+    }
+
+    fn hex(f: &CanFrame) -> String {
+        f.payload()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    #[test]
+    fn crc_check_value() {
+        assert_eq!(crc8_j1850(b"123456789"), 0x4B);
+        assert_eq!(crc8_j1850(&[]), 0x00);
+    }
+
+    /// A bit-by-bit CRC written from the polynomial's definition, as an independent check
+    /// of the table-free loop above: long division of (msg·x^8) with the init folded in.
+    fn crc_by_division(bytes: &[u8]) -> u8 {
+        let mut bits: Vec<u8> = Vec::new();
+        for (i, &b) in bytes.iter().enumerate() {
+            let b = if i == 0 { b ^ 0xFF } else { b };
+            bits.extend((0..8).rev().map(|k| (b >> k) & 1));
+        }
+        bits.extend([0u8; 8]);
+        let poly = [1u8, 0, 0, 0, 1, 1, 1, 0, 1]; // x^8 + x^4 + x^3 + x^2 + 1
+        for i in 0..bits.len() - 8 {
+            if bits[i] == 1 {
+                for (j, p) in poly.iter().enumerate() {
+                    bits[i + j] ^= p;
+                }
+            }
+        }
+        let r = bits[bits.len() - 8..]
+            .iter()
+            .fold(0u8, |acc, &b| (acc << 1) | b);
+        r ^ 0xFF
+    }
+
+    #[test]
+    fn crc_matches_polynomial_division() {
+        let mut x = 0x9E37_79B9u32;
+        for n in 1..20 {
+            let bytes: Vec<u8> = (0..n)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 17;
+                    x ^= x << 5;
+                    x as u8
+                })
+                .collect();
+            assert_eq!(crc8_j1850(&bytes), crc_by_division(&bytes), "{bytes:02x?}");
+        }
+    }
+
+    #[test]
+    fn shipped_dbc_parses_with_the_rig_layout() {
+        let c = codec();
+        assert_eq!(
+            (c.command.id, c.encoders.id, c.analog.id),
+            (0x100, 0x200, 0x201)
+        );
+        assert_eq!(c.counter_modulus(), 16);
+        assert_eq!(c.load_command.factor, 0.001);
+        assert!(c.column_count.signed && c.column_count.size == 24);
+        assert_eq!(c.torque.factor, 0.01);
+    }
+
+    #[test]
+    fn worked_examples_of_the_rig_readme() {
+        let c = codec();
+        let (f, clipped) = c.encode_command(&Command {
+            load_current: -1.234,
+            assist_current: 0.5,
+            enable: true,
+            counter: 8,
+        });
+        assert!(!clipped);
+        assert_eq!(hex(&f), "2e fb f4 01 01 00 08 b4");
+        assert_eq!(f.id, 0x100);
+        let f = c.encode_encoders(&Encoders {
+            column: -70000.0,
+            load_motor: 196000.0,
+            counter: 3,
+            fault: false,
+        });
+        assert_eq!(hex(&f), "90 ee fe a0 fd 02 03 01");
+        let f = c.encode_analog(&Analog {
+            torque: -12.34,
+            load_current: 2.5,
+            assist_current: -0.001,
+            counter: 3,
+        });
+        assert_eq!(hex(&f), "2e fb c4 09 ff ff 03 08");
+    }
+
+    /// Every signal, packed by hand from the DBC: Intel order, two's complement.
+    #[test]
+    fn every_signal_against_hand_packing() {
+        let c = codec();
+        // RigCommand: load 30 A (max) = 30000 = 0x7530; assist -30 A = -30000 = 0x8AD0;
+        // Enable 0; Counter 15 → byte 6 = 0x0F
+        let (f, clipped) = c.encode_command(&Command {
+            load_current: 30.0,
+            assist_current: -30.0,
+            enable: false,
+            counter: 15,
+        });
+        assert!(!clipped);
+        let mut want = [0x30, 0x75, 0xD0, 0x8A, 0x00, 0x00, 0x0F, 0];
+        want[7] = crc8_j1850(&want[..7]);
+        assert_eq!(f.data, want);
+        assert_eq!(
+            c.decode_command(&f).unwrap(),
+            Command {
+                load_current: 30.0,
+                assist_current: -30.0,
+                enable: false,
+                counter: 15
+            }
+        );
+        // beyond the DBC range: limited to ±30 A and reported
+        let (f, clipped) = c.encode_command(&Command {
+            load_current: -45.0,
+            assist_current: 0.0,
+            enable: true,
+            counter: 0,
+        });
+        assert!(clipped);
+        assert_eq!(c.decode_command(&f).unwrap().load_current, -30.0);
+        // 1 mA resolution: 0.0014 A → 1 mA, 0.0016 A → 2 mA
+        assert_eq!(c.load_command.quantize(0.0014), 0.001);
+        assert_eq!(c.load_command.quantize(0.0016), 0.002);
+
+        // RigEncoders: column -1 = 0xFFFFFF, load motor 8388607 = 0x7FFFFF (int24 max),
+        // Counter 9, Fault 1 → byte 6 = 0x09 | 1 << 4 = 0x19
+        let f = c.encode_encoders(&Encoders {
+            column: -1.0,
+            load_motor: 8_388_607.0,
+            counter: 9,
+            fault: true,
+        });
+        let mut want = [0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x7F, 0x19, 0];
+        want[7] = crc8_j1850(&want[..7]);
+        assert_eq!(f.data, want);
+        match c.decode_answer(&f).unwrap() {
+            Answer::Encoders(e) => {
+                assert_eq!(
+                    e,
+                    Encoders {
+                        column: -1.0,
+                        load_motor: 8_388_607.0,
+                        counter: 9,
+                        fault: true
+                    }
+                )
+            }
+            a => panic!("{a:?}"),
+        }
+        // int24 minimum
+        let f = c.encode_encoders(&Encoders {
+            column: -8_388_608.0,
+            load_motor: 0.0,
+            counter: 0,
+            fault: false,
+        });
+        assert_eq!(&f.data[..3], &[0x00, 0x00, 0x80]);
+
+        // RigAnalog: torque 300 N·m = 30000 = 0x7530, load -0.5 A = -500 = 0xFE0C,
+        // assist 1.234 A = 1234 = 0x04D2, Counter 1
+        let f = c.encode_analog(&Analog {
+            torque: 300.0,
+            load_current: -0.5,
+            assist_current: 1.234,
+            counter: 1,
+        });
+        let mut want = [0x30, 0x75, 0x0C, 0xFE, 0xD2, 0x04, 0x01, 0];
+        want[7] = crc8_j1850(&want[..7]);
+        assert_eq!(f.data, want);
+        match c.decode_answer(&f).unwrap() {
+            Answer::Analog(a) => {
+                assert_eq!(a.torque, 300.0);
+                assert_eq!(a.load_current, -0.5);
+                assert_eq!(a.assist_current, 1.234);
+                assert_eq!(a.counter, 1);
+            }
+            a => panic!("{a:?}"),
+        }
+        // 0.01 N·m resolution
+        assert_eq!(c.torque.quantize(-12.344), -12.34);
+    }
+
+    #[test]
+    fn bad_frames_are_refused() {
+        let c = codec();
+        let good = c.encode_analog(&Analog {
+            torque: 1.0,
+            load_current: 0.0,
+            assist_current: 0.0,
+            counter: 2,
+        });
+        let mut f = good;
+        f.data[0] ^= 1;
+        assert_eq!(c.decode_answer(&f), Err(Reject::WrongChecksum));
+        let mut f = good;
+        f.len = 7;
+        assert_eq!(c.decode_answer(&f), Err(Reject::WrongLength));
+        let mut f = good;
+        f.id = 0x202;
+        assert_eq!(c.decode_answer(&f), Err(Reject::UnknownId));
+        let mut f = good;
+        f.id |= CAN_RTR_FLAG;
+        assert_eq!(c.decode_answer(&f), Err(Reject::UnknownId));
+        // a command is not an answer
+        let (cmd, _) = c.encode_command(&Command {
+            load_current: 0.0,
+            assist_current: 0.0,
+            enable: true,
+            counter: 0,
+        });
+        assert_eq!(c.decode_answer(&cmd), Err(Reject::UnknownId));
+    }
+
+    #[test]
+    fn motorola_signals_round_trip() {
+        // a big-endian 12-bit signal with its MSB at bit 7 of byte 0: bytes 0 and 1
+        let s = Signal {
+            name: "x",
+            start: 7,
+            size: 12,
+            little_endian: false,
+            signed: true,
+            factor: 1.0,
+            offset: 0.0,
+            min: 0.0,
+            max: 0.0,
+        };
+        let mut d = [0u8; 8];
+        s.insert_raw(&mut d, 0x9AB - 0x1000); // negative, raw bits 0x9AB
+        assert_eq!(&d[..2], &[0x9A, 0xB0]);
+        assert_eq!(s.extract_raw(&d), 0x9AB - 0x1000);
+    }
+
+    fn edited(from: &str, to: &str) -> String {
+        assert!(RIG_DBC.contains(from));
+        RIG_DBC.replace(from, to)
+    }
+
+    #[test]
+    fn a_dbc_missing_a_signal_names_file_message_and_signal() {
+        let text = edited(" SG_ Enable : 32|1@1+ (1,0) [0|1] \"\" Rig\n", "");
+        let e = RigCodec::from_dbc("my_rig.dbc", &text).unwrap_err();
+        assert!(
+            e.contains("my_rig.dbc") && e.contains("RigCommand") && e.contains("no signal Enable"),
+            "{e}"
+        );
+        let text = edited("BO_ 513 RigAnalog", "BO_ 513 RigAnalogue");
+        let e = RigCodec::from_dbc("my_rig.dbc", &text).unwrap_err();
+        assert!(e.contains("no message RigAnalog"), "{e}");
+        let text = edited("SG_ TorqueSensor : 0|16", "SG_ TorqueSensor : 56|16");
+        let e = RigCodec::from_dbc("my_rig.dbc", &text).unwrap_err();
+        assert!(
+            e.contains("RigAnalog.TorqueSensor") && e.contains("do not fit"),
+            "{e}"
+        );
+        let e = RigCodec::from_dbc("my_rig.dbc", "BO_ x y").unwrap_err();
+        assert!(e.starts_with("DBC file my_rig.dbc:"), "{e}");
+    }
+
+    #[test]
+    fn an_edited_dbc_moves_the_signals() {
+        // another rig: the assist command moved to bytes 4-5, Enable to bit 40
+        let text = edited(
+            "AssistCurrentCommand : 16|16@1-",
+            "AssistCurrentCommand : 32|16@1-",
+        )
+        .replace("Enable : 32|1@1+", "Enable : 16|1@1+");
+        let c = RigCodec::from_dbc("other.dbc", &text).unwrap();
+        let (f, _) = c.encode_command(&Command {
+            load_current: 0.0,
+            assist_current: 0.5,
+            enable: true,
+            counter: 0,
+        });
+        assert_eq!(&f.data[2..6], &[0x01, 0x00, 0xF4, 0x01]);
+    }
+}

@@ -1,0 +1,238 @@
+//! One adapter period over a real transport: send the command, collect the rig's answers
+//! to it, and watch the time. Lockstep (default): wait up to `watchdogTimeout` after the
+//! send for both answers. Real-time pacing: collect answers until the period's wall-clock
+//! deadline and return no earlier; without a fresh answer the last one is held until
+//! `watchdogTimeout` has passed since the last valid answer.
+
+use std::io;
+use std::time::{Duration, Instant};
+
+use super::codec::{Analog, Answer, Command, Encoders, RigCodec};
+use super::{CanFrame, Link, Received, Reject};
+use crate::models::{Log, Severity};
+
+/// Counts refused frames and logs the first of each kind.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Rejections {
+    pub count: u64,
+    logged: u16,
+}
+
+impl Rejections {
+    pub fn note(&mut self, r: Reject, source: &str, log: &mut dyn Log) {
+        self.count += 1;
+        let bit = 1u16 << (r as u8);
+        if self.logged & bit == 0 {
+            self.logged |= bit;
+            log.log(
+                Severity::Warning,
+                format_args!(
+                    "rejected a frame from {source}: {} (counted in framesRejected; further ones of this kind are counted, not logged)",
+                    r.name()
+                ),
+            );
+        }
+    }
+}
+
+/// The rig's answer used for a period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reply {
+    pub encoders: Encoders,
+    pub analog: Analog,
+    /// False when the answer of an earlier period is held (real-time pacing only).
+    pub fresh: bool,
+}
+
+#[derive(Debug)]
+pub enum Failure {
+    /// No valid answer in time; names the frames that are missing.
+    Watchdog {
+        missing: &'static str,
+        waited: f64,
+    },
+    Io(io::Error),
+}
+
+pub struct Session {
+    link: Box<dyn Link>,
+    codec: RigCodec,
+    watchdog: Duration,
+    period: Duration,
+    pacing: bool,
+    epoch: Option<Instant>,
+    last_valid: Option<Instant>,
+    latest: Option<(Encoders, Analog)>,
+    pub rejections: Rejections,
+    /// Largest |return time − period deadline| with pacing [s].
+    pub jitter_max: f64,
+    /// Periods whose deadline had passed before the command was sent (pacing).
+    pub overruns: u64,
+    started: bool,
+}
+
+impl Session {
+    pub fn new(
+        link: Box<dyn Link>,
+        codec: RigCodec,
+        watchdog: f64,
+        period: f64,
+        pacing: bool,
+    ) -> Session {
+        Session {
+            link,
+            codec,
+            watchdog: Duration::from_secs_f64(watchdog),
+            period: Duration::from_secs_f64(period),
+            pacing,
+            epoch: None,
+            last_valid: None,
+            latest: None,
+            rejections: Rejections::default(),
+            jitter_max: 0.0,
+            overruns: 0,
+            started: false,
+        }
+    }
+
+    pub fn describe(&self) -> &str {
+        self.link.describe()
+    }
+
+    pub fn started(&self) -> bool {
+        self.started
+    }
+
+    /// Sends a frame (a command the caller packed) without waiting for an answer.
+    pub fn send(&mut self, frame: &CanFrame) -> io::Result<()> {
+        self.link.send(frame)
+    }
+
+    /// Commands zero current with `Enable = 0`.
+    pub fn disable(&mut self, counter: u8) -> io::Result<()> {
+        let (f, _) = self.codec.encode_command(&Command {
+            load_current: 0.0,
+            assist_current: 0.0,
+            enable: false,
+            counter,
+        });
+        self.link.send(&f)
+    }
+
+    /// Period `k`: sends `command` and returns the rig's answer to it.
+    pub fn exchange(
+        &mut self,
+        k: u64,
+        command: &CanFrame,
+        counter: u8,
+        log: &mut dyn Log,
+    ) -> Result<Reply, Failure> {
+        let now = Instant::now();
+        let epoch = *self.epoch.get_or_insert(now);
+        let period_end = epoch + self.period.mul_f64((k + 1) as f64);
+        if self.pacing && now > period_end {
+            self.overruns += 1;
+        }
+        self.link.send(command).map_err(Failure::Io)?;
+        self.started = true;
+        let sent = Instant::now();
+        self.last_valid.get_or_insert(sent);
+        let until = if self.pacing {
+            period_end
+        } else {
+            sent + self.watchdog
+        };
+        let (mut enc, mut ana): (Option<Encoders>, Option<Analog>) = (None, None);
+        let codec = &self.codec;
+        let rejections = &mut self.rejections;
+        let source = self.link.describe().to_owned_stack();
+        while enc.is_none() || ana.is_none() {
+            let mut sink = |r: Received| match r {
+                Received::Rejected(why) => rejections.note(why, source.as_str(), log),
+                Received::Frame(f) => match codec.decode_answer(&f) {
+                    Err(why) => rejections.note(why, source.as_str(), log),
+                    Ok(Answer::Encoders(e)) if e.counter == counter => enc = Some(e),
+                    Ok(Answer::Analog(a)) if a.counter == counter => ana = Some(a),
+                    Ok(_) => rejections.note(Reject::StaleCounter, source.as_str(), log),
+                },
+            };
+            if !self.link.receive(until, &mut sink).map_err(Failure::Io)? {
+                break;
+            }
+        }
+        let now = Instant::now();
+        let reply = match (enc, ana) {
+            (Some(e), Some(a)) => {
+                self.last_valid = Some(now);
+                self.latest = Some((e, a));
+                Reply {
+                    encoders: e,
+                    analog: a,
+                    fresh: true,
+                }
+            }
+            _ => {
+                let missing = match (enc, ana) {
+                    (None, None) => "RigEncoders and RigAnalog",
+                    (None, _) => "RigEncoders",
+                    _ => "RigAnalog",
+                };
+                let last = self.last_valid.unwrap_or(sent);
+                let held = self
+                    .latest
+                    .filter(|_| self.pacing && now.duration_since(last) <= self.watchdog);
+                match held {
+                    Some((e, a)) => Reply {
+                        encoders: e,
+                        analog: a,
+                        fresh: false,
+                    },
+                    None => {
+                        return Err(Failure::Watchdog {
+                            missing,
+                            waited: now.duration_since(last).as_secs_f64(),
+                        });
+                    }
+                }
+            }
+        };
+        if self.pacing {
+            let now = Instant::now();
+            if now < period_end {
+                std::thread::sleep(period_end - now);
+            }
+            let late = Instant::now().saturating_duration_since(period_end);
+            self.jitter_max = self.jitter_max.max(late.as_secs_f64());
+        }
+        Ok(reply)
+    }
+}
+
+/// A transport's label copied to the stack, so that messages can name it while the link
+/// is borrowed for receiving (no allocation).
+struct StackStr {
+    buf: [u8; 96],
+    len: usize,
+}
+
+impl StackStr {
+    fn as_str(&self) -> &str {
+        std::str::from_utf8(&self.buf[..self.len]).unwrap_or("the rig")
+    }
+}
+
+trait ToStackStr {
+    fn to_owned_stack(&self) -> StackStr;
+}
+
+impl ToStackStr for str {
+    fn to_owned_stack(&self) -> StackStr {
+        let mut buf = [0u8; 96];
+        let mut len = self.len().min(96);
+        while !self.is_char_boundary(len) {
+            len -= 1;
+        }
+        buf[..len].copy_from_slice(&self.as_bytes()[..len]);
+        StackStr { buf, len }
+    }
+}
