@@ -152,6 +152,72 @@ fn main() {
         black_box(fvalues[io]);
     });
 
+    // HardwareAdapter, simulated backend: set the 2 references and 3 plant signals, one
+    // period (command packed and checked, drives, sensors, answer frames packed and
+    // decoded), get the 9 measured/applied signals
+    let (ba, ua) = fmi2("HardwareAdapter");
+    let ca = inst2(&ba, &ua, "bench_hw");
+    init2(&ba, ca);
+    let hw = eps_testbed::models::model_type("HardwareAdapter").unwrap();
+    let avr = |n: &str| hw.var_index(n).unwrap() as u32;
+    let ains = [
+        avr("loadCurrentReference"),
+        avr("assistCurrentReference"),
+        avr("steeringWheelAngle"),
+        avr("loadMotorAngle"),
+        avr("torsionBarTorque"),
+    ];
+    let aouts: Vec<u32> = [
+        "loadCurrent",
+        "assistCurrent",
+        "steeringWheelAngleMeasured",
+        "steeringWheelSpeedMeasured",
+        "rackPositionMeasured",
+        "rackSpeedMeasured",
+        "torsionBarTorqueMeasured",
+        "loadCurrentMeasured",
+        "assistCurrentMeasured",
+    ]
+    .iter()
+    .map(|n| avr(n))
+    .collect();
+    let sensors = |k: usize| {
+        let x = (k % 1000) as f64 * 1e-3;
+        [0.5 * x, 0.1, 3.0 * x, 150.0 * x, 2.0 * x]
+    };
+    let mut ya = [0.0; 9];
+    let mut t = 0.0;
+    let hw_cycle = unsafe {
+        let cycle = median_ns(|k| {
+            let v = sensors(k);
+            ba.fmi2SetReal(ca, ains.as_ptr(), 5, v.as_ptr());
+            ba.fmi2DoStep(ca, t, h, 1);
+            t += h;
+            ba.fmi2GetReal(ca, aouts.as_ptr(), 9, ya.as_mut_ptr());
+            black_box(&ya);
+        });
+        ba.fmi2FreeInstance(ca);
+        cycle
+    };
+    let mut avalues = hw.start_values();
+    let astrings = hw.start_strings();
+    let acfg = eps_testbed::models::Config {
+        values: &avalues.clone(),
+        strings: &astrings,
+        resources: Some(&res),
+    };
+    let mut amodel = (hw.create)(&acfg).unwrap();
+    let mut t = 0.0;
+    let hw_direct = median_ns(|k| {
+        let v = sensors(k);
+        for (i, x) in ains.iter().zip(v) {
+            avalues[*i as usize] = x;
+        }
+        amodel.step(&mut avalues, t, h, &mut NoLog).unwrap();
+        t += h;
+        black_box(avalues[aouts[2] as usize]);
+    });
+
     println!("EpsPlant, 1 ms communication step, median of {RUNS} runs of {N} steps:");
     println!("  FMI 2 C ABI: set 3 + doStep + get 6  {fmi2_cycle:8.1} ns");
     println!("  FMI 2 C ABI: doStep alone             {fmi2_step:8.1} ns");
@@ -160,4 +226,7 @@ fn main() {
     println!("FrontAssembly, 10 ms communication step, parking sweep:");
     println!("  FMI 2 C ABI: set 2 + doStep + get 1  {fa_cycle:8.1} ns");
     println!("  Rust, FrontAssembly step (set 2)      {fa_direct:8.1} ns");
+    println!("HardwareAdapter (simulated backend), 1 ms period:");
+    println!("  FMI 2 C ABI: set 5 + doStep + get 9  {hw_cycle:8.1} ns");
+    println!("  Rust, HardwareAdapter step (set 5)   {hw_direct:8.1} ns");
 }

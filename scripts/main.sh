@@ -6,6 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo run --release --bin package
+cargo build --release --bins
 .venv/bin/python tests/scenarios/eps_step_response.py --out out/eps_step_response
 .venv/bin/python tests/scenarios/front_assembly_sweep.py --out out/front_assembly
 .venv/bin/python tests/scenarios/parking.py --variant nominal --out out/parking

@@ -7,5 +7,6 @@ bash scripts/setup.sh
 cargo fmt --all -- --check
 cargo clippy --all-targets -- -D warnings
 cargo run --release --bin package
+cargo build --release --bins   # rig-emulator for the UDP tests
 cargo test --release
 .venv/bin/python -m pytest -q

@@ -10,18 +10,32 @@ use can_dbc::{ByteOrder, Dbc, MessageId, NumericValue, ValueType};
 
 use super::{CAN_EFF_FLAG, CAN_ERR_FLAG, CAN_RTR_FLAG, CanFrame, Reject};
 
-/// CRC-8/SAE-J1850: polynomial 0x1D, initial value 0xFF, no reflection, final XOR 0xFF.
-pub fn crc8_j1850(bytes: &[u8]) -> u8 {
-    let mut crc = 0xFFu8;
-    for &b in bytes {
-        crc ^= b;
-        for _ in 0..8 {
+/// The CRC register after shifting each byte value through the polynomial 0x1D.
+const CRC_TABLE: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut crc = i as u8;
+        let mut k = 0;
+        while k < 8 {
             crc = if crc & 0x80 != 0 {
                 (crc << 1) ^ 0x1D
             } else {
                 crc << 1
             };
+            k += 1;
         }
+        t[i] = crc;
+        i += 1;
+    }
+    t
+};
+
+/// CRC-8/SAE-J1850: polynomial 0x1D, initial value 0xFF, no reflection, final XOR 0xFF.
+pub fn crc8_j1850(bytes: &[u8]) -> u8 {
+    let mut crc = 0xFFu8;
+    for &b in bytes {
+        crc = CRC_TABLE[usize::from(crc ^ b)];
     }
     crc ^ 0xFF
 }
@@ -72,7 +86,22 @@ impl Signal {
         }
     }
 
+    fn mask(&self) -> u64 {
+        if self.size == 64 {
+            u64::MAX
+        } else {
+            (1u64 << self.size) - 1
+        }
+    }
+
     pub fn insert_raw(&self, data: &mut [u8; 8], raw: i64) {
+        if self.little_endian {
+            // Intel: the frame as one little-endian word, the signal at bits start..
+            let m = self.mask() << self.start;
+            let w = u64::from_le_bytes(*data);
+            *data = ((w & !m) | (((raw as u64) << self.start) & m)).to_le_bytes();
+            return;
+        }
         for i in 0..self.size {
             let p = self.bit(i);
             let (byte, bit) = (usize::from(p / 8), p % 8);
@@ -86,10 +115,14 @@ impl Signal {
 
     pub fn extract_raw(&self, data: &[u8; 8]) -> i64 {
         let mut raw: u64 = 0;
-        for i in 0..self.size {
-            let p = self.bit(i);
-            let (byte, bit) = (usize::from(p / 8), p % 8);
-            raw |= u64::from((data[byte] >> bit) & 1) << i;
+        if self.little_endian {
+            raw = (u64::from_le_bytes(*data) >> self.start) & self.mask();
+        } else {
+            for i in 0..self.size {
+                let p = self.bit(i);
+                let (byte, bit) = (usize::from(p / 8), p % 8);
+                raw |= u64::from((data[byte] >> bit) & 1) << i;
+            }
         }
         if self.signed && self.size < 64 && raw >> (self.size - 1) & 1 == 1 {
             (raw | (u64::MAX << self.size)) as i64

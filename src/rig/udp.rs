@@ -16,7 +16,13 @@ pub struct UdpLink {
     rx: Box<[u8; MAX_DATAGRAM + 1]>,
     frames: [CanFrame; 64],
     label: String,
+    nonblocking: bool,
 }
+
+/// Linux rounds a socket's receive timeout up to whole scheduler ticks (4 ms at 250 Hz:
+/// a 20 ms watchdog fired after 24 ms, measured), so the last part of a wait polls.
+const TICK_SLACK: Duration = Duration::from_millis(5);
+const POLL: Duration = Duration::from_micros(20);
 
 /// Parses "host:port" as a numeric socket address (no name lookup at run time).
 pub fn parse_address(parameter: &str, value: &str) -> Result<SocketAddr, String> {
@@ -36,6 +42,7 @@ impl UdpLink {
             rx: Box::new([0u8; MAX_DATAGRAM + 1]),
             frames: [CanFrame::default(); 64],
             label: format!("udp {local} -> {remote}"),
+            nonblocking: false,
         })
     }
 
@@ -58,9 +65,17 @@ impl Link for UdpLink {
             if now >= deadline {
                 return Ok(false);
             }
-            // a zero timeout means "block forever" to the OS: wait at least 1 µs
-            let wait = (deadline - now).max(Duration::from_micros(1));
-            self.socket.set_read_timeout(Some(wait))?;
+            let remaining = deadline - now;
+            let blocking = remaining > TICK_SLACK;
+            if blocking != !self.nonblocking {
+                self.socket.set_nonblocking(!blocking)?;
+                self.nonblocking = !blocking;
+            }
+            if blocking {
+                // wakes at once when a datagram arrives; never sleeps past the deadline
+                self.socket
+                    .set_read_timeout(Some(remaining - TICK_SLACK + Duration::from_micros(1)))?;
+            }
             match self.socket.recv_from(&mut self.rx[..]) {
                 Ok((n, from)) => {
                     if from != self.remote {
@@ -87,6 +102,11 @@ impl Link for UdpLink {
                         io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
                     ) =>
                 {
+                    if !blocking {
+                        std::thread::sleep(
+                            POLL.min(deadline.saturating_duration_since(Instant::now())),
+                        );
+                    }
                     continue;
                 }
                 // an ICMP "port unreachable" from an earlier send: the rig is not there yet
