@@ -67,7 +67,8 @@ impl Link for UdpLink {
             }
             let remaining = deadline - now;
             let blocking = remaining > TICK_SLACK;
-            if blocking != !self.nonblocking {
+            // the mode to switch to: blocking, unless it is the last moments of the wait
+            if blocking == self.nonblocking {
                 self.socket.set_nonblocking(!blocking)?;
                 self.nonblocking = !blocking;
             }
