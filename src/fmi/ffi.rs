@@ -4,8 +4,9 @@
 
 use std::ffi::{c_char, c_void};
 
-use super::instance::{Access, Instance, Phase, STATE_ACCESS};
+use super::instance::{Access, Instance};
 use super::logger::{CATEGORIES, opt_str};
+use super::phase::{Phase, STATE_ACCESS};
 use super::{Status, with_instance};
 
 /// Builds a slice from an FMI array argument; `None` for a NULL pointer with n > 0.

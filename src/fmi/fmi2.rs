@@ -8,8 +8,9 @@ use std::ffi::c_char;
 use fmi_sys::fmi2::*;
 
 use super::ffi::{self, get_num, null_arg, set_num};
-use super::instance::{Access, Instance, Phase, READABLE, Version};
+use super::instance::{Access, Instance};
 use super::logger::{Callback, Logger, opt_str};
+use super::phase::{Phase, READABLE, Version};
 use super::{Status, guard, model_for_token, resource_dir_from_uri, with_instance};
 
 type C = fmi2Component;

@@ -9,8 +9,9 @@ use std::ffi::c_char;
 use fmi_sys::fmi3::*;
 
 use super::ffi::{self, arr_mut, get_num, null_arg, set_num};
-use super::instance::{Access, Instance, Phase, READABLE, Version};
+use super::instance::{Access, Instance};
 use super::logger::{Callback, Logger, opt_str};
+use super::phase::{Phase, READABLE, Version};
 use super::{Status, guard, model_for_token, with_instance};
 use crate::models::Causality;
 

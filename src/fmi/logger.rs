@@ -7,7 +7,7 @@ use std::fmt::{self, Write};
 use fmi_sys::fmi2::{fmi2CallbackLogger, fmi2ComponentEnvironment};
 use fmi_sys::fmi3::{fmi3InstanceEnvironment, fmi3LogMessageCallback};
 
-use super::Status;
+use super::status::Status;
 
 /// Log categories declared in every model description.
 pub const CATEGORIES: &[(&str, &str)] = &[

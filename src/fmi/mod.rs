@@ -15,21 +15,14 @@ pub mod fmi2;
 pub mod fmi3;
 pub mod instance;
 pub mod logger;
+pub mod phase;
+pub mod status;
 
-pub use instance::{Instance, Phase, Version};
+pub use instance::Instance;
+pub use phase::{Phase, Version};
+pub use status::Status;
 
 use crate::models::{MODEL_TYPES, ModelType};
-
-/// Status codes; the numeric values are those of both fmi2Status and fmi3Status.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-#[repr(u32)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-}
 
 /// The model whose instantiation token (or FMI 2 GUID) is `token`.
 pub fn model_for_token(version: Version, token: &str) -> Option<&'static ModelType> {

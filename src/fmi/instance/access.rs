@@ -1,0 +1,238 @@
+//! Variable access: value references resolved and checked, every value validated before
+//! any is applied.
+
+use std::ffi::CString;
+
+use crate::models::{Causality, VarType, Variability};
+
+use super::super::phase::{Phase, READABLE};
+use super::super::status::Status;
+use super::Instance;
+
+/// How a getter/setter addresses variables (FMI 2 reads enumerations as Integer, FMI 3
+/// as Int64).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    Real,
+    Integer,
+    /// FMI 2 Integer functions: Integer or Enumeration variables.
+    IntegerOrEnum,
+    Enumeration,
+    Boolean,
+    String,
+    /// A type no variable of these models has (FMI 3 Float32, Int8, ..., Binary, Clock).
+    Unused,
+}
+
+impl Access {
+    fn accepts(self, ty: &VarType) -> bool {
+        matches!(
+            (self, ty),
+            (Access::Real, VarType::Real)
+                | (Access::Integer, VarType::Integer)
+                | (Access::IntegerOrEnum, VarType::Integer)
+                | (Access::IntegerOrEnum, VarType::Enumeration(_))
+                | (Access::Enumeration, VarType::Enumeration(_))
+                | (Access::Boolean, VarType::Boolean)
+                | (Access::String, VarType::String)
+        )
+    }
+}
+
+impl Instance {
+    fn variable_label(&self, vr: u32) -> String {
+        match self.model_type.variables.get(vr as usize) {
+            Some(v) => format!("'{}' (value reference {vr})", v.name),
+            None => format!("value reference {vr}"),
+        }
+    }
+
+    /// Resolves a value reference for the given access, with a clear error.
+    fn resolve(&self, func: &str, vr: u32, access: Access) -> Result<usize, Status> {
+        let vars = self.model_type.variables;
+        let Some(var) = vars.get(vr as usize) else {
+            return Err(self.error(format_args!(
+                "{func}: unknown value reference {vr}; {} has value references 0 to {}",
+                self.model_type.name,
+                vars.len() - 1
+            )));
+        };
+        if !access.accepts(&var.ty) {
+            return Err(self.error(format_args!(
+                "{func}: variable '{}' (value reference {vr}) is of type {}, not accessible with this function",
+                var.name,
+                var.ty.name()
+            )));
+        }
+        Ok(vr as usize)
+    }
+
+    /// Reads numeric variables (reals, integers, enumerations, booleans as 0/1).
+    pub fn get_numeric(
+        &mut self,
+        func: &str,
+        vrs: &[u32],
+        access: Access,
+        mut out: impl FnMut(usize, f64),
+    ) -> Status {
+        if let Err(s) = self.require(func, READABLE) {
+            return s;
+        }
+        for &vr in vrs {
+            if let Err(s) = self.resolve(func, vr, access) {
+                return s;
+            }
+        }
+        if self.phase != Phase::Error
+            && let Err(s) = self.refresh()
+        {
+            return s;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            out(i, self.values[vr as usize]);
+        }
+        Status::Ok
+    }
+
+    /// Checks that a variable may be set now and that the value is allowed.
+    fn check_set(&self, func: &str, idx: usize, value: f64) -> Result<(), Status> {
+        let var = &self.model_type.variables[idx];
+        let settable = match (var.causality, var.variability) {
+            (Causality::Input, _) => matches!(
+                self.phase,
+                Phase::Instantiated | Phase::Initialization | Phase::Step
+            ),
+            (Causality::Parameter, Variability::Tunable) => matches!(
+                self.phase,
+                Phase::Instantiated | Phase::Initialization | Phase::Step
+            ),
+            (Causality::Parameter, Variability::Fixed) => {
+                matches!(self.phase, Phase::Instantiated | Phase::Initialization)
+            }
+            _ => {
+                return Err(self.error(format_args!(
+                    "{func}: variable '{}' has causality {} and variability {}; only parameters and inputs can be set",
+                    var.name,
+                    var.causality.as_str(),
+                    var.variability.as_str()
+                )));
+            }
+        };
+        if !settable {
+            return Err(self.error(format_args!(
+                "{func}: {} '{}' cannot be set in state {}",
+                if var.causality == Causality::Input {
+                    "input"
+                } else {
+                    "fixed parameter"
+                },
+                var.name,
+                self.phase.name(self.version)
+            )));
+        }
+        if !value.is_finite() {
+            return Err(self.error(format_args!(
+                "{func}: {value} is not allowed for '{}': values must be finite",
+                var.name
+            )));
+        }
+        let (lo, hi) = var.bounds();
+        if value < lo || value > hi {
+            let unit = var.unit.map(|u| u.name).unwrap_or("");
+            return Err(self.error(format_args!(
+                "{func}: {value} {unit} is out of range for '{}': allowed [{lo}, {hi}] {unit}",
+                var.name
+            )));
+        }
+        match var.ty {
+            VarType::Enumeration(e) if e.item(value as i64).is_none() => {
+                return Err(self.error(format_args!(
+                    "{func}: {value} is not an item of enumeration {} for '{}'; allowed: {}",
+                    e.name,
+                    var.name,
+                    e.allowed()
+                )));
+            }
+            VarType::Integer | VarType::Enumeration(_) if value.fract() != 0.0 => {
+                return Err(self.error(format_args!(
+                    "{func}: {value} is not an integer ('{}')",
+                    var.name
+                )));
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Sets numeric variables; all values are validated before any is applied.
+    pub fn set_numeric(
+        &mut self,
+        func: &str,
+        vrs: &[u32],
+        access: Access,
+        value: impl Fn(usize) -> f64,
+    ) -> Status {
+        if let Err(s) = self.require(
+            func,
+            &[Phase::Instantiated, Phase::Initialization, Phase::Step],
+        ) {
+            return s;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let idx = match self.resolve(func, vr, access) {
+                Ok(idx) => idx,
+                Err(s) => return s,
+            };
+            if let Err(s) = self.check_set(func, idx, value(i)) {
+                return s;
+            }
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            self.values[vr as usize] = value(i);
+        }
+        if !vrs.is_empty() {
+            self.dirty = true;
+        }
+        Status::Ok
+    }
+
+    pub fn get_strings(&mut self, func: &str, vrs: &[u32]) -> Result<&[CString], Status> {
+        self.require(func, READABLE)?;
+        self.string_out.clear();
+        for &vr in vrs {
+            let idx = self.resolve(func, vr, Access::String)?;
+            let s = CString::new(self.strings[idx].as_str()).unwrap_or_default();
+            self.string_out.push(s);
+        }
+        Ok(&self.string_out)
+    }
+
+    pub fn set_strings(&mut self, func: &str, vrs: &[u32], values: &[Option<&str>]) -> Status {
+        if let Err(s) = self.require(
+            func,
+            &[Phase::Instantiated, Phase::Initialization, Phase::Step],
+        ) {
+            return s;
+        }
+        for (&vr, v) in vrs.iter().zip(values) {
+            let idx = match self.resolve(func, vr, Access::String) {
+                Ok(i) => i,
+                Err(s) => return s,
+            };
+            if v.is_none() {
+                return self.error(format_args!(
+                    "{func}: NULL or non-UTF-8 string for {}",
+                    self.variable_label(vr)
+                ));
+            }
+            if let Err(s) = self.check_set(func, idx, 0.0) {
+                return s;
+            }
+        }
+        for (&vr, v) in vrs.iter().zip(values) {
+            self.strings[vr as usize] = v.unwrap_or_default().to_string();
+        }
+        self.dirty = true;
+        Status::Ok
+    }
+}

@@ -1,0 +1,282 @@
+//! The version-independent instance: its lifecycle through the state machine (this file),
+//! variable access with validation (`access.rs`), and FMU-state save/restore
+//! (`state.rs`). `fmi2.rs` and `fmi3.rs` are thin C wrappers.
+
+use std::ffi::CString;
+use std::fmt;
+use std::path::PathBuf;
+
+use crate::models::{Config, Log, Model, ModelType, Severity, StepError};
+
+use super::logger::Logger;
+use super::phase::{Phase, Version};
+use super::status::Status;
+
+mod access;
+mod state;
+
+pub use access::Access;
+
+const MAGIC: u64 = 0x4550_535f_494e_5354; // "EPS_INST"
+
+pub struct Instance {
+    magic: u64,
+    pub version: Version,
+    pub model_type: &'static ModelType,
+    pub logger: Logger,
+    pub phase: Phase,
+    pub values: Vec<f64>,
+    pub strings: Vec<String>,
+    /// C copies of strings handed out by GetString (valid until the next call).
+    pub string_out: Vec<CString>,
+    model: Option<Box<dyn Model>>,
+    /// Outputs must be recomputed before the next read.
+    dirty: bool,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub resources: Option<PathBuf>,
+    /// FMU states handed out and not yet freed (validated before use).
+    pub fmu_states: Vec<*mut Vec<u8>>,
+    scratch: Vec<f64>,
+}
+
+/// Collects the worst severity a model reports, forwarding messages to the importer.
+struct StepLog<'a> {
+    logger: &'a Logger,
+    worst: Status,
+}
+
+impl Log for StepLog<'_> {
+    fn log(&mut self, severity: Severity, message: fmt::Arguments<'_>) {
+        let status = match severity {
+            Severity::Info => Status::Ok,
+            Severity::Warning => Status::Warning,
+            Severity::Error => Status::Error,
+        };
+        self.worst = self.worst.max(status);
+        self.logger.log(status, message);
+    }
+}
+
+/// Tolerance on the master's communication point against the instance's own time.
+fn time_tolerance(t: f64) -> f64 {
+    1e-9 * (1.0 + t.abs())
+}
+
+impl Instance {
+    pub fn new(
+        version: Version,
+        model_type: &'static ModelType,
+        logger: Logger,
+        resources: Option<PathBuf>,
+    ) -> Instance {
+        let n = model_type.variables.len();
+        Instance {
+            magic: MAGIC,
+            version,
+            model_type,
+            logger,
+            phase: Phase::Instantiated,
+            values: model_type.start_values(),
+            strings: model_type.start_strings(),
+            string_out: Vec::new(),
+            model: None,
+            dirty: true,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            resources,
+            fmu_states: Vec::new(),
+            scratch: Vec::with_capacity(n + 16),
+        }
+    }
+
+    pub fn is_valid(&self) -> bool {
+        self.magic == MAGIC
+    }
+
+    pub fn invalidate(&mut self) {
+        self.magic = 0;
+    }
+
+    pub fn error(&self, args: fmt::Arguments<'_>) -> Status {
+        self.logger.log(Status::Error, args);
+        Status::Error
+    }
+
+    /// Checks that `func` may be called in the current phase.
+    pub fn require(&self, func: &str, allowed: &[Phase]) -> Result<(), Status> {
+        if self.phase == Phase::Fatal {
+            self.logger.log(
+                Status::Fatal,
+                format_args!(
+                    "{func}: the instance is in the Fatal state; only FreeInstance is allowed"
+                ),
+            );
+            return Err(Status::Fatal);
+        }
+        if allowed.contains(&self.phase) {
+            return Ok(());
+        }
+        let names: Vec<&str> = allowed.iter().map(|p| p.name(self.version)).collect();
+        Err(self.error(format_args!(
+            "{func} called in state {}; it is allowed only in: {}",
+            self.phase.name(self.version),
+            names.join(", ")
+        )))
+    }
+
+    fn config(&self) -> Config<'_> {
+        Config {
+            values: &self.values,
+            strings: &self.strings,
+            resources: self.resources.as_deref(),
+        }
+    }
+
+    /// Builds the model from the current parameters.
+    fn build_model(&mut self) -> Result<(), Status> {
+        // models may read the start time from the independent variable
+        self.values[0] = self.time;
+        // release what the old model holds (a socket, say) before the new one opens it
+        self.model = None;
+        match (self.model_type.create)(&self.config()) {
+            Ok(m) => {
+                self.model = Some(m);
+                Ok(())
+            }
+            Err(msg) => Err(self.error(format_args!("invalid parameters: {msg}"))),
+        }
+    }
+
+    /// Makes outputs current (after inputs or parameters were set).
+    fn refresh(&mut self) -> Result<(), Status> {
+        if !self.dirty {
+            return Ok(());
+        }
+        if self.phase == Phase::Initialization || self.model.is_none() {
+            // In Initialization Mode parameters may still change: build from them.
+            self.build_model()?;
+        }
+        self.values[0] = self.time;
+        if let Some(m) = &self.model {
+            m.update_outputs(&mut self.values);
+        }
+        self.dirty = false;
+        Ok(())
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
+        if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
+            return self.error(format_args!(
+                "invalid experiment: startTime = {start}, stopTime = {stop:?}; both must be finite with stopTime >= startTime"
+            ));
+        }
+        self.start_time = start;
+        self.time = start;
+        self.stop_time = stop;
+        Status::Ok
+    }
+
+    pub fn enter_initialization(&mut self, func: &str) -> Status {
+        if let Err(s) = self.require(func, &[Phase::Instantiated]) {
+            return s;
+        }
+        self.phase = Phase::Initialization;
+        self.dirty = true;
+        Status::Ok
+    }
+
+    pub fn exit_initialization(&mut self, func: &str) -> Status {
+        if let Err(s) = self.require(func, &[Phase::Initialization]) {
+            return s;
+        }
+        if let Err(s) = self.build_model() {
+            return s;
+        }
+        self.phase = Phase::Step;
+        self.dirty = true;
+        match self.refresh() {
+            Ok(()) => Status::Ok,
+            Err(s) => s,
+        }
+    }
+
+    pub fn do_step(&mut self, func: &str, t: f64, h: f64) -> Status {
+        if let Err(s) = self.require(func, &[Phase::Step]) {
+            return s;
+        }
+        if !(h > 0.0 && h.is_finite()) {
+            return self.error(format_args!(
+                "{func}: communicationStepSize = {h} s; it must be finite and > 0"
+            ));
+        }
+        if !t.is_finite() || (t - self.time).abs() > time_tolerance(self.time) {
+            return self.error(format_args!(
+                "{func}: currentCommunicationPoint = {t} s does not match the instance time {} s",
+                self.time
+            ));
+        }
+        if let Some(stop) = self.stop_time
+            && t + h > stop + time_tolerance(stop)
+        {
+            return self.error(format_args!(
+                "{func}: step to {} s goes beyond stopTime = {stop} s",
+                t + h
+            ));
+        }
+        let Some(model) = self.model.as_mut() else {
+            return self.error(format_args!("{func}: no model (internal error)"));
+        };
+        let mut log = StepLog {
+            logger: &self.logger,
+            worst: Status::Ok,
+        };
+        let result = model.step(&mut self.values, t, h, &mut log);
+        let worst = log.worst;
+        match result {
+            Ok(()) => {
+                self.time = t + h;
+                self.values[0] = self.time;
+                self.dirty = false;
+                worst.min(Status::Warning)
+            }
+            Err(StepError::Discard) => Status::Discard,
+            Err(StepError::Error) => {
+                self.phase = Phase::Error;
+                Status::Error
+            }
+        }
+    }
+
+    pub fn terminate(&mut self, func: &str) -> Status {
+        if let Err(s) = self.require(func, &[Phase::Step, Phase::Initialization]) {
+            return s;
+        }
+        let mut log = StepLog {
+            logger: &self.logger,
+            worst: Status::Ok,
+        };
+        if let Some(m) = self.model.as_mut() {
+            m.terminate(&mut log);
+        }
+        self.phase = Phase::Terminated;
+        log.worst.min(Status::Warning)
+    }
+
+    pub fn reset(&mut self, func: &str) -> Status {
+        if self.phase == Phase::Fatal {
+            return self.require(func, &[]).unwrap_err();
+        }
+        self.phase = Phase::Instantiated;
+        self.values = self.model_type.start_values();
+        self.strings = self.model_type.start_strings();
+        self.model = None;
+        self.dirty = true;
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        Status::Ok
+    }
+}

@@ -1,0 +1,223 @@
+//! FMU state: everything that determines future behaviour, serialized in a versioned,
+//! length- and checksum-verified format.
+
+use crate::models::{Config, ModelType};
+
+use super::super::phase::Phase;
+use super::super::status::Status;
+use super::Instance;
+
+impl Instance {
+    /// Serializes everything that determines future behaviour.
+    pub fn save(&mut self) -> Vec<u8> {
+        let mut w = Vec::with_capacity(64 + 8 * self.values.len());
+        w.extend_from_slice(STATE_MAGIC);
+        w.extend_from_slice(&STATE_FORMAT.to_le_bytes());
+        w.extend_from_slice(&model_hash(self.model_type).to_le_bytes());
+        w.push(self.phase as u8);
+        for x in [
+            self.time,
+            self.start_time,
+            self.stop_time.unwrap_or(f64::NAN),
+        ] {
+            w.extend_from_slice(&x.to_le_bytes());
+        }
+        w.extend_from_slice(&(self.values.len() as u32).to_le_bytes());
+        for x in &self.values {
+            w.extend_from_slice(&x.to_le_bytes());
+        }
+        w.extend_from_slice(&(self.strings.len() as u32).to_le_bytes());
+        for s in &self.strings {
+            w.extend_from_slice(&(s.len() as u32).to_le_bytes());
+            w.extend_from_slice(s.as_bytes());
+        }
+        self.scratch.clear();
+        if let Some(m) = &self.model {
+            m.save_state(&mut self.scratch);
+        }
+        w.push(self.model.is_some() as u8);
+        w.extend_from_slice(&(self.scratch.len() as u32).to_le_bytes());
+        for x in &self.scratch {
+            w.extend_from_slice(&x.to_le_bytes());
+        }
+        let sum = fnv1a(&w);
+        w.extend_from_slice(&sum.to_le_bytes());
+        w
+    }
+
+    /// Restores a state written by [`Instance::save`]; nothing changes on error.
+    pub fn restore(&mut self, func: &str, bytes: &[u8]) -> Status {
+        match self.decode(bytes) {
+            Ok(st) => {
+                let model = if st.has_model {
+                    let cfg = Config {
+                        values: &st.values,
+                        strings: &st.strings,
+                        resources: self.resources.as_deref(),
+                    };
+                    let mut m = match (self.model_type.create)(&cfg) {
+                        Ok(m) => m,
+                        Err(e) => {
+                            return self.error(format_args!(
+                                "{func}: the saved parameters are invalid: {e}"
+                            ));
+                        }
+                    };
+                    if m.state_len() != st.model_state.len() {
+                        return self.error(format_args!(
+                            "{func}: saved model state has {} values, the model expects {}",
+                            st.model_state.len(),
+                            m.state_len()
+                        ));
+                    }
+                    if let Err(e) = m.restore_state(&st.model_state) {
+                        return self.error(format_args!("{func}: {e}"));
+                    }
+                    Some(m)
+                } else {
+                    None
+                };
+                self.phase = st.phase;
+                self.time = st.time;
+                self.start_time = st.start_time;
+                self.stop_time = st.stop_time;
+                self.values = st.values;
+                self.strings = st.strings;
+                self.model = model;
+                self.dirty = true;
+                Status::Ok
+            }
+            Err(why) => self.error(format_args!("{func}: rejected FMU state: {why}")),
+        }
+    }
+
+    fn decode(&self, b: &[u8]) -> Result<SavedState, String> {
+        if b.len() < STATE_MAGIC.len() + 4 + 8 + 8 {
+            return Err(format!("{} bytes is too short", b.len()));
+        }
+        let (body, sum) = b.split_at(b.len() - 8);
+        if !body.starts_with(STATE_MAGIC) {
+            return Err("not an FMU state of this library (bad magic)".into());
+        }
+        let mut r = Reader {
+            b: body,
+            pos: STATE_MAGIC.len(),
+        };
+        let format = r.u32()?;
+        if format != STATE_FORMAT {
+            return Err(format!(
+                "format version {format}, this binary reads {STATE_FORMAT}"
+            ));
+        }
+        if u64::from_le_bytes(sum.try_into().expect("8 bytes")) != fnv1a(body) {
+            return Err("checksum mismatch (corrupted or truncated)".into());
+        }
+        if r.u64()? != model_hash(self.model_type) {
+            return Err(format!(
+                "the state belongs to another model or version, not {}",
+                self.model_type.name
+            ));
+        }
+        let phase = Phase::from_u8(r.u8()?).ok_or("invalid phase")?;
+        let time = r.f64()?;
+        let start_time = r.f64()?;
+        let stop = r.f64()?;
+        let n = r.u32()? as usize;
+        if n != self.values.len() {
+            return Err(format!("{n} values, expected {}", self.values.len()));
+        }
+        let values = (0..n).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
+        let ns = r.u32()? as usize;
+        if ns != self.strings.len() {
+            return Err(format!("{ns} strings, expected {}", self.strings.len()));
+        }
+        let mut strings = Vec::with_capacity(ns);
+        for _ in 0..ns {
+            let len = r.u32()? as usize;
+            let s = std::str::from_utf8(r.take(len)?).map_err(|_| "string is not UTF-8")?;
+            strings.push(s.to_string());
+        }
+        let has_model = r.u8()? != 0;
+        let nm = r.u32()? as usize;
+        let model_state = (0..nm).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
+        if r.pos != body.len() {
+            return Err(format!("{} trailing bytes", body.len() - r.pos));
+        }
+        Ok(SavedState {
+            phase,
+            time,
+            start_time,
+            stop_time: if stop.is_nan() { None } else { Some(stop) },
+            values,
+            strings,
+            has_model,
+            model_state,
+        })
+    }
+}
+
+struct SavedState {
+    phase: Phase,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    values: Vec<f64>,
+    strings: Vec<String>,
+    has_model: bool,
+    model_state: Vec<f64>,
+}
+
+const STATE_MAGIC: &[u8; 8] = b"EPSFMUST";
+const STATE_FORMAT: u32 = 1;
+
+struct Reader<'a> {
+    b: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let end = self.pos.checked_add(n).filter(|&e| e <= self.b.len());
+        let Some(end) = end else {
+            return Err(format!("truncated at byte {}", self.pos));
+        };
+        let s = &self.b[self.pos..end];
+        self.pos = end;
+        Ok(s)
+    }
+    fn u8(&mut self) -> Result<u8, String> {
+        Ok(self.take(1)?[0])
+    }
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().expect("4")))
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8")))
+    }
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+}
+
+fn fnv1a(b: &[u8]) -> u64 {
+    b.iter().fold(0xcbf2_9ce4_8422_2325, |h, &x| {
+        (h ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Identifies the model declaration a state belongs to.
+fn model_hash(m: &ModelType) -> u64 {
+    let mut s = String::from(m.name);
+    for v in m.variables {
+        s.push(';');
+        s.push_str(v.name);
+    }
+    fnv1a(s.as_bytes())
+}
+
+impl Instance {
+    /// Validates a serialized state without applying it.
+    pub fn check_state(&self, bytes: &[u8]) -> Result<(), String> {
+        self.decode(bytes).map(|_| ())
+    }
+}
