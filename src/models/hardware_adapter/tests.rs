@@ -28,16 +28,23 @@ fn values(changes: &[(Vr, f64)]) -> Vec<f64> {
     v
 }
 
-fn adapter(changes: &[(Vr, f64)]) -> (HardwareAdapter, Vec<f64>) {
-    let v = values(changes);
+/// Builds with the start strings and the source tree's resources.
+fn build(
+    v: &[f64],
+    make: impl FnOnce(&Config<'_>) -> Result<HardwareAdapter, String>,
+) -> Result<HardwareAdapter, String> {
     let strings = MODEL_TYPE.start_strings();
     let res = resources();
-    let cfg = Config {
-        values: &v,
+    make(&Config {
+        values: v,
         strings: &strings,
         resources: Some(&res),
-    };
-    (HardwareAdapter::new(&cfg).unwrap(), v)
+    })
+}
+
+fn adapter(changes: &[(Vr, f64)]) -> (HardwareAdapter, Vec<f64>) {
+    let v = values(changes);
+    (build(&v, HardwareAdapter::new).unwrap(), v)
 }
 
 /// Counts of an ideal encoder, written out from the rig README (4096 per revolution,
@@ -214,14 +221,7 @@ fn a_dbc_missing_a_signal_fails_creation_naming_it() {
 #[test]
 fn quantisation_off_is_refused_on_a_real_rig() {
     let v = values(&[(Vr::Quantization, 0.0), (Vr::BackendParameter, 2.0)]);
-    let strings = MODEL_TYPE.start_strings();
-    let res = resources();
-    let cfg = Config {
-        values: &v,
-        strings: &strings,
-        resources: Some(&res),
-    };
-    let e = HardwareAdapter::new(&cfg).err().unwrap();
+    let e = build(&v, HardwareAdapter::new).err().unwrap();
     assert!(e.contains("quantization = false"), "{e}");
 }
 
@@ -298,19 +298,16 @@ fn rig_adapter(changes: &[(Vr, f64)]) -> (HardwareAdapter, Vec<f64>, Arc<Mutex<B
     let mut all = vec![(Vr::BackendParameter, 2.0)];
     all.extend_from_slice(changes);
     let v = values(&all);
-    let strings = MODEL_TYPE.start_strings();
-    let res = resources();
-    let cfg = Config {
-        values: &v,
-        strings: &strings,
-        resources: Some(&res),
-    };
     let bus = Arc::new(Mutex::new(Bus::default()));
     let link = MemoryLink {
         bus: bus.clone(),
         codec: RigCodec::from_dbc("eps_rig.dbc", RIG_DBC).unwrap(),
     };
-    (with_link(&cfg, Box::new(link)).unwrap(), v, bus)
+    (
+        build(&v, |cfg| with_link(cfg, Box::new(link))).unwrap(),
+        v,
+        bus,
+    )
 }
 
 fn last_command(bus: &Arc<Mutex<Bus>>) -> Command {
