@@ -111,119 +111,298 @@ fn fmi2_wrong_token_and_model_exchange_are_refused() {
     }
 }
 
+/// In which state a misuse case starts.
+#[derive(Clone, Copy, PartialEq)]
+enum Start {
+    Instantiated,
+    Stepping,
+}
+
+type Case2 = (Start, &'static str, fn(&Fmi2Binding, fmi2Component) -> u32);
+
+/// Every misuse returns Error with its reason; the instance is then in the Error state
+/// (FMI 2.0.4 §2.1.3): doStep and setters are refused with a message that names the
+/// earlier error, getters still answer, and fmi2Reset brings back a fresh instance.
 #[test]
 fn fmi2_misuse_returns_error_with_reason() {
     let (b, u) = fmi2(MODEL);
     let name = "misuse2";
     let c = inst2(&b, &u, name);
     let td = vr("driverTorque");
-    let mut x = 0.0;
-    // SAFETY: every call gets a live instance; the invalid arguments are the point.
-    unsafe {
-        // wrong call order
-        assert_eq!(b.fmi2DoStep(c, 0.0, 1e-3, 1), ERROR);
-        assert!(
-            last2(name).contains("fmi2DoStep called in state Instantiated"),
-            "{}",
-            last2(name)
-        );
-        assert_eq!(b.fmi2GetReal(c, &td, 1, &mut x), ERROR);
-        assert!(last2(name).contains("fmi2GetReal called in state Instantiated"));
-        assert_eq!(b.fmi2ExitInitializationMode(c), ERROR);
+    let jc = vr("columnInertia");
+    let out = vr("rackPosition");
+    // SAFETY (all closures): live instance; the invalid arguments are the point.
+    let cases: &[Case2] = &[
+        (
+            Start::Instantiated,
+            "fmi2DoStep called in state Instantiated",
+            |b, c| unsafe { b.fmi2DoStep(c, 0.0, 1e-3, 1) },
+        ),
+        (
+            Start::Instantiated,
+            "fmi2GetReal called in state Instantiated",
+            |b, c| unsafe { b.fmi2GetReal(c, &vr("driverTorque"), 1, &mut 0.0) },
+        ),
+        (
+            Start::Instantiated,
+            "fmi2ExitInitializationMode called in state Instantiated",
+            |b, c| unsafe { b.fmi2ExitInitializationMode(c) },
+        ),
         // out-of-range and non-finite parameters, named with the allowed range
-        let jc = vr("columnInertia");
-        assert_eq!(b.fmi2SetReal(c, &jc, 1, &-1.0), ERROR);
-        assert!(
-            last2(name).contains("-1")
-                && last2(name).contains("columnInertia")
-                && last2(name).contains("allowed [0.00001, 10]"),
-            "{}",
-            last2(name)
-        );
-        let load = vr("rackLoad");
-        assert_eq!(b.fmi2SetInteger(c, &load, 1, &7), ERROR);
-        assert!(
-            last2(name).contains("loadMotor") && last2(name).contains("external"),
-            "{}",
-            last2(name)
-        );
-        init2(&b, c);
-        // NaN and infinite inputs
-        assert_eq!(b.fmi2SetReal(c, &td, 1, &f64::NAN), ERROR);
-        assert!(
-            last2(name).contains("NaN is not allowed for 'driverTorque'"),
-            "{}",
-            last2(name)
-        );
-        assert_eq!(b.fmi2SetReal(c, &td, 1, &f64::INFINITY), ERROR);
-        assert!(last2(name).contains("inf"));
+        (
+            Start::Instantiated,
+            "-1 kg.m2 is out of range for 'columnInertia': allowed [0.00001, 10]",
+            |b, c| unsafe { b.fmi2SetReal(c, &vr("columnInertia"), 1, &-1.0) },
+        ),
+        (
+            Start::Instantiated,
+            "1 (loadMotor), 2 (external)",
+            |b, c| unsafe { b.fmi2SetInteger(c, &vr("rackLoad"), 1, &7) },
+        ),
+        (
+            Start::Stepping,
+            "NaN is not allowed for 'driverTorque'",
+            |b, c| unsafe { b.fmi2SetReal(c, &vr("driverTorque"), 1, &f64::NAN) },
+        ),
+        (
+            Start::Stepping,
+            "inf is not allowed for 'driverTorque'",
+            |b, c| unsafe { b.fmi2SetReal(c, &vr("driverTorque"), 1, &f64::INFINITY) },
+        ),
         // a fixed parameter after initialisation
-        assert_eq!(b.fmi2SetReal(c, &jc, 1, &0.05), ERROR);
-        assert!(
-            last2(name).contains("cannot be set in state"),
-            "{}",
-            last2(name)
-        );
-        // writes to outputs and to the independent variable
-        let out = vr("rackPosition");
-        assert_eq!(b.fmi2SetReal(c, &out, 1, &0.0), ERROR);
-        assert!(last2(name).contains("only parameters and inputs can be set"));
-        let t = vr("time");
-        assert_eq!(b.fmi2SetReal(c, &t, 1, &0.0), ERROR);
-        let gain = vr("loadForceGain");
-        assert_eq!(b.fmi2SetReal(c, &gain, 1, &1.0), ERROR);
-        assert!(
-            last2(name).contains("'loadForceGain' has causality calculatedParameter"),
-            "{}",
-            last2(name)
-        );
-        // unknown value reference, wrong type
-        let bad = 9999;
-        assert_eq!(b.fmi2GetReal(c, &bad, 1, &mut x), ERROR);
-        assert!(last2(name).contains("unknown value reference 9999"));
-        let mut i = 0;
-        assert_eq!(b.fmi2GetInteger(c, &td, 1, &mut i), ERROR);
-        assert!(last2(name).contains("of type Real"));
-        // NULL arrays
-        assert_eq!(b.fmi2GetReal(c, null(), 1, &mut x), ERROR);
-        assert!(last2(name).contains("the value references argument is NULL"));
-        assert_eq!(b.fmi2SetReal(c, &td, 1, null()), ERROR);
-        assert!(last2(name).contains("the values argument is NULL"));
-        assert_eq!(b.fmi2GetFMUstate(c, null_mut()), ERROR);
-        assert_eq!(b.fmi2SetFMUstate(c, 0x1234 as *mut _), ERROR);
-        assert!(last2(name).contains("was not created by this instance"));
+        (
+            Start::Stepping,
+            "fixed parameter 'columnInertia' cannot be set in state",
+            |b, c| unsafe { b.fmi2SetReal(c, &vr("columnInertia"), 1, &0.05) },
+        ),
+        // writes to outputs, the independent variable and calculated parameters
+        (
+            Start::Stepping,
+            "only parameters and inputs can be set",
+            |b, c| unsafe { b.fmi2SetReal(c, &vr("rackPosition"), 1, &0.0) },
+        ),
+        (
+            Start::Stepping,
+            "'time' has causality independent",
+            |b, c| unsafe { b.fmi2SetReal(c, &vr("time"), 1, &0.0) },
+        ),
+        (
+            Start::Stepping,
+            "'loadForceGain' has causality calculatedParameter",
+            |b, c| unsafe { b.fmi2SetReal(c, &vr("loadForceGain"), 1, &1.0) },
+        ),
+        // unknown value reference, wrong type, NULL arrays
+        (
+            Start::Stepping,
+            "unknown value reference 9999",
+            |b, c| unsafe { b.fmi2GetReal(c, &9999, 1, &mut 0.0) },
+        ),
+        (Start::Stepping, "of type Real", |b, c| unsafe {
+            b.fmi2GetInteger(c, &vr("driverTorque"), 1, &mut 0)
+        }),
+        (
+            Start::Stepping,
+            "the value references argument is NULL",
+            |b, c| unsafe { b.fmi2GetReal(c, null(), 1, &mut 0.0) },
+        ),
+        (
+            Start::Stepping,
+            "the values argument is NULL",
+            |b, c| unsafe { b.fmi2SetReal(c, &vr("driverTorque"), 1, null()) },
+        ),
+        (Start::Stepping, "NULL", |b, c| unsafe {
+            b.fmi2GetFMUstate(c, null_mut())
+        }),
+        (
+            Start::Stepping,
+            "was not created by this instance",
+            |b, c| unsafe { b.fmi2SetFMUstate(c, 0x1234 as *mut _) },
+        ),
         // bad steps
-        assert_eq!(b.fmi2DoStep(c, 0.5, 1e-3, 1), ERROR);
-        assert!(last2(name).contains("does not match the instance time"));
-        assert_eq!(b.fmi2DoStep(c, 0.0, -1e-3, 1), ERROR);
-        assert_eq!(b.fmi2DoStep(c, 0.0, f64::NAN, 1), ERROR);
+        (
+            Start::Stepping,
+            "does not match the instance time",
+            |b, c| unsafe { b.fmi2DoStep(c, 0.5, 1e-3, 1) },
+        ),
+        (
+            Start::Stepping,
+            "communicationStepSize = -0.001 s",
+            |b, c| unsafe { b.fmi2DoStep(c, 0.0, -1e-3, 1) },
+        ),
+        (
+            Start::Stepping,
+            "communicationStepSize = NaN s",
+            |b, c| unsafe { b.fmi2DoStep(c, 0.0, f64::NAN, 1) },
+        ),
         // unsupported functions
-        assert_eq!(b.fmi2GetDerivatives(c, &mut x, 1), ERROR);
-        assert!(last2(name).contains("not supported"));
-        assert_eq!(
-            b.fmi2SetDebugLogging(c, 1, 1, [c"noSuchCategory".as_ptr()].as_ptr()),
-            ERROR
-        );
-        assert!(last2(name).contains("unknown log category 'noSuchCategory'"));
+        (Start::Stepping, "not supported", |b, c| unsafe {
+            b.fmi2GetDerivatives(c, &mut 0.0, 1)
+        }),
+        (
+            Start::Stepping,
+            "unknown log category 'noSuchCategory'",
+            |b, c| unsafe { b.fmi2SetDebugLogging(c, 1, 1, [c"noSuchCategory".as_ptr()].as_ptr()) },
+        ),
         // a '%' in a message reaches a printf-style logger intact
-        let s = cstr("50%s%d%n");
-        assert_eq!(b.fmi2SetDebugLogging(c, 1, 1, [s.as_ptr()].as_ptr()), ERROR);
-        assert!(
-            last2(name).contains("unknown log category '50%s%d%n'"),
-            "{}",
-            last2(name)
-        );
-        // the instance still works after all that
+        (
+            Start::Stepping,
+            "unknown log category '50%s%d%n'",
+            |b, c| unsafe { b.fmi2SetDebugLogging(c, 1, 1, [c"50%s%d%n".as_ptr()].as_ptr()) },
+        ),
+    ];
+    let mut x = 0.0;
+    // SAFETY: `c` is live throughout; NULL instances are part of the test.
+    unsafe {
+        for (start, expect, misuse) in cases {
+            assert_eq!(b.fmi2Reset(c), OK);
+            if *start == Start::Stepping {
+                init2(&b, c);
+            }
+            assert_eq!(misuse(&b, c), ERROR, "{expect}");
+            let reason = last2(name);
+            assert!(reason.contains(expect), "{expect}: {reason}");
+            // the Error state: steps and setters refused, naming the earlier error
+            assert_eq!(b.fmi2DoStep(c, 0.0, 1e-3, 1), ERROR);
+            let refused = last2(name);
+            assert!(
+                refused.contains("fmi2DoStep refused: the instance is in the Error state")
+                    && refused.contains(expect),
+                "{refused}"
+            );
+            assert_eq!(b.fmi2SetReal(c, &td, 1, &1.0), ERROR);
+            assert!(last2(name).contains("fmi2SetReal refused"));
+            assert_eq!(b.fmi2Terminate(c), ERROR);
+            // getters still answer, for diagnosis
+            assert_eq!(b.fmi2GetReal(c, &out, 1, &mut x), OK, "{expect}");
+            let mut status = 0;
+            assert_eq!(
+                b.fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut status),
+                OK
+            );
+        }
+        // after a reset the instance works as a fresh one
+        assert_eq!(b.fmi2Reset(c), OK);
+        init2(&b, c);
         assert_eq!(b.fmi2SetReal(c, &td, 1, &1.0), OK);
         assert_eq!(b.fmi2DoStep(c, 0.0, 1e-3, 1), OK);
         assert_eq!(b.fmi2GetReal(c, &out, 1, &mut x), OK);
         assert!(x.is_finite());
+        let _ = jc;
         // NULL instance: error, no crash; free(NULL) is a no-op
         assert_eq!(b.fmi2DoStep(null_mut(), 0.0, 1e-3, 1), ERROR);
         assert_eq!(b.fmi2Terminate(c), OK);
         assert_eq!(b.fmi2DoStep(c, 1e-3, 1e-3, 1), ERROR);
+        assert!(last2(name).contains("called in state Terminated"));
         b.fmi2FreeInstance(c);
         b.fmi2FreeInstance(null_mut());
+    }
+}
+
+/// Runs `n` steps of 1 ms with a driver-torque ramp from step `from`; the rack position
+/// after each.
+///
+/// # Safety
+/// `c` is a live, initialised instance at time `from`·1 ms.
+unsafe fn steps2(b: &Fmi2Binding, c: fmi2Component, from: usize, n: usize) -> Vec<f64> {
+    let (td, out) = (vr("driverTorque"), vr("rackPosition"));
+    let mut y = Vec::new();
+    for k in from..from + n {
+        let mut x = 0.0;
+        // SAFETY: per the contract.
+        unsafe {
+            assert_eq!(b.fmi2SetReal(c, &td, 1, &(0.01 * k as f64)), OK);
+            assert_eq!(b.fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), OK);
+            assert_eq!(b.fmi2GetReal(c, &out, 1, &mut x), OK);
+        }
+        y.push(x);
+    }
+    y
+}
+
+/// After an Error: a state saved before it restores and continues as if nothing had
+/// happened, and a reset instance runs as a fresh one (bit for bit).
+#[test]
+fn after_an_error_a_saved_state_or_a_reset_continues() {
+    let (b, u) = fmi2(MODEL);
+    let fresh = inst2(&b, &u, "fresh2");
+    let c = inst2(&b, &u, "recover2");
+    // SAFETY: live instances; the state pointer comes from this instance.
+    unsafe {
+        init2(&b, fresh);
+        let reference = steps2(&b, fresh, 0, 40);
+        init2(&b, c);
+        assert_eq!(steps2(&b, c, 0, 20), reference[..20]);
+        let mut state = null_mut();
+        assert_eq!(b.fmi2GetFMUstate(c, &mut state), OK);
+        assert_eq!(b.fmi2SetReal(c, &vr("driverTorque"), 1, &f64::NAN), ERROR);
+        assert_eq!(b.fmi2DoStep(c, 0.02, 1e-3, 1), ERROR);
+        // FMU state functions stay available in the Error state
+        assert_eq!(b.fmi2SetFMUstate(c, state), OK);
+        assert_eq!(steps2(&b, c, 20, 20), reference[20..]);
+        // the same after a reset
+        assert_eq!(b.fmi2GetReal(c, &9999, 1, &mut 0.0), ERROR);
+        assert_eq!(b.fmi2DoStep(c, 0.04, 1e-3, 1), ERROR);
+        assert_eq!(b.fmi2Reset(c), OK);
+        init2(&b, c);
+        assert_eq!(steps2(&b, c, 0, 40), reference);
+        assert_eq!(b.fmi2FreeFMUstate(c, &mut state), OK);
+        b.fmi2FreeInstance(c);
+        b.fmi2FreeInstance(fresh);
+    }
+}
+
+/// Every model, FMI 2 and FMI 3: after an Error, doStep returns Error.
+#[test]
+fn after_any_error_every_model_refuses_to_step() {
+    for m in eps_testbed::models::MODEL_TYPES {
+        let (b, u) = fmi2(m.name);
+        let name = format!("error_state2_{}", m.name);
+        let c = inst2(&b, &u, &name);
+        let (b3, u3) = fmi3(m.name);
+        let log = Log3::default();
+        let c3 = inst3(&b3, &u3, "error_state3", &log);
+        let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+        // SAFETY: live instances; the unknown value reference is the point.
+        unsafe {
+            init2(&b, c);
+            assert_eq!(b.fmi2DoStep(c, 0.0, 1e-3, 1), OK, "{}", m.name);
+            assert_eq!(b.fmi2GetReal(c, &99_999, 1, &mut 0.0), ERROR);
+            assert_eq!(b.fmi2DoStep(c, 1e-3, 1e-3, 1), ERROR, "{}", m.name);
+            assert!(last2(&name).contains("unknown value reference 99999"));
+            b.fmi2FreeInstance(c);
+
+            assert_eq!(
+                b3.fmi3EnterInitializationMode(c3, false, 0.0, 0.0, false, 0.0),
+                OK
+            );
+            assert_eq!(b3.fmi3ExitInitializationMode(c3), OK);
+            let step =
+                |t: f64, ev: &mut bool, term: &mut bool, early: &mut bool, last: &mut f64| {
+                    b3.fmi3DoStep(c3, t, 1e-3, true, ev, term, early, last)
+                };
+            assert_eq!(step(0.0, &mut ev, &mut term, &mut early, &mut last), OK);
+            assert_eq!(b3.fmi3SetFloat64(c3, &99_999, 1, &0.0, 1), ERROR);
+            assert_eq!(
+                step(1e-3, &mut ev, &mut term, &mut early, &mut last),
+                ERROR,
+                "{}",
+                m.name
+            );
+            let msg = log.lock().unwrap().last().cloned().unwrap_or_default();
+            assert!(
+                msg.contains("fmi3DoStep refused") && msg.contains("99999"),
+                "{msg}"
+            );
+            // reset: a fresh instance again
+            assert_eq!(b3.fmi3Reset(c3), OK);
+            assert_eq!(
+                b3.fmi3EnterInitializationMode(c3, false, 0.0, 0.0, false, 0.0),
+                OK
+            );
+            assert_eq!(b3.fmi3ExitInitializationMode(c3), OK);
+            assert_eq!(step(0.0, &mut ev, &mut term, &mut early, &mut last), OK);
+            b3.fmi3FreeInstance(c3);
+        }
     }
 }
 
@@ -231,59 +410,72 @@ fn last3(log: &Log3) -> String {
     log.lock().unwrap().last().cloned().unwrap_or_default()
 }
 
+type Case3 = (
+    Start,
+    &'static str,
+    fn(&fmi_sys::fmi3::Fmi3Binding, fmi_sys::fmi3::fmi3Instance) -> u32,
+);
+
 #[test]
 fn fmi3_misuse_returns_error_with_reason() {
     let (b, u) = fmi3(MODEL);
     let log = Log3::default();
     let c = inst3(&b, &u, "misuse3", &log);
     let td = vr("driverTorque");
+    let out = vr("rackForce");
     let mut x = 0.0;
     let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
-    // SAFETY: every call gets a live instance; the invalid arguments are the point.
-    unsafe {
-        assert_eq!(
-            b.fmi3DoStep(
-                c, 0.0, 1e-3, true, &mut ev, &mut term, &mut early, &mut last
-            ),
-            ERROR
-        );
-        assert!(
-            last3(&log).contains("fmi3DoStep called in state Instantiated"),
-            "{}",
-            last3(&log)
-        );
-        let jc = vr("columnInertia");
-        assert_eq!(b.fmi3SetFloat64(c, &jc, 1, &1e9, 1), ERROR);
-        assert!(last3(&log).contains("out of range for 'columnInertia'"));
-        assert_eq!(b.fmi3SetFloat64(c, &jc, 1, &0.05, 2), ERROR);
-        assert!(last3(&log).contains("nValues = 2"));
-        let load = vr("rackLoad");
-        assert_eq!(b.fmi3SetInt64(c, &load, 1, &0, 1), ERROR);
-        assert!(last3(&log).contains("not an item of enumeration RackLoad"));
-        assert_eq!(
-            b.fmi3EnterInitializationMode(c, false, 0.0, 0.0, true, -1.0),
-            ERROR
-        );
-        assert!(last3(&log).contains("stopTime"));
-        assert_eq!(
-            b.fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
-            OK
-        );
-        assert_eq!(b.fmi3ExitInitializationMode(c), OK);
-        assert_eq!(b.fmi3SetFloat64(c, &td, 1, &f64::NAN, 1), ERROR);
-        assert!(last3(&log).contains("NaN is not allowed for 'driverTorque'"));
-        let out = vr("rackForce");
-        assert_eq!(b.fmi3SetFloat64(c, &out, 1, &0.0, 1), ERROR);
-        assert!(last3(&log).contains("only parameters and inputs can be set"));
-        let bad = 12345;
-        assert_eq!(b.fmi3GetFloat64(c, &bad, 1, &mut x, 1), ERROR);
-        assert!(last3(&log).contains("unknown value reference 12345"));
-        let mut f = 0.0f32;
-        assert_eq!(b.fmi3GetFloat32(c, &td, 1, &mut f, 1), ERROR);
-        assert!(last3(&log).contains("of type Real"));
-        assert_eq!(b.fmi3GetFloat64(c, null(), 1, &mut x, 1), ERROR);
-        assert!(last3(&log).contains("NULL"));
-        assert_eq!(
+    // SAFETY (all closures): live instance; the invalid arguments are the point.
+    let cases: &[Case3] = &[
+        (
+            Start::Instantiated,
+            "fmi3DoStep called in state Instantiated",
+            |b, c| unsafe {
+                let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+                b.fmi3DoStep(
+                    c, 0.0, 1e-3, true, &mut ev, &mut term, &mut early, &mut last,
+                )
+            },
+        ),
+        (
+            Start::Instantiated,
+            "out of range for 'columnInertia'",
+            |b, c| unsafe { b.fmi3SetFloat64(c, &vr("columnInertia"), 1, &1e9, 1) },
+        ),
+        (Start::Instantiated, "nValues = 2", |b, c| unsafe {
+            b.fmi3SetFloat64(c, &vr("columnInertia"), 1, &0.05, 2)
+        }),
+        (
+            Start::Instantiated,
+            "not an item of enumeration RackLoad",
+            |b, c| unsafe { b.fmi3SetInt64(c, &vr("rackLoad"), 1, &0, 1) },
+        ),
+        (Start::Instantiated, "stopTime", |b, c| unsafe {
+            b.fmi3EnterInitializationMode(c, false, 0.0, 0.0, true, -1.0)
+        }),
+        (
+            Start::Stepping,
+            "NaN is not allowed for 'driverTorque'",
+            |b, c| unsafe { b.fmi3SetFloat64(c, &vr("driverTorque"), 1, &f64::NAN, 1) },
+        ),
+        (
+            Start::Stepping,
+            "only parameters and inputs can be set",
+            |b, c| unsafe { b.fmi3SetFloat64(c, &vr("rackForce"), 1, &0.0, 1) },
+        ),
+        (
+            Start::Stepping,
+            "unknown value reference 12345",
+            |b, c| unsafe { b.fmi3GetFloat64(c, &12345, 1, &mut 0.0, 1) },
+        ),
+        (Start::Stepping, "of type Real", |b, c| unsafe {
+            b.fmi3GetFloat32(c, &vr("driverTorque"), 1, &mut 0.0f32, 1)
+        }),
+        (Start::Stepping, "NULL", |b, c| unsafe {
+            b.fmi3GetFloat64(c, null(), 1, &mut 0.0, 1)
+        }),
+        (Start::Stepping, "NULL", |b, c| unsafe {
+            let (mut term, mut early, mut last) = (false, false, 0.0);
             b.fmi3DoStep(
                 c,
                 0.0,
@@ -292,13 +484,13 @@ fn fmi3_misuse_returns_error_with_reason() {
                 null_mut(),
                 &mut term,
                 &mut early,
-                &mut last
-            ),
-            ERROR
-        );
-        assert_eq!(b.fmi3EnterEventMode(c), ERROR);
-        assert!(last3(&log).contains("not supported"));
-        assert_eq!(
+                &mut last,
+            )
+        }),
+        (Start::Stepping, "not supported", |b, c| unsafe {
+            b.fmi3EnterEventMode(c)
+        }),
+        (Start::Stepping, "not supported", |b, c| unsafe {
             b.fmi3UpdateDiscreteStates(
                 c,
                 null_mut(),
@@ -306,15 +498,50 @@ fn fmi3_misuse_returns_error_with_reason() {
                 null_mut(),
                 null_mut(),
                 null_mut(),
-                null_mut()
-            ),
-            ERROR
-        );
+                null_mut(),
+            )
+        }),
+    ];
+    // SAFETY: `c` is live throughout; NULL instances are part of the test.
+    unsafe {
+        let init = |c| {
+            assert_eq!(
+                b.fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+                OK
+            );
+            assert_eq!(b.fmi3ExitInitializationMode(c), OK);
+        };
+        for (start, expect, misuse) in cases {
+            assert_eq!(b.fmi3Reset(c), OK);
+            if *start == Start::Stepping {
+                init(c);
+            }
+            assert_eq!(misuse(&b, c), ERROR, "{expect}");
+            let reason = last3(&log);
+            assert!(reason.contains(expect), "{expect}: {reason}");
+            assert_eq!(
+                b.fmi3DoStep(
+                    c, 0.0, 1e-3, true, &mut ev, &mut term, &mut early, &mut last
+                ),
+                ERROR
+            );
+            let refused = last3(&log);
+            assert!(
+                refused.contains("fmi3DoStep refused: the instance is in the Error state")
+                    && refused.contains(expect),
+                "{refused}"
+            );
+            assert_eq!(b.fmi3SetFloat64(c, &td, 1, &1.0, 1), ERROR);
+            assert!(last3(&log).contains("fmi3SetFloat64 refused"));
+            assert_eq!(b.fmi3GetFloat64(c, &out, 1, &mut x, 1), OK, "{expect}");
+        }
+        assert_eq!(b.fmi3Reset(c), OK);
+        init(c);
         // dependencies of rackForce: the three inputs it feeds through from
         let mut n = 0usize;
         assert_eq!(b.fmi3GetNumberOfVariableDependencies(c, out, &mut n), OK);
         assert_eq!(n, 3);
-        // still usable
+        // a fresh instance again
         assert_eq!(b.fmi3SetFloat64(c, &td, 1, &1.0, 1), OK);
         assert_eq!(
             b.fmi3DoStep(

@@ -66,6 +66,11 @@ impl MessageBuffer {
         }
     }
 
+    pub fn as_str(&self) -> &str {
+        // the writer only stores whole UTF-8 characters
+        std::str::from_utf8(&self.buf[..self.len]).unwrap_or("(message lost)")
+    }
+
     pub fn as_cstr(&mut self) -> &CStr {
         self.buf[self.len] = 0;
         // The writer never stores NUL bytes before `len` and we just wrote one at `len`.
@@ -104,6 +109,9 @@ pub struct Logger {
     pub debug_logging: bool,
     /// Categories enabled by `SetDebugLogging`, by index in [`CATEGORIES`].
     pub enabled: [bool; 5],
+    /// The text of the last Error or Fatal message, logged or not (it names the reason
+    /// when the instance enters the Error state). Allocates on the error path only.
+    pub last_error: std::cell::RefCell<String>,
 }
 
 impl Logger {
@@ -113,6 +121,7 @@ impl Logger {
             instance_name,
             debug_logging: logging_on,
             enabled: [true; 5],
+            last_error: std::cell::RefCell::new(String::new()),
         }
     }
 
@@ -128,11 +137,20 @@ impl Logger {
     }
 
     pub fn log(&self, status: Status, args: fmt::Arguments<'_>) {
-        if matches!(self.callback, Callback::None) || !self.wants(status) {
+        let record = status >= Status::Error;
+        let deliver = !matches!(self.callback, Callback::None) && self.wants(status);
+        if !record && !deliver {
             return;
         }
         let mut msg = MessageBuffer::new();
         let _ = msg.write_fmt(args);
+        if record && let Ok(mut last) = self.last_error.try_borrow_mut() {
+            last.clear();
+            last.push_str(msg.as_str());
+        }
+        if !deliver {
+            return;
+        }
         let category = category_cstr(category_of(status));
         let text = msg.as_cstr();
         match self.callback {

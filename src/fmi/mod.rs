@@ -63,6 +63,12 @@ pub unsafe fn with_instance(
         return Status::Error;
     }
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
+        Ok(Status::Error) => {
+            // FMI 2.0.4 §2.1.3, FMI 3.0 §2.2.4: after Error the simulation cannot go on
+            // with this instance; only getters, FMU state, reset and free remain
+            inst.enter_error_state(func);
+            Status::Error
+        }
         Ok(s) => s,
         Err(p) => {
             inst.phase = Phase::Fatal;

@@ -73,7 +73,8 @@ def test_corrupted_state_is_rejected(version, capsys):
     try:
         s.init()
         run(s, 0.0, 0.1)
-        blob = serialize(s, save(s))
+        good = save(s)
+        blob = serialize(s, good)
         before = s.get(*OUTPUTS)
         bad = [bytearray(blob), blob[: len(blob) // 2], b"", b"garbage" * 20]
         bad[0][len(blob) // 2] ^= 0x01
@@ -85,8 +86,13 @@ def test_corrupted_state_is_rejected(version, capsys):
         log = capsys.readouterr().out
         assert "rejected serialized state" in log
         assert "checksum" in log and ("too short" in log or "truncated" in log)
-        # the instance is unharmed
+        # the values are unharmed and readable; the Error state refuses steps until a
+        # state saved before is restored (FMI 2.0.4 §2.1.3)
         assert s.get(*OUTPUTS) == before
+        with pytest.raises(FMICallException):
+            run(s, 0.1, 0.2)
+        assert "refused: the instance is in the Error state" in capsys.readouterr().out
+        s.fmu.setFMUState(good)
         run(s, 0.1, 0.2)
     finally:
         s.close()

@@ -39,6 +39,8 @@ pub struct Instance {
     /// FMU states handed out and not yet freed (validated before use).
     pub fmu_states: Vec<*mut Vec<u8>>,
     scratch: Vec<f64>,
+    /// Why the instance is in the Error state (the first error's message).
+    pub error_reason: String,
 }
 
 /// Collects the worst severity a model reports, forwarding messages to the importer.
@@ -89,6 +91,7 @@ impl Instance {
             resources,
             fmu_states: Vec::new(),
             scratch: Vec::with_capacity(n + 16),
+            error_reason: String::new(),
         }
     }
 
@@ -105,6 +108,21 @@ impl Instance {
         Status::Error
     }
 
+    /// A call returned Error: the instance is in the Error state from now on, until reset
+    /// or until an FMU state saved before is restored.
+    pub fn enter_error_state(&mut self, func: &str) {
+        if matches!(self.phase, Phase::Error | Phase::Fatal) {
+            return;
+        }
+        self.phase = Phase::Error;
+        let last = self.logger.last_error.borrow();
+        self.error_reason = if last.is_empty() {
+            format!("{func} returned Error")
+        } else {
+            last.clone()
+        };
+    }
+
     /// Checks that `func` may be called in the current phase.
     pub fn require(&self, func: &str, allowed: &[Phase]) -> Result<(), Status> {
         if self.phase == Phase::Fatal {
@@ -118,6 +136,12 @@ impl Instance {
         }
         if allowed.contains(&self.phase) {
             return Ok(());
+        }
+        if self.phase == Phase::Error {
+            return Err(self.error(format_args!(
+                "{func} refused: the instance is in the Error state since an earlier error: {}; only getters, the FMU-state functions, Reset and FreeInstance are allowed",
+                self.error_reason
+            )));
         }
         let names: Vec<&str> = allowed.iter().map(|p| p.name(self.version)).collect();
         Err(self.error(format_args!(
@@ -277,6 +301,7 @@ impl Instance {
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
+        self.error_reason.clear();
         Status::Ok
     }
 }

@@ -78,6 +78,7 @@ impl Instance {
                     None
                 };
                 self.phase = st.phase;
+                self.error_reason.clear();
                 self.time = st.time;
                 self.start_time = st.start_time;
                 self.stop_time = st.stop_time;
