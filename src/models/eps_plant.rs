@@ -478,6 +478,11 @@ impl EpsPlant {
 
     /// Integrates over `h_total` with the input held constant.
     fn advance(&mut self, u: &Vec3, h_total: f64) {
+        // the usual case, one internal step per communication step, without the division
+        if h_total == self.h && !self.rk4 {
+            self.x = self.phi * self.x + self.gamma * u;
+            return;
+        }
         // Whole internal steps, then a shorter remainder (relative tolerance against
         // rounding of h_total / h).
         let ratio = h_total / self.h;
@@ -518,6 +523,20 @@ impl Model for EpsPlant {
         h: f64,
         log: &mut dyn Log,
     ) -> Result<(), StepError> {
+        self.step_state(values, t, h, log)?;
+        self.update_outputs(values);
+        Ok(())
+    }
+
+    /// The state only: the outputs follow from it (and the inputs) when read, as in a
+    /// hand-written FMU.
+    fn step_state(
+        &mut self,
+        values: &mut [f64],
+        t: f64,
+        h: f64,
+        log: &mut dyn Log,
+    ) -> Result<bool, StepError> {
         let u = self.input(values);
         self.advance(&u, h);
         if !self.x.iter().all(|x| x.is_finite()) {
@@ -540,16 +559,15 @@ impl Model for EpsPlant {
             );
         }
         self.at_end_stop = beyond;
-        self.update_outputs(values);
-        Ok(())
+        Ok(false)
     }
 
     fn update_outputs(&self, v: &mut [f64]) {
         let p = &self.params;
         let x = &self.x;
         let u = self.input(v);
-        let xdot = self.a * x + self.b * u;
-        let accel = xdot[2];
+        // only the rack's row of ẋ = A x + B u is an output
+        let accel = self.a.row(2).transpose().dot(x) + self.b.row(2).transpose().dot(&u);
         v[Vr::SteeringWheelSpeed as usize] = x[0];
         v[Vr::SteeringWheelAngle as usize] = x[1];
         v[Vr::RackSpeed as usize] = x[2];

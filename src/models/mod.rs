@@ -429,6 +429,18 @@ pub trait Model: Send {
         log: &mut dyn Log,
     ) -> Result<(), StepError>;
 
+    /// Like [`Model::step`], but may leave the outputs for [`Model::update_outputs`] to
+    /// compute when they are read; returns whether it wrote them. The FMI layer calls this.
+    fn step_state(
+        &mut self,
+        values: &mut [f64],
+        t: f64,
+        h: f64,
+        log: &mut dyn Log,
+    ) -> Result<bool, StepError> {
+        self.step(values, t, h, log).map(|()| true)
+    }
+
     /// Writes the outputs computed from the current state and the inputs in `values`
     /// (needed after an input is set, for outputs with direct feedthrough).
     fn update_outputs(&self, values: &mut [f64]);

@@ -3,7 +3,7 @@
 
 use std::ffi::CString;
 
-use crate::models::{Causality, VarType, Variability};
+use crate::models::{Causality, ModelType, VarType, Variability};
 
 use super::super::phase::{Phase, READABLE};
 use super::super::status::Status;
@@ -37,6 +37,64 @@ impl Access {
                 | (Access::String, VarType::String)
         )
     }
+}
+
+const ACCESSES: [Access; 6] = [
+    Access::Real,
+    Access::Integer,
+    Access::IntegerOrEnum,
+    Access::Enumeration,
+    Access::Boolean,
+    Access::String,
+];
+
+fn phase_bit(p: Phase) -> u8 {
+    1 << (p as u8)
+}
+
+/// What the hot path needs to know of one variable, resolved once per instance: the same
+/// rules as [`Instance::resolve`] and [`Instance::check_set`], as bit masks and a range.
+/// A value that passes these checks passes those; one that fails is handed to them for
+/// the error message.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Fast {
+    /// Bit `a as u8` set: access `a` reaches the variable.
+    access: u8,
+    /// Bit `p as u8` set: the variable may be set in phase `p`.
+    settable: u8,
+    /// No check beyond finiteness and range (false for integers and enumerations).
+    plain: bool,
+    lo: f64,
+    hi: f64,
+}
+
+pub(super) fn fast_table(m: &ModelType) -> Vec<Fast> {
+    let running =
+        phase_bit(Phase::Instantiated) | phase_bit(Phase::Initialization) | phase_bit(Phase::Step);
+    m.variables
+        .iter()
+        .map(|v| {
+            let access = ACCESSES
+                .iter()
+                .filter(|a| a.accepts(&v.ty))
+                .fold(0u8, |m, a| m | (1 << (*a as u8)));
+            let settable = match (v.causality, v.variability) {
+                (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => running,
+                (Causality::Parameter, Variability::Fixed) => {
+                    phase_bit(Phase::Instantiated) | phase_bit(Phase::Initialization)
+                }
+                _ => 0,
+            };
+            let (lo, hi) = v.bounds();
+            Fast {
+                access,
+                settable,
+                plain: matches!(v.ty, VarType::Real | VarType::Boolean | VarType::String),
+                lo,
+                hi,
+            }
+        })
+        .collect()
 }
 
 impl Instance {
@@ -75,11 +133,22 @@ impl Instance {
         access: Access,
         mut out: impl FnMut(usize, f64),
     ) -> Status {
-        if let Err(s) = self.require(func, READABLE) {
+        let readable = phase_bit(Phase::Initialization)
+            | phase_bit(Phase::Step)
+            | phase_bit(Phase::Terminated)
+            | phase_bit(Phase::Error);
+        if phase_bit(self.phase) & readable == 0
+            && let Err(s) = self.require(func, READABLE)
+        {
             return s;
         }
+        let bit = 1u8 << (access as u8);
         for &vr in vrs {
-            if let Err(s) = self.resolve(func, vr, access) {
+            let reachable = self
+                .fast
+                .get(vr as usize)
+                .is_some_and(|f| f.access & bit != 0);
+            if !reachable && let Err(s) = self.resolve(func, vr, access) {
                 return s;
             }
         }
@@ -172,18 +241,38 @@ impl Instance {
         access: Access,
         value: impl Fn(usize) -> f64,
     ) -> Status {
-        if let Err(s) = self.require(
-            func,
-            &[Phase::Instantiated, Phase::Initialization, Phase::Step],
-        ) {
+        let running = phase_bit(Phase::Instantiated)
+            | phase_bit(Phase::Initialization)
+            | phase_bit(Phase::Step);
+        let phase = phase_bit(self.phase);
+        if phase & running == 0
+            && let Err(s) = self.require(
+                func,
+                &[Phase::Instantiated, Phase::Initialization, Phase::Step],
+            )
+        {
             return s;
         }
+        let bit = 1u8 << (access as u8);
         for (i, &vr) in vrs.iter().enumerate() {
+            let x = value(i);
+            let fine = self.fast.get(vr as usize).is_some_and(|f| {
+                f.access & bit != 0
+                    && f.settable & phase != 0
+                    && f.plain
+                    && x.is_finite()
+                    && x >= f.lo
+                    && x <= f.hi
+            });
+            if fine {
+                continue;
+            }
+            // the full checks, which name what is wrong
             let idx = match self.resolve(func, vr, access) {
                 Ok(idx) => idx,
                 Err(s) => return s,
             };
-            if let Err(s) = self.check_set(func, idx, value(i)) {
+            if let Err(s) = self.check_set(func, idx, x) {
                 return s;
             }
         }

@@ -41,6 +41,8 @@ pub struct Instance {
     scratch: Vec<f64>,
     /// Why the instance is in the Error state (the first error's message).
     pub error_reason: String,
+    /// The variables' access rules as bit masks, for the hot path.
+    fast: Vec<access::Fast>,
 }
 
 /// Collects the worst severity a model reports, forwarding messages to the importer.
@@ -92,6 +94,7 @@ impl Instance {
             fmu_states: Vec::new(),
             scratch: Vec::with_capacity(n + 16),
             error_reason: String::new(),
+            fast: access::fast_table(model_type),
         }
     }
 
@@ -228,7 +231,9 @@ impl Instance {
     }
 
     pub fn do_step(&mut self, func: &str, t: f64, h: f64) -> Status {
-        if let Err(s) = self.require(func, &[Phase::Step]) {
+        if self.phase != Phase::Step
+            && let Err(s) = self.require(func, &[Phase::Step])
+        {
             return s;
         }
         if !(h > 0.0 && h.is_finite()) {
@@ -257,13 +262,14 @@ impl Instance {
             logger: &self.logger,
             worst: Status::Ok,
         };
-        let result = model.step(&mut self.values, t, h, &mut log);
+        let result = model.step_state(&mut self.values, t, h, &mut log);
         let worst = log.worst;
         match result {
-            Ok(()) => {
+            Ok(written) => {
                 self.time = t + h;
                 self.values[0] = self.time;
-                self.dirty = false;
+                // a model may leave its outputs to be computed when they are read
+                self.dirty = !written;
                 worst.min(Status::Warning)
             }
             Err(StepError::Discard) => Status::Discard,
