@@ -40,6 +40,20 @@ pub fn crc8_j1850(bytes: &[u8]) -> u8 {
     crc ^ 0xFF
 }
 
+/// `f64::round` (halves away from zero) for |x| < 2^62, without the libm call that
+/// baseline x86-64 needs for it: x − trunc(x) is exact.
+fn round_half_away(x: f64) -> i64 {
+    let t = x as i64;
+    let frac = x - t as f64;
+    if frac >= 0.5 {
+        t + 1
+    } else if frac <= -0.5 {
+        t - 1
+    } else {
+        t
+    }
+}
+
 /// Where one signal sits in its frame and how its raw value scales.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Signal {
@@ -141,15 +155,15 @@ impl Signal {
             clipped = true;
         }
         let (lo, hi) = self.raw_range();
-        let r = ((v - self.offset) / self.factor).round();
-        let raw = if r < lo as f64 {
-            clipped = true;
+        let q = (v - self.offset) / self.factor;
+        let raw = if !(q > lo as f64 - 0.5) {
+            clipped = true; // below the range, or NaN
             lo
-        } else if r > hi as f64 {
+        } else if q >= hi as f64 + 0.5 {
             clipped = true;
             hi
         } else {
-            r as i64
+            round_half_away(q)
         };
         self.insert_raw(data, raw);
         clipped
@@ -176,6 +190,51 @@ pub struct Message {
     pub size: u8,
     pub checksum: Signal,
     pub counter: Signal,
+    crc: CrcTables,
+}
+
+/// The CRC of a fixed-length message is affine in its bytes over GF(2):
+/// crc(m) = crc(0…0) ⊕ ⨁ᵢ Tᵢ[mᵢ] with Tᵢ[b] = crc(b at byte i, zeros elsewhere) ⊕ crc(0…0).
+/// So the bytes are looked up independently instead of through the CRC's serial chain.
+#[derive(Clone, Debug, PartialEq)]
+struct CrcTables {
+    zero: u8,
+    /// Byte positions covered, in order, and one table per position.
+    positions: [u8; 8],
+    n: usize,
+    tables: Box<[[u8; 256]; 8]>,
+}
+
+impl CrcTables {
+    fn new(size: usize, skip: usize) -> CrcTables {
+        let positions_vec: Vec<usize> = (0..size).filter(|&i| i != skip).collect();
+        let n = positions_vec.len();
+        let zero = crc8_j1850(&vec![0u8; n]);
+        let mut tables = Box::new([[0u8; 256]; 8]);
+        let mut positions = [0u8; 8];
+        for (j, &p) in positions_vec.iter().enumerate() {
+            positions[j] = p as u8;
+            for b in 0..256usize {
+                let mut m = vec![0u8; n];
+                m[j] = b as u8;
+                tables[j][b] = crc8_j1850(&m) ^ zero;
+            }
+        }
+        CrcTables {
+            zero,
+            positions,
+            n,
+            tables,
+        }
+    }
+
+    fn crc(&self, data: &[u8; 8]) -> u8 {
+        let mut c = self.zero;
+        for j in 0..self.n {
+            c ^= self.tables[j][usize::from(data[usize::from(self.positions[j])])];
+        }
+        c
+    }
 }
 
 impl Message {
@@ -186,16 +245,7 @@ impl Message {
 
     /// CRC over every byte of the message but the checksum's own.
     fn crc(&self, data: &[u8; 8]) -> u8 {
-        let skip = usize::from(self.checksum.start / 8);
-        let mut buf = [0u8; 8];
-        let mut n = 0;
-        for (i, &b) in data[..usize::from(self.size)].iter().enumerate() {
-            if i != skip {
-                buf[n] = b;
-                n += 1;
-            }
-        }
-        crc8_j1850(&buf[..n])
+        self.crc.crc(data)
     }
 
     /// Checks length and checksum of a received frame of this message.
@@ -364,6 +414,7 @@ impl Reader<'_> {
             name,
             id,
             size: m.size as u8,
+            crc: CrcTables::new(m.size as usize, usize::from(checksum.start / 8)),
             checksum,
             counter,
         })
@@ -590,6 +641,48 @@ mod tests {
             .iter()
             .fold(0u8, |acc, &b| (acc << 1) | b);
         r ^ 0xFF
+    }
+
+    #[test]
+    fn rounding_matches_f64_round() {
+        let mut x = 0x243F_6A88_85A3_08D3u64;
+        for k in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let scale = [1.0, 1e3, 1e6, 1e-3][k % 4];
+            let v = ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2e4 * scale;
+            assert_eq!(round_half_away(v), v.round() as i64, "{v}");
+        }
+        for v in [
+            0.5,
+            -0.5,
+            1.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            4503599627370497.0,
+        ] {
+            assert_eq!(round_half_away(v), v.round() as i64, "{v}");
+        }
+    }
+
+    #[test]
+    fn message_crc_tables_equal_the_serial_crc() {
+        let c = codec();
+        let mut x = 0x9E37_79B9u32;
+        for _ in 0..10_000 {
+            let mut d = [0u8; 8];
+            for b in &mut d {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                *b = x as u8;
+            }
+            for m in [&c.command, &c.encoders, &c.analog] {
+                assert_eq!(m.crc(&d), crc8_j1850(&d[..7]));
+            }
+        }
     }
 
     #[test]

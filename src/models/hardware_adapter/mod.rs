@@ -23,6 +23,7 @@
 
 pub mod sim;
 
+use std::cell::Cell;
 use std::f64::consts::PI;
 
 use super::eps_plant::{BELT_RATIO, SCREW_LEAD};
@@ -166,6 +167,10 @@ pub struct HardwareAdapter {
     clip_logged: bool,
     /// Set when a step failed: the rig is disabled and only a reset continues.
     failed: bool,
+    /// The sensor and command sides of the coming period for the inputs they were
+    /// computed from (see `sensor_part`, `command_part`).
+    sensor_cache: Cell<Option<([u64; 4], sim::Sensed, Outputs)>>,
+    command_cache: Cell<Option<([u64; 3], (f64, f64))>>,
 }
 
 fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
@@ -263,6 +268,8 @@ impl HardwareAdapter {
             rejections: Rejections::default(),
             clip_logged: false,
             failed: false,
+            sensor_cache: Cell::new(None),
+            command_cache: Cell::new(None),
         })
     }
 
@@ -310,24 +317,27 @@ impl HardwareAdapter {
         }
     }
 
-    /// One period of the simulated backend, without changing the adapter: the command
-    /// frame to the in-process rig, its answer frames, decoded as the real ones are.
-    fn simulated_period(&self, rig: &SimRig, v: &[f64], k: u64) -> (sim::SimPeriod, Outputs) {
-        let cmd = self.command(v, k);
-        let (frame, _) = self.codec.encode_command(&cmd);
-        // the rig's side of the bus; the frame is ours, so it decodes
-        let rx = self.codec.decode_command(&frame).unwrap_or(cmd);
-        let commanded = if self.quantize {
-            (rx.load_current, rx.assist_current)
-        } else {
-            (cmd.load_current, cmd.assist_current)
-        };
+    /// The sensor side of period `k` of the simulated backend, without changing the
+    /// adapter: the rig's answer frames, decoded as the real ones are. Cached for the
+    /// inputs it was computed from (a master reads the outputs and steps with the same).
+    fn sensor_part(&self, rig: &SimRig, v: &[f64], k: u64) -> (sim::Sensed, Outputs) {
         let sample = Sample {
             column_angle: v[Vr::SteeringWheelAngle as usize],
             load_motor_angle: v[Vr::LoadMotorAngle as usize],
             torque: v[Vr::TorsionBarTorque as usize],
         };
-        let p = rig.period(&self.codec, k, commanded, &sample, cmd.counter);
+        let key = [
+            k,
+            sample.column_angle.to_bits(),
+            sample.load_motor_angle.to_bits(),
+            sample.torque.to_bits(),
+        ];
+        if let Some((cached, p, o)) = self.sensor_cache.get()
+            && cached == key
+        {
+            return (p, o);
+        }
+        let p = rig.sense(&self.codec, k, &sample, self.counter(k));
         let (e, mut a) = decode_pair(&self.codec, &p.frames);
         let angles = if self.quantize {
             (self.angle(e.column), self.angle(e.load_motor))
@@ -337,8 +347,46 @@ impl HardwareAdapter {
             a.assist_current = p.exact.assist_current;
             (p.exact.column_angle, p.exact.load_motor_angle)
         };
-        let out = self.measure(angles, &a, e.fault, p.applied);
+        let out = self.measure(angles, &a, e.fault, (0.0, 0.0));
+        self.sensor_cache.set(Some((key, p, out)));
         (p, out)
+    }
+
+    /// The command side of period `k`: the command frame to the in-process rig, unpacked
+    /// there, through the drives. Cached like the sensor side.
+    fn command_part(&self, rig: &SimRig, v: &[f64], k: u64) -> (f64, f64) {
+        let cmd = self.command(v, k);
+        let key = [k, cmd.load_current.to_bits(), cmd.assist_current.to_bits()];
+        if let Some((cached, applied)) = self.command_cache.get()
+            && cached == key
+        {
+            return applied;
+        }
+        let (frame, _) = self.codec.encode_command(&cmd);
+        // the rig's side of the bus; the frame is ours, so it decodes
+        let rx = self.codec.decode_command(&frame).unwrap_or(cmd);
+        let commanded = if self.quantize {
+            (rx.load_current, rx.assist_current)
+        } else {
+            (cmd.load_current, cmd.assist_current)
+        };
+        let applied = rig.drive(commanded);
+        self.command_cache.set(Some((key, applied)));
+        applied
+    }
+
+    /// One period of the simulated backend, without changing the adapter.
+    fn simulated_period(
+        &self,
+        rig: &SimRig,
+        v: &[f64],
+        k: u64,
+    ) -> (sim::Sensed, (f64, f64), Outputs) {
+        let (sensed, mut out) = self.sensor_part(rig, v, k);
+        let applied = self.command_part(rig, v, k);
+        out.load_current = applied.0;
+        out.assist_current = applied.1;
+        (sensed, applied, out)
     }
 
     /// Tolerance on grid times: a master's accumulated time drifts from k·T by far more
@@ -392,10 +440,12 @@ impl HardwareAdapter {
             );
         }
         let out = if let Backend::Simulated(rig) = &self.backend {
-            let (p, out) = self.simulated_period(rig, v, k);
+            let (sensed, applied, out) = self.simulated_period(rig, v, k);
             if let Backend::Simulated(rig) = &mut self.backend {
-                rig.commit(k, &p);
+                rig.commit(k, &sensed, applied);
             }
+            self.sensor_cache.set(None);
+            self.command_cache.set(None);
             out
         } else {
             let Backend::Rig(session) = &mut self.backend else {
@@ -508,6 +558,19 @@ fn decode_pair(codec: &RigCodec, frames: &[CanFrame; 2]) -> (Encoders, Analog) {
 
 impl Model for HardwareAdapter {
     fn step(&mut self, v: &mut [f64], t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError> {
+        self.step_state(v, t, h, log)?;
+        self.update_outputs(v);
+        Ok(())
+    }
+
+    /// The periods only; the outputs of the next one follow from the inputs set then.
+    fn step_state(
+        &mut self,
+        v: &mut [f64],
+        t: f64,
+        h: f64,
+        log: &mut dyn Log,
+    ) -> Result<bool, StepError> {
         if self.failed {
             log.log(
                 Severity::Error,
@@ -523,8 +586,7 @@ impl Model for HardwareAdapter {
             self.write(v, &o);
             r?;
         }
-        self.update_outputs(v);
-        Ok(())
+        Ok(false)
     }
 
     fn update_outputs(&self, v: &mut [f64]) {
@@ -533,7 +595,7 @@ impl Model for HardwareAdapter {
             && self.on_grid(v[0])
         {
             // feedthrough: the period that starts now, from the inputs set now
-            let (_, out) = self.simulated_period(rig, v, self.k);
+            let (_, _, out) = self.simulated_period(rig, v, self.k);
             self.write(v, &out);
             return;
         }
@@ -592,6 +654,8 @@ impl Model for HardwareAdapter {
         if let Backend::Simulated(rig) = &mut self.backend {
             rig.restore(&s[15..]);
         }
+        self.sensor_cache.set(None);
+        self.command_cache.set(None);
         Ok(())
     }
 

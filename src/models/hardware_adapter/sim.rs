@@ -158,11 +158,9 @@ pub struct SimRig {
     first: Sample,
 }
 
-/// One period of the simulated rig, computed without changing it.
+/// The sensor side of one period of the simulated rig, computed without changing it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SimPeriod {
-    /// Currents applied to the plant during the period.
-    pub applied: (f64, f64),
+pub struct Sensed {
     pub frames: [CanFrame; 2],
     pub exact: Exact,
     sample: Sample,
@@ -190,18 +188,15 @@ impl SimRig {
         }
     }
 
-    /// Period `k`: the rig receives commanded currents `command` and answers with its
-    /// sensors, which see the plant `sample` of the period's start (the result of the
-    /// previous period's currents) after the sensor delay, and the currents of the
-    /// previous period.
-    pub fn period(
-        &self,
-        codec: &RigCodec,
-        k: u64,
-        command: (f64, f64),
-        sample: &Sample,
-        counter: u8,
-    ) -> SimPeriod {
+    /// The currents the drives apply in the coming period for commanded `command`.
+    pub fn drive(&self, command: (f64, f64)) -> (f64, f64) {
+        (self.load.next(command.0), self.assist.next(command.1))
+    }
+
+    /// Period `k`: the rig answers with its sensors, which see the plant `sample` of the
+    /// period's start (the result of the previous period's currents) after the sensor
+    /// delay, and the currents of the previous period.
+    pub fn sense(&self, codec: &RigCodec, k: u64, sample: &Sample, counter: u8) -> Sensed {
         let mut rng = self.rng;
         let mut s = *sample;
         let (mut il, mut ia) = (self.load.current, self.assist.current);
@@ -230,8 +225,7 @@ impl SimRig {
             counter,
             false,
         );
-        SimPeriod {
-            applied: (self.load.next(command.0), self.assist.next(command.1)),
+        Sensed {
             frames,
             exact,
             sample: s,
@@ -239,9 +233,9 @@ impl SimRig {
         }
     }
 
-    pub fn commit(&mut self, k: u64, p: &SimPeriod) {
-        self.load.current = p.applied.0;
-        self.assist.current = p.applied.1;
+    pub fn commit(&mut self, k: u64, p: &Sensed, applied: (f64, f64)) {
+        self.load.current = applied.0;
+        self.assist.current = applied.1;
         self.rng = p.rng;
         if k == 0 {
             self.first = p.sample;
