@@ -156,7 +156,7 @@ impl Signal {
         }
         let (lo, hi) = self.raw_range();
         let q = (v - self.offset) / self.factor;
-        let raw = if !(q > lo as f64 - 0.5) {
+        let raw = if q.is_nan() || q <= lo as f64 - 0.5 {
             clipped = true; // below the range, or NaN
             lo
         } else if q >= hi as f64 + 0.5 {

@@ -143,6 +143,10 @@ struct Outputs {
     fault: bool,
 }
 
+/// The inputs (as bits) a period's side was computed from, and the result.
+type SensorCache = ([u64; 4], sim::Sensed, Outputs);
+type CommandCache = ([u64; 3], (f64, f64));
+
 enum Backend {
     Simulated(Box<SimRig>),
     Rig(Box<Session>),
@@ -169,8 +173,8 @@ pub struct HardwareAdapter {
     failed: bool,
     /// The sensor and command sides of the coming period for the inputs they were
     /// computed from (see `sensor_part`, `command_part`).
-    sensor_cache: Cell<Option<([u64; 4], sim::Sensed, Outputs)>>,
-    command_cache: Cell<Option<([u64; 3], (f64, f64))>>,
+    sensor_cache: Cell<Option<SensorCache>>,
+    command_cache: Cell<Option<CommandCache>>,
 }
 
 fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
