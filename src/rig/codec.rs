@@ -100,6 +100,7 @@ impl Signal {
         }
     }
 
+    #[inline]
     fn mask(&self) -> u64 {
         if self.size == 64 {
             u64::MAX
@@ -108,6 +109,7 @@ impl Signal {
         }
     }
 
+    #[inline]
     pub fn insert_raw(&self, data: &mut [u8; 8], raw: i64) {
         if self.little_endian {
             // Intel: the frame as one little-endian word, the signal at bits start..
@@ -127,6 +129,7 @@ impl Signal {
         }
     }
 
+    #[inline]
     pub fn extract_raw(&self, data: &[u8; 8]) -> i64 {
         let mut raw: u64 = 0;
         if self.little_endian {
@@ -147,6 +150,7 @@ impl Signal {
 
     /// Writes a physical value, rounded to the signal's resolution and limited to its
     /// range; returns true when the value had to be limited.
+    #[inline]
     pub fn encode(&self, data: &mut [u8; 8], value: f64) -> bool {
         let mut v = value;
         let mut clipped = false;
@@ -169,8 +173,19 @@ impl Signal {
         clipped
     }
 
+    #[inline]
     pub fn decode(&self, data: &[u8; 8]) -> f64 {
         self.extract_raw(data) as f64 * self.factor + self.offset
+    }
+
+    /// Whether `value` lies outside what the signal can carry (it would be limited).
+    pub fn clips(&self, value: f64) -> bool {
+        let (lo, hi) = self.raw_range();
+        let q = (value - self.offset) / self.factor;
+        (self.min < self.max && (value < self.min || value > self.max))
+            || q.is_nan()
+            || q <= lo as f64 - 0.5
+            || q >= hi as f64 + 0.5
     }
 
     /// The physical value a frame carries for `value` (rounding and limits applied).
@@ -228,6 +243,7 @@ impl CrcTables {
         }
     }
 
+    #[inline]
     fn crc(&self, data: &[u8; 8]) -> u8 {
         let mut c = self.zero;
         for j in 0..self.n {
@@ -664,6 +680,20 @@ mod tests {
             4503599627370497.0,
         ] {
             assert_eq!(round_half_away(v), v.round() as i64, "{v}");
+        }
+    }
+
+    #[test]
+    fn clips_says_what_encode_does() {
+        let c = codec();
+        for s in [c.load_command, c.torque, c.column_count] {
+            for k in -2000..2000 {
+                let v = k as f64 * 0.0173 * s.max.abs().max(1.0) / 30.0;
+                for x in [v, s.max, s.min, s.max + 1e-9, s.min - 1e-9, f64::NAN] {
+                    let mut d = [0u8; 8];
+                    assert_eq!(s.clips(x), s.encode(&mut d, x), "{} {x}", s.name);
+                }
+            }
         }
     }
 

@@ -428,7 +428,8 @@ impl HardwareAdapter {
     fn run_period(&mut self, v: &[f64], log: &mut dyn Log) -> Result<(), StepError> {
         let k = self.k;
         let cmd = self.command(v, k);
-        let (frame, clipped) = self.codec.encode_command(&cmd);
+        let clipped = self.codec.load_command.clips(cmd.load_current)
+            || self.codec.assist_command.clips(cmd.assist_current);
         if clipped && !self.clip_logged {
             self.clip_logged = true;
             log.log(
@@ -455,6 +456,7 @@ impl HardwareAdapter {
             let Backend::Rig(session) = &mut self.backend else {
                 unreachable!("simulated handled above")
             };
+            let (frame, _) = self.codec.encode_command(&cmd);
             let reply = session.exchange(k, &frame, cmd.counter, log);
             self.rejections = session.rejections;
             match reply {
