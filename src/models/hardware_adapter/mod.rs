@@ -23,7 +23,7 @@
 
 pub mod sim;
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::f64::consts::PI;
 
 use super::eps_plant::{BELT_RATIO, SCREW_LEAD};
@@ -144,8 +144,19 @@ struct Outputs {
 }
 
 /// The inputs (as bits) a period's side was computed from, and the result.
-type SensorCache = ([u64; 4], sim::Sensed, Outputs);
-type CommandCache = ([u64; 3], (f64, f64));
+/// Valid while `key` (period, generation, inputs as bits) matches.
+#[derive(Clone, Copy)]
+struct SensorCache {
+    key: [u64; 5],
+    advance: sim::Advance,
+    out: Outputs,
+}
+
+#[derive(Clone, Copy)]
+struct CommandCache {
+    key: [u64; 4],
+    applied: (f64, f64),
+}
 
 enum Backend {
     Simulated(Box<SimRig>),
@@ -173,8 +184,10 @@ pub struct HardwareAdapter {
     failed: bool,
     /// The sensor and command sides of the coming period for the inputs they were
     /// computed from (see `sensor_part`, `command_part`).
-    sensor_cache: Cell<Option<SensorCache>>,
+    sensor_cache: RefCell<Option<SensorCache>>,
     command_cache: Cell<Option<CommandCache>>,
+    /// Bumped when a restored state makes the caches stale for the same period.
+    generation: u64,
 }
 
 fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
@@ -272,8 +285,9 @@ impl HardwareAdapter {
             rejections: Rejections::default(),
             clip_logged: false,
             failed: false,
-            sensor_cache: Cell::new(None),
+            sensor_cache: RefCell::new(None),
             command_cache: Cell::new(None),
+            generation: 0,
         })
     }
 
@@ -324,7 +338,7 @@ impl HardwareAdapter {
     /// The sensor side of period `k` of the simulated backend, without changing the
     /// adapter: the rig's answer frames, decoded as the real ones are. Cached for the
     /// inputs it was computed from (a master reads the outputs and steps with the same).
-    fn sensor_part(&self, rig: &SimRig, v: &[f64], k: u64) -> (sim::Sensed, Outputs) {
+    fn sensor_part(&self, rig: &SimRig, v: &[f64], k: u64) -> (sim::Advance, Outputs) {
         let sample = Sample {
             column_angle: v[Vr::SteeringWheelAngle as usize],
             load_motor_angle: v[Vr::LoadMotorAngle as usize],
@@ -332,14 +346,16 @@ impl HardwareAdapter {
         };
         let key = [
             k,
+            self.generation,
             sample.column_angle.to_bits(),
             sample.load_motor_angle.to_bits(),
             sample.torque.to_bits(),
         ];
-        if let Some((cached, p, o)) = self.sensor_cache.get()
-            && cached == key
+        if let Ok(c) = self.sensor_cache.try_borrow()
+            && let Some(c) = c.as_ref()
+            && c.key == key
         {
-            return (p, o);
+            return (c.advance, c.out);
         }
         let p = rig.sense(&self.codec, k, &sample, self.counter(k));
         let (e, mut a) = decode_pair(&self.codec, &p.frames);
@@ -352,19 +368,30 @@ impl HardwareAdapter {
             (p.exact.column_angle, p.exact.load_motor_angle)
         };
         let out = self.measure(angles, &a, e.fault, (0.0, 0.0));
-        self.sensor_cache.set(Some((key, p, out)));
-        (p, out)
+        if let Ok(mut c) = self.sensor_cache.try_borrow_mut() {
+            *c = Some(SensorCache {
+                key,
+                advance: p.advance,
+                out,
+            });
+        }
+        (p.advance, out)
     }
 
     /// The command side of period `k`: the command frame to the in-process rig, unpacked
     /// there, through the drives. Cached like the sensor side.
     fn command_part(&self, rig: &SimRig, v: &[f64], k: u64) -> (f64, f64) {
         let cmd = self.command(v, k);
-        let key = [k, cmd.load_current.to_bits(), cmd.assist_current.to_bits()];
-        if let Some((cached, applied)) = self.command_cache.get()
-            && cached == key
+        let key = [
+            k,
+            self.generation,
+            cmd.load_current.to_bits(),
+            cmd.assist_current.to_bits(),
+        ];
+        if let Some(c) = self.command_cache.get()
+            && c.key == key
         {
-            return applied;
+            return c.applied;
         }
         let (frame, _) = self.codec.encode_command(&cmd);
         // the rig's side of the bus; the frame is ours, so it decodes
@@ -375,7 +402,7 @@ impl HardwareAdapter {
             (cmd.load_current, cmd.assist_current)
         };
         let applied = rig.drive(commanded);
-        self.command_cache.set(Some((key, applied)));
+        self.command_cache.set(Some(CommandCache { key, applied }));
         applied
     }
 
@@ -385,7 +412,7 @@ impl HardwareAdapter {
         rig: &SimRig,
         v: &[f64],
         k: u64,
-    ) -> (sim::Sensed, (f64, f64), Outputs) {
+    ) -> (sim::Advance, (f64, f64), Outputs) {
         let (sensed, mut out) = self.sensor_part(rig, v, k);
         let applied = self.command_part(rig, v, k);
         out.load_current = applied.0;
@@ -449,8 +476,6 @@ impl HardwareAdapter {
             if let Backend::Simulated(rig) = &mut self.backend {
                 rig.commit(k, &sensed, applied);
             }
-            self.sensor_cache.set(None);
-            self.command_cache.set(None);
             out
         } else {
             let Backend::Rig(session) = &mut self.backend else {
@@ -660,8 +685,7 @@ impl Model for HardwareAdapter {
         if let Backend::Simulated(rig) = &mut self.backend {
             rig.restore(&s[15..]);
         }
-        self.sensor_cache.set(None);
-        self.command_cache.set(None);
+        self.generation += 1;
         Ok(())
     }
 

@@ -163,6 +163,13 @@ pub struct SimRig {
 pub struct Sensed {
     pub frames: [CanFrame; 2],
     pub exact: Exact,
+    pub advance: Advance,
+}
+
+/// What a period changes in the sensor chain: the sample it stores for the delay line
+/// and the generator's next state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Advance {
     sample: Sample,
     rng: Rng,
 }
@@ -228,12 +235,11 @@ impl SimRig {
         Sensed {
             frames,
             exact,
-            sample: s,
-            rng,
+            advance: Advance { sample: s, rng },
         }
     }
 
-    pub fn commit(&mut self, k: u64, p: &Sensed, applied: (f64, f64)) {
+    pub fn commit(&mut self, k: u64, p: &Advance, applied: (f64, f64)) {
         self.load.current = applied.0;
         self.assist.current = applied.1;
         self.rng = p.rng;
