@@ -72,6 +72,7 @@ pub struct Signal {
 
 impl Signal {
     /// Bit positions from the least significant bit up, as frame bit numbers (byte·8 + bit).
+    #[inline]
     fn bit(&self, i: u8) -> u16 {
         if self.little_endian {
             self.start + u16::from(i)
@@ -89,6 +90,7 @@ impl Signal {
         }
     }
 
+    #[inline]
     fn raw_range(&self) -> (i64, i64) {
         let n = u32::from(self.size);
         if self.signed {
@@ -100,7 +102,7 @@ impl Signal {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn mask(&self) -> u64 {
         if self.size == 64 {
             u64::MAX
@@ -109,7 +111,7 @@ impl Signal {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn insert_raw(&self, data: &mut [u8; 8], raw: i64) {
         if self.little_endian {
             // Intel: the frame as one little-endian word, the signal at bits start..
@@ -129,7 +131,7 @@ impl Signal {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn extract_raw(&self, data: &[u8; 8]) -> i64 {
         let mut raw: u64 = 0;
         if self.little_endian {
@@ -150,7 +152,7 @@ impl Signal {
 
     /// Writes a physical value, rounded to the signal's resolution and limited to its
     /// range; returns true when the value had to be limited.
-    #[inline]
+    #[inline(always)]
     pub fn encode(&self, data: &mut [u8; 8], value: f64) -> bool {
         let mut v = value;
         let mut clipped = false;
@@ -173,7 +175,7 @@ impl Signal {
         clipped
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn decode(&self, data: &[u8; 8]) -> f64 {
         self.extract_raw(data) as f64 * self.factor + self.offset
     }
@@ -243,7 +245,7 @@ impl CrcTables {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn crc(&self, data: &[u8; 8]) -> u8 {
         let mut c = self.zero;
         for j in 0..self.n {
@@ -254,6 +256,7 @@ impl CrcTables {
 }
 
 impl Message {
+    #[inline]
     fn seal(&self, data: &mut [u8; 8]) {
         let crc = self.crc(data);
         self.checksum.insert_raw(data, i64::from(crc));
@@ -265,6 +268,7 @@ impl Message {
     }
 
     /// Checks length and checksum of a received frame of this message.
+    #[inline]
     fn check(&self, f: &CanFrame) -> Result<(), Reject> {
         if f.len != self.size {
             return Err(Reject::WrongLength);
@@ -535,6 +539,7 @@ impl RigCodec {
     }
 
     /// Packs a command; returns true when a current had to be limited to the frame's range.
+    #[inline]
     pub fn encode_command(&self, c: &Command) -> (CanFrame, bool) {
         let mut d = [0u8; 8];
         let a = self.load_command.encode(&mut d, c.load_current);
@@ -548,6 +553,7 @@ impl RigCodec {
     }
 
     /// The rig's side: unpacks a command.
+    #[inline]
     pub fn decode_command(&self, f: &CanFrame) -> Result<Command, Reject> {
         if f.id != self.command.id {
             return Err(Reject::UnknownId);
@@ -561,6 +567,7 @@ impl RigCodec {
         })
     }
 
+    #[inline]
     pub fn encode_encoders(&self, e: &Encoders) -> CanFrame {
         let mut d = [0u8; 8];
         self.column_count.encode(&mut d, e.column);
@@ -573,6 +580,7 @@ impl RigCodec {
         self.encoders.frame(d)
     }
 
+    #[inline]
     pub fn encode_analog(&self, a: &Analog) -> CanFrame {
         let mut d = [0u8; 8];
         self.torque.encode(&mut d, a.torque);
@@ -585,6 +593,7 @@ impl RigCodec {
 
     /// The adapter's side: unpacks an answer of the rig, checking id, length and checksum
     /// (the counter is the caller's to judge).
+    #[inline]
     pub fn decode_answer(&self, f: &CanFrame) -> Result<Answer, Reject> {
         if f.id & (CAN_RTR_FLAG | CAN_ERR_FLAG) != 0 {
             return Err(Reject::UnknownId);

@@ -144,6 +144,12 @@ struct Outputs {
 }
 
 /// The inputs (as bits) a period's side was computed from, and the result.
+/// Element-wise equality without a call to `memcmp` (this is on the hot path).
+#[inline(always)]
+fn same<const N: usize>(a: &[u64; N], b: &[u64; N]) -> bool {
+    a.iter().zip(b).fold(true, |eq, (x, y)| eq & (x == y))
+}
+
 /// Valid while `key` (period, generation, inputs as bits) matches.
 #[derive(Clone, Copy)]
 struct SensorCache {
@@ -353,7 +359,7 @@ impl HardwareAdapter {
         ];
         if let Ok(c) = self.sensor_cache.try_borrow()
             && let Some(c) = c.as_ref()
-            && c.key == key
+            && same(&c.key, &key)
         {
             return (c.advance, c.out);
         }
@@ -389,7 +395,7 @@ impl HardwareAdapter {
             cmd.assist_current.to_bits(),
         ];
         if let Some(c) = self.command_cache.get()
-            && c.key == key
+            && same(&c.key, &key)
         {
             return c.applied;
         }
