@@ -58,19 +58,26 @@ fn phase_bit(p: Phase) -> u8 {
 /// the error message.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Fast {
-    /// Bit `a as u8` set: access `a` reaches the variable.
+    /// Bit `8·access + phase` set: a set with this access in this phase needs no check
+    /// beyond the range (the variable is of a plain type and settable then).
+    set_ok: u64,
+    /// Bit `access` set: access `access` reaches the variable (for gets).
     access: u8,
-    /// Bit `p as u8` set: the variable may be set in phase `p`.
-    settable: u8,
-    /// No check beyond finiteness and range (false for integers and enumerations).
-    plain: bool,
+    /// The allowed range, made finite ([−MAX, MAX] where none is declared), so that one
+    /// pair of comparisons also refuses NaN and ±inf.
     lo: f64,
     hi: f64,
 }
 
+impl Fast {
+    #[inline(always)]
+    fn settable(&self, shift: u32, x: f64) -> bool {
+        (self.set_ok >> shift) & 1 != 0 && x >= self.lo && x <= self.hi
+    }
+}
+
 pub(super) fn fast_table(m: &ModelType) -> Vec<Fast> {
-    let running =
-        phase_bit(Phase::Instantiated) | phase_bit(Phase::Initialization) | phase_bit(Phase::Step);
+    let phases = [Phase::Instantiated, Phase::Initialization, Phase::Step];
     m.variables
         .iter()
         .map(|v| {
@@ -78,20 +85,30 @@ pub(super) fn fast_table(m: &ModelType) -> Vec<Fast> {
                 .iter()
                 .filter(|a| a.accepts(&v.ty))
                 .fold(0u8, |m, a| m | (1 << (*a as u8)));
-            let settable = match (v.causality, v.variability) {
-                (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => running,
-                (Causality::Parameter, Variability::Fixed) => {
-                    phase_bit(Phase::Instantiated) | phase_bit(Phase::Initialization)
+            let settable_in = |p: Phase| match (v.causality, v.variability) {
+                (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {
+                    phases.contains(&p)
                 }
-                _ => 0,
+                (Causality::Parameter, Variability::Fixed) => {
+                    matches!(p, Phase::Instantiated | Phase::Initialization)
+                }
+                _ => false,
             };
+            let plain = matches!(v.ty, VarType::Real | VarType::Boolean | VarType::String);
+            let mut set_ok = 0u64;
+            for a in ACCESSES {
+                for p in phases {
+                    if plain && a.accepts(&v.ty) && settable_in(p) {
+                        set_ok |= 1 << (8 * a as u32 + p as u32);
+                    }
+                }
+            }
             let (lo, hi) = v.bounds();
             Fast {
+                set_ok,
                 access,
-                settable,
-                plain: matches!(v.ty, VarType::Real | VarType::Boolean | VarType::String),
-                lo,
-                hi,
+                lo: lo.max(-f64::MAX),
+                hi: hi.min(f64::MAX),
             }
         })
         .collect()
@@ -253,18 +270,14 @@ impl Instance {
         {
             return s;
         }
-        let bit = 1u8 << (access as u8);
+        let shift = 8 * access as u32 + self.phase as u32;
         for (i, &vr) in vrs.iter().enumerate() {
             let x = value(i);
-            let fine = self.fast.get(vr as usize).is_some_and(|f| {
-                f.access & bit != 0
-                    && f.settable & phase != 0
-                    && f.plain
-                    && x.is_finite()
-                    && x >= f.lo
-                    && x <= f.hi
-            });
-            if fine {
+            if self
+                .fast
+                .get(vr as usize)
+                .is_some_and(|f| f.settable(shift, x))
+            {
                 continue;
             }
             // the full checks, which name what is wrong
