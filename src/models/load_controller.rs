@@ -102,7 +102,9 @@ impl Model for LoadController {
         let r = v[Vr::RackForceReference as usize];
         let e = v[Vr::RackForceEstimated as usize];
         let start = *self.start.get_or_insert(t);
-        let eps = 1e-9 * self.ts;
+        // a master's accumulated time drifts from k·T by more than 1e-12 s within
+        // 8000 steps of 1 ms: the tolerance must be far above that, far below T
+        let eps = 1e-6 * self.ts;
         let was = self.saturated;
         while start + self.k as f64 * self.ts < t + h - eps {
             self.sample(r, e);
@@ -182,6 +184,28 @@ mod tests {
             fr = -2714.336 * 0.8 * il;
         }
         assert!((fr - 2000.0).abs() < 1e-6 * 2000.0, "{fr}");
+    }
+
+    /// One sample per 1 ms step when the master accumulates its time (t += h), as fmpy
+    /// and most masters do: a 1e-9·T tolerance sampled twice at step 7983 and not at all
+    /// at step 8007 (measured).
+    #[test]
+    fn one_sample_per_period_with_an_accumulated_master_time() {
+        let mut c = controller();
+        let mut v = MODEL_TYPE.start_values();
+        let mut log = Quiet;
+        let mut t = 0.0;
+        for step in 0..24_000u64 {
+            v[Vr::RackForceReference as usize] = 1.0;
+            c.step(&mut v, t, 1e-3, &mut log).unwrap();
+            assert_eq!(c.k, step + 1, "step {step} at t = {t}");
+            t += 1e-3;
+        }
+    }
+
+    struct Quiet;
+    impl Log for Quiet {
+        fn log(&mut self, _: Severity, _: std::fmt::Arguments<'_>) {}
     }
 
     #[test]

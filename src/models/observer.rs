@@ -290,7 +290,8 @@ impl Model for Observer {
         let end = t + h;
         let start = *self.start.get_or_insert(t);
         // updates at start + k·τ within [t, t + h), each with the held inputs
-        let eps = 1e-9 * self.tau;
+        // far above a master's accumulated-time drift, far below τ (see LoadController)
+        let eps = 1e-6 * self.tau;
         while start + self.k as f64 * self.tau < end - eps {
             self.update(y, ia);
             self.k += 1;
