@@ -259,6 +259,42 @@ def test_watchdog_stops_the_rig(tmp_path, version):
         emu.kill()
 
 
+def test_rig_fault_stops_the_rig_or_is_reported(tmp_path):
+    """The rig's Fault bit: with stopOnRigFault (default) handled like the watchdog; without,
+    mirrored in rigFault while the run goes on."""
+    for stop_on_fault in (True, False):
+        ports = free_ports()
+        record = tmp_path / f"frames_{stop_on_fault}.csv"
+        emu = parking.start_emulator(["--record", str(record), "--fault-at", "0.5"], ports)
+        hw = Slave("HardwareAdapter", 2, instance_name="adapter")
+        failed_at = None
+        try:
+            hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}",
+                    stopOnRigFault=stop_on_fault)
+            for _ in range(800):
+                try:
+                    hw.step(parking.H)
+                except Exception:  # noqa: BLE001 - fmpy raises on Error
+                    failed_at = hw.time + parking.H
+                    break
+            fault = hw.get_int("rigFault")
+        finally:
+            hw.close()
+            emu.kill()
+        assert fault == 1
+        rows = read_record(record)
+        last = decode(MESSAGES["RigCommand"], bytes.fromhex(rows[-1]["data"]))
+        if stop_on_fault:
+            # the answer to the command of the period starting at 0.5 s carries the bit
+            assert failed_at == pytest.approx(0.501), failed_at
+            assert last["Enable"] == 0 and last["LoadCurrentCommand"] == 0
+        else:
+            assert failed_at is None
+            # the run went on to the end with the rig enabled; close() disabled it
+            enabled = [r for r in rows if decode(MESSAGES["RigCommand"], bytes.fromhex(r["data"]))["Enable"]]
+            assert len(enabled) == 800 and last["Enable"] == 0
+
+
 def test_reset_and_free_disable_the_rig(tmp_path):
     ports = free_ports()
     record = tmp_path / "frames.csv"
