@@ -90,6 +90,18 @@ def read_record(path):
         return list(csv.DictReader(f))
 
 
+def last_recorded_command(path, timeout=2.0):
+    """The last command the emulator recorded, once it has recorded a disabling one (the
+    emulator writes as datagrams arrive, a moment after the adapter sent them)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        rows = read_record(path)
+        last = decode(MESSAGES["RigCommand"], bytes.fromhex(rows[-1]["data"]))
+        if last["Enable"] == 0 or time.monotonic() > deadline:
+            return last
+        time.sleep(0.01)
+
+
 def max_rel(a, b):
     scale = max(float(np.max(np.abs(b))), 1e-300)
     return float(np.max(np.abs(a - b))) / scale
@@ -221,7 +233,7 @@ def test_every_recorded_frame_decodes_with_the_dbc(udp_run):
 # ---- watchdog -------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_watchdog_stops_the_rig(tmp_path, version):
+def test_watchdog_stops_the_rig(tmp_path, version, capfd):
     ports = free_ports()
     record = tmp_path / "frames.csv"
     emu = parking.start_emulator(["--record", str(record), "--stop-after", "2.0"], ports)
@@ -247,11 +259,12 @@ def test_watchdog_stops_the_rig(tmp_path, version):
         # the doStep that fails waits the 20 ms watchdog after its send, and not more
         # than a period beyond (plus a few ms for a loaded machine's scheduler)
         assert 0.020 <= duration < 0.020 + 1e-3 + 0.010, duration
-        # later steps are refused
+        # later steps are refused, naming the watchdog
         with pytest.raises(Exception):
             hw.fmu.doStep(currentCommunicationPoint=hw.time, communicationStepSize=h)
-        rows = read_record(record)
-        last = decode(MESSAGES["RigCommand"], bytes.fromhex(rows[-1]["data"]))
+        out = capfd.readouterr().out
+        assert "refused: the instance is in the Error state since an earlier error: watchdog: no valid" in out, out
+        last = last_recorded_command(record)
         assert last["Enable"] == 0 and last["LoadCurrentCommand"] == 0 and last["AssistCurrentCommand"] == 0
         print(f"\nFMI {version}: Error at t = {failed_at:.3f} s after {1e3 * duration:.1f} ms of waiting")
     finally:
@@ -282,8 +295,8 @@ def test_rig_fault_stops_the_rig_or_is_reported(tmp_path):
             hw.close()
             emu.kill()
         assert fault == 1
+        last = last_recorded_command(record)
         rows = read_record(record)
-        last = decode(MESSAGES["RigCommand"], bytes.fromhex(rows[-1]["data"]))
         if stop_on_fault:
             # the answer to the command of the period starting at 0.5 s carries the bit
             assert failed_at == pytest.approx(0.501), failed_at
@@ -307,21 +320,19 @@ def test_reset_and_free_disable_the_rig(tmp_path):
             hw.step(parking.H)
         hw.fmu.reset()
         hw.initialized = False
-        time.sleep(0.05)
-        rows = read_record(record)
-        last = decode(MESSAGES["RigCommand"], bytes.fromhex(rows[-1]["data"]))
-        assert last["Enable"] == 0 and len(rows) == 6
+        last = last_recorded_command(record)
+        assert last["Enable"] == 0 and len(read_record(record)) == 6
         hw.time = 0.0
         hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}")
         hw.set(loadCurrentReference=1.0)
         hw.step(parking.H)
     finally:
         hw.fmu.freeInstance()
-        time.sleep(0.05)
+        last = last_recorded_command(record)
         emu.kill()
     rows = read_record(record)
     assert decode(MESSAGES["RigCommand"], bytes.fromhex(rows[-2]["data"]))["Enable"] == 1
-    assert decode(MESSAGES["RigCommand"], bytes.fromhex(rows[-1]["data"]))["Enable"] == 0
+    assert last["Enable"] == 0
 
 
 # ---- bad input ------------------------------------------------------------------------------

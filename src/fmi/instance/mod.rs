@@ -114,9 +114,11 @@ impl Instance {
     /// A call returned Error: the instance is in the Error state from now on, until reset
     /// or until an FMU state saved before is restored.
     pub fn enter_error_state(&mut self, func: &str) {
-        if matches!(self.phase, Phase::Error | Phase::Fatal) {
+        if self.phase == Phase::Fatal || !self.error_reason.is_empty() {
             return;
         }
+        // doStep may have entered the state already (a model's step error): the reason is
+        // still the message it logged
         self.phase = Phase::Error;
         let last = self.logger.last_error.borrow();
         self.error_reason = if last.is_empty() {

@@ -31,7 +31,7 @@ use super::units::*;
 use super::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
 use crate::rig::codec::{Analog, Answer, Command, Encoders, RIG_DBC, RigCodec};
 use crate::rig::session::{Failure, Rejections, Session};
-use crate::rig::{CanFrame, Link, Reject, socketcan, udp};
+use crate::rig::{CanFrame, Link, socketcan, udp};
 use sim::{Drive, Noise, Sample, SimRig};
 
 pub const BACKEND_SIMULATED: i64 = 1;
@@ -186,6 +186,8 @@ pub struct HardwareAdapter {
     previous: Option<(f64, f64)>,
     rejections: Rejections,
     clip_logged: bool,
+    late_logged: bool,
+    overrun_logged: bool,
     /// Set when a step failed: the rig is disabled and only a reset continues.
     failed: bool,
     /// The sensor and command sides of the coming period for the inputs they were
@@ -290,6 +292,8 @@ impl HardwareAdapter {
             previous,
             rejections: Rejections::default(),
             clip_logged: false,
+            late_logged: false,
+            overrun_logged: false,
             failed: false,
             sensor_cache: RefCell::new(None),
             command_cache: Cell::new(None),
@@ -492,6 +496,25 @@ impl HardwareAdapter {
             self.rejections = session.rejections;
             match reply {
                 Ok(r) => {
+                    if !r.fresh && !self.late_logged {
+                        self.late_logged = true;
+                        log.log(
+                            Severity::Warning,
+                            format_args!(
+                                "realTimePacing: no answer within period {k} (t = {} s); the previous answer is held until watchdogTimeout (logged once)",
+                                self.start + (k + 1) as f64 * self.ts
+                            ),
+                        );
+                    }
+                    if session.overruns > 0 && !self.overrun_logged {
+                        self.overrun_logged = true;
+                        log.log(
+                            Severity::Warning,
+                            format_args!(
+                                "realTimePacing: period {k} started after its deadline: the master does not keep up with the wall clock (logged once)"
+                            ),
+                        );
+                    }
                     let currents = (r.analog.load_current, r.analog.assist_current);
                     let angles = (
                         self.angle(r.encoders.column),
@@ -558,15 +581,6 @@ impl HardwareAdapter {
             Backend::Rig(s) => s.jitter_max,
             Backend::Simulated(_) => 0.0,
         };
-    }
-
-    /// Sends a frame on the transport as it is (tests: what the adapter does with odd
-    /// traffic is the receive side's business; this is the send side's).
-    pub fn send_raw(&mut self, frame: &CanFrame) -> std::io::Result<()> {
-        match &mut self.backend {
-            Backend::Rig(s) => s.send(frame),
-            Backend::Simulated(_) => Ok(()),
-        }
     }
 }
 
@@ -717,11 +731,6 @@ impl Drop for HardwareAdapter {
     fn drop(&mut self) {
         let _ = self.disable();
     }
-}
-
-/// Kinds of refused traffic, for documentation and tests.
-pub fn reject_kinds() -> &'static [Reject] {
-    &Reject::ALL
 }
 
 #[cfg(test)]
