@@ -7,8 +7,10 @@
 //! cargo bench --bench models [-- FMU_DIR...]     (default: fmus/)
 //! ```
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::hint::black_box;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::ptr::null_mut;
 use std::time::Instant;
@@ -38,27 +40,17 @@ struct Loaded {
 fn load(fmus: &Path, model: &str, tag: usize) -> Loaded {
     let fmu = fmus.join(format!("fmi2/{model}.fmu"));
     let file = std::fs::File::open(&fmu).unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
-    let mut zip = zip::ZipArchive::new(file).expect("FMU is a zip archive");
     let dir = std::env::temp_dir().join(format!(
         "eps_models_bench_{}_{tag}_{model}",
         std::process::id()
     ));
-    std::fs::create_dir_all(&dir).unwrap();
-    zip.extract(&dir).unwrap();
-    let mut xml = String::new();
-    zip.by_name("modelDescription.xml")
-        .unwrap()
-        .read_to_string(&mut xml)
-        .unwrap();
-    let start = xml.find("guid=\"").expect("guid") + 6;
-    let token = xml[start..start + xml[start..].find('"').unwrap()].to_string();
+    let u = common::extract(file, &dir, model, 2);
     // SAFETY: loading an FMU binary of this project.
-    let b = unsafe { Fmi2Binding::new(dir.join(format!("binaries/linux64/{model}.so"))) }
-        .expect("load FMI 2 binary");
+    let b = unsafe { Fmi2Binding::new(&u.so) }.expect("load FMI 2 binary");
     Loaded {
         b,
-        token,
-        resources: format!("file://{}", dir.join("resources").display()),
+        token: u.token,
+        resources: format!("file://{}", u.dir.join("resources").display()),
     }
 }
 

@@ -52,13 +52,18 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
             lib.display()
         );
     }
-    let mut zip = zip::ZipArchive::new(file).expect("FMU is a zip archive");
     let dir = std::env::temp_dir().join(format!(
         "eps_testbed_{}_{model}_fmi{version}",
         std::process::id()
     ));
-    std::fs::create_dir_all(&dir).unwrap();
-    zip.extract(&dir).unwrap();
+    extract(file, &dir, model, version)
+}
+
+/// Unzips an FMU into `dir` and reads its token (FMI 2 guid or FMI 3 instantiation token).
+pub fn extract(file: std::fs::File, dir: &Path, model: &str, version: u32) -> Unpacked {
+    let mut zip = zip::ZipArchive::new(file).expect("FMU is a zip archive");
+    std::fs::create_dir_all(dir).unwrap();
+    zip.extract(dir).unwrap();
     let mut xml = String::new();
     zip.by_name("modelDescription.xml")
         .unwrap()
@@ -77,7 +82,11 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
         "x86_64-linux"
     };
     let so = dir.join(format!("binaries/{platform}/{model}.so"));
-    Unpacked { dir, so, token }
+    Unpacked {
+        dir: dir.to_path_buf(),
+        so,
+        token,
+    }
 }
 
 pub fn fmi2(model: &str) -> (Fmi2Binding, Unpacked) {
