@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on a fresh machine: install what is missing, build every FMU (FMI 2 and 3)
-# into fmus/, run the block scenarios and the paper's parking manoeuvre (closed loop, five
-# FMUs) through fmpy, with CSVs and plots in out/ and a summary table of the errors.
+# into fmus/, run the block scenarios and the paper's parking manoeuvre (closed loop, six
+# FMUs with the hardware adapter's simulated rig) through fmpy, with CSVs and plots in out/
+# and a summary table of the errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

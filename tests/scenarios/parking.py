@@ -1,21 +1,27 @@
-"""The paper's Case 1, parking at standstill, as a co-simulation of five FMUs driven by a
+"""The paper's Case 1, parking at standstill, as a co-simulation of six FMUs driven by a
 scripted fmpy master (FMU2Slave/FMU3Slave):
 
-    Driver --driverTorque--> EpsPlant --steeringWheelAngle, rackPosition--> Observer
+    Driver --driverTorque--> EpsPlant --steeringWheelAngle, loadMotorAngle, torsionBarTorque--> HardwareAdapter
+    HardwareAdapter --steeringWheelAngleMeasured, rackPositionMeasured--> Observer
     EpsPlant --rackPosition, rackSpeed--> FrontAssembly --rackForceReference--> LoadController
-    Observer --rackForceEstimated--> LoadController --loadCurrentReference--> EpsPlant
+    Observer --rackForceEstimated--> LoadController --loadCurrentReference--> HardwareAdapter
+    HardwareAdapter --loadCurrent, assistCurrent--> EpsPlant
     EpsPlant --steeringWheelAngle, steeringWheelSpeed--> Driver
 
-Assist off (ia = 0), as in the paper. Rates: plant and controller 1 ms, observer 5 ms,
-driver and front assembly 10 ms. The measured signals come straight from the plant (plus
-seeded white noise in the `noise` variant) until the hardware adapter exists.
+Assist off (ia = 0), as in the paper. Rates: plant, adapter and controller 1 ms, observer
+5 ms, driver and front assembly 10 ms. `--adapter simulated` (default) puts the
+HardwareAdapter's in-process rig between the controllers and the plant; `--adapter udp`
+puts the plant and the driver in rig-emulator (the master runs FrontAssembly, Observer,
+LoadController and the adapter over UDP on loopback); `--adapter none` gives ideal sensors
+(the measured signals straight from the plant, the rack through the load-motor angle).
 
 Each FMU is stepped on its own grid; at a communication point its outputs are read first
 (the value at that time), then its inputs are set from the latest outputs of the others,
-then it steps. The driver and the front assembly have direct feedthrough: they are read
-after their inputs are set.
+then it steps. The driver, the front assembly and the adapter have direct feedthrough:
+they are read after their inputs are set.
 
-    python tests/scenarios/parking.py [--variant nominal|uncertain|noise] [--fmi 2|3] [--out DIR]
+    python tests/scenarios/parking.py [--variant nominal|uncertain|noise] [--fmi 2|3]
+                                      [--adapter simulated|udp|none] [--ideal] [--out DIR]
 """
 
 from __future__ import annotations
