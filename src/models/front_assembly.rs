@@ -326,14 +326,19 @@ impl FrontAssembly {
             if c4 {
                 out.warnings |= W_CAMBER;
             }
-            let f = tyre.forces(fz_c, k_c, a_c, g_c);
-            let (fx_t, fy_t, mz_t) = (f.fx, mirror * f.fy, mirror * f.mz);
+            // the rolling tyre's share; at standstill it is nil and the tyre is not evaluated
+            let w = smoothstep(vxw.abs() / self.parking.blend_speed);
+            let (fx_t, fy_t, mz_t) = if w > 0.0 {
+                let f = tyre.forces(fz_c, k_c, a_c, g_c);
+                (f.fx, mirror * f.fy, mirror * f.mz)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
             // standstill bore torque (Dahl), exact along the path
             let mmax = (2.0 / 3.0) * self.parking.mu * mu_road * fz * self.parking.patch_radius;
             let psi0 = mmax / self.parking.stiffness;
             let z = self.dahl(i, pose.kingpin_angle, psi0);
             let bore = -self.parking.stiffness * z;
-            let w = smoothstep(vxw.abs() / self.parking.blend_speed);
             let force = V3::new(w * (cd * fx_t - sd * fy_t), w * (sd * fx_t + cd * fy_t), fz);
             let mz = w * mz_t + (1.0 - w) * bore;
             let kp = side.kingpin_moment(&pose.contact, &force, &V3::new(0.0, 0.0, mz));
