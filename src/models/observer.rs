@@ -150,6 +150,9 @@ pub fn reconstruction(a_tilde: &Mat4, d: &Mat42) -> Result<(Mat4, Matrix2<f64>, 
 #[derive(Clone, Copy, Debug, Default)]
 struct Levant {
     v: [f64; 4],
+    /// The gains of (28) for bound M: −3 M^¼, −2 M^⅓, −1.5 M^½, −1.1 M, computed once
+    /// (the same products as written out in each step, so the same bits).
+    k: [f64; 4],
 }
 
 fn spow(x: f64, p: f64) -> f64 {
@@ -157,12 +160,24 @@ fn spow(x: f64, p: f64) -> f64 {
 }
 
 impl Levant {
-    fn step(&mut self, f: f64, m: f64, tau: f64) {
-        let v = &mut self.v;
-        let w1 = -3.0 * m.powf(0.25) * spow(v[0] - f, 0.75) + v[1];
-        let w2 = -2.0 * m.powf(1.0 / 3.0) * spow(v[1] - w1, 2.0 / 3.0) + v[2];
-        let w3 = -1.5 * m.sqrt() * spow(v[2] - w2, 0.5) + v[3];
-        let w4 = -1.1 * m * (v[3] - w3).signum();
+    fn new(m: f64) -> Levant {
+        Levant {
+            v: [0.0; 4],
+            k: [
+                -3.0 * m.powf(0.25),
+                -2.0 * m.powf(1.0 / 3.0),
+                -1.5 * m.sqrt(),
+                -1.1 * m,
+            ],
+        }
+    }
+
+    fn step(&mut self, f: f64, tau: f64) {
+        let (v, k) = (&mut self.v, &self.k);
+        let w1 = k[0] * spow(v[0] - f, 0.75) + v[1];
+        let w2 = k[1] * spow(v[1] - w1, 2.0 / 3.0) + v[2];
+        let w3 = k[2] * spow(v[2] - w2, 0.5) + v[3];
+        let w4 = k[3] * (v[3] - w3).signum();
         v[0] += tau * w1;
         v[1] += tau * w2;
         v[2] += tau * w3;
@@ -178,7 +193,6 @@ pub struct Observer {
     p_inv: Mat4,
     q_inv: Matrix2<f64>,
     w: Mat24,
-    m: [f64; 2],
     tau: f64,
     z: Vec4,
     diff: [Levant; 2],
@@ -229,13 +243,12 @@ impl Observer {
             p_inv,
             q_inv,
             w,
-            m: [
-                g(Vr::DifferentiatorGainAngle),
-                g(Vr::DifferentiatorGainRack),
-            ],
             tau,
             z,
-            diff: [Levant::default(); 2],
+            diff: [
+                Levant::new(g(Vr::DifferentiatorGainAngle)),
+                Levant::new(g(Vr::DifferentiatorGainRack)),
+            ],
             start: None,
             k: 0,
             estimate: [0.0; 6],
@@ -269,7 +282,7 @@ impl Observer {
             }
         }
         for i in 0..2 {
-            self.diff[i].step(ey[i], self.m[i], self.tau);
+            self.diff[i].step(ey[i], self.tau);
         }
         self.z = self.phi * self.z + self.gamma * nalgebra::Vector3::new(y[0], y[1], ia);
         self.reconstruct();
