@@ -293,9 +293,10 @@ def test_rig_fault_stops_the_rig_or_is_reported(tmp_path):
             fault = hw.get_int("rigFault")
         finally:
             hw.close()
+            # the disabling frame of close() reaches the emulator a moment later
+            last = last_recorded_command(record)
             emu.kill()
         assert fault == 1
-        last = last_recorded_command(record)
         rows = read_record(record)
         if stop_on_fault:
             # the answer to the command of the period starting at 0.5 s carries the bit
