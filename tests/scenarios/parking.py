@@ -451,6 +451,30 @@ def plot(r, out: Path, variant: str):
     fig.tight_layout()
     fig.savefig(out / f"parking_{variant}_inputs.png", dpi=110)
     plt.close(fig)
+    # the adapter's sensors: measured against true over a short window, and the errors
+    if "steeringWheelAngleMeasured" in r and np.any(r["steeringWheelAngleMeasured"] != 0.0):
+        w = (t >= 2.9) & (t <= 3.1)  # about the turn at the first peak, where the wheel is slow
+        fig, ax = plt.subplots(2, 2, figsize=(10, 6))
+        ax[0, 0].plot(t[w], deg(r["steeringWheelAngle"][w]), label="plant θc")
+        ax[0, 0].step(t[w], deg(r["steeringWheelAngleMeasured"][w]), where="post", label="encoder (4096/rev)")
+        ax[0, 0].set_ylabel("θc [deg]")
+        ax[1, 0].plot(t[w], 1e3 * r["rackPosition"][w], label="plant ur")
+        ax[1, 0].step(t[w], 1e3 * r["rackPositionMeasured"][w], where="post", label="load-motor encoder")
+        ax[1, 0].set_ylabel("ur [mm]")
+        ax[1, 0].set_xlabel("time [s]")
+        e_th = deg(r["steeringWheelAngleMeasured"] - r["steeringWheelAngle"])
+        e_ur = 1e6 * (r["rackPositionMeasured"] - r["rackPosition"])
+        ax[0, 1].hist(e_th, bins=60)
+        ax[0, 1].set_xlabel("θc measured − true [deg]")
+        ax[1, 1].hist(e_ur, bins=60)
+        ax[1, 1].set_xlabel("ur measured − true [µm]")
+        for a in ax[:, 0]:
+            a.grid(True)
+            a.legend(loc="upper left", fontsize=8)
+        fig.suptitle(f"HardwareAdapter sensors ({variant}): quantisation as the rig's frames carry it")
+        fig.tight_layout()
+        fig.savefig(out / f"parking_{variant}_sensors.png", dpi=110)
+        plt.close(fig)
 
 
 def main(argv=None):
