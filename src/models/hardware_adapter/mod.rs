@@ -302,7 +302,8 @@ impl HardwareAdapter {
     }
 
     fn counter(&self, k: u64) -> u8 {
-        (k % self.codec.counter_modulus()) as u8
+        // the modulus is a power of two (2^bits of the Counter signal): a mask, not a division
+        (k & (self.codec.counter_modulus() - 1)) as u8
     }
 
     fn command(&self, v: &[f64], k: u64) -> Command {
