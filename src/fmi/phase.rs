@@ -58,3 +58,19 @@ pub const STATE_ACCESS: &[Phase] = &[
     Phase::Terminated,
     Phase::Error,
 ];
+
+/// Phases in which inputs and tunable parameters may be set (and the setters called).
+pub const SETTABLE: &[Phase] = &[Phase::Instantiated, Phase::Initialization, Phase::Step];
+/// Phases in which fixed parameters may be set.
+pub const CONFIGURABLE: &[Phase] = &[Phase::Instantiated, Phase::Initialization];
+
+/// A set of phases as a bit mask (bit `p as u8`), for checks on the hot path.
+pub const fn mask(phases: &[Phase]) -> u8 {
+    let mut m = 0u8;
+    let mut i = 0;
+    while i < phases.len() {
+        m |= 1 << (phases[i] as u8);
+        i += 1;
+    }
+    m
+}

@@ -3,9 +3,9 @@
 
 use std::ffi::CString;
 
-use crate::models::{Causality, ModelType, VarType, Variability};
+use crate::models::{Causality, ModelType, Var, VarType, Variability};
 
-use super::super::phase::{Phase, READABLE};
+use super::super::phase::{CONFIGURABLE, Phase, READABLE, SETTABLE, mask};
 use super::super::status::Status;
 use super::Instance;
 
@@ -48,8 +48,15 @@ const ACCESSES: [Access; 6] = [
     Access::String,
 ];
 
-fn phase_bit(p: Phase) -> u8 {
-    1 << (p as u8)
+/// Whether `var` may be set in `phase`; None for variables that can never be set.
+fn settable_in(var: &Var, phase: Phase) -> Option<bool> {
+    match (var.causality, var.variability) {
+        (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {
+            Some(SETTABLE.contains(&phase))
+        }
+        (Causality::Parameter, Variability::Fixed) => Some(CONFIGURABLE.contains(&phase)),
+        _ => None,
+    }
 }
 
 /// What the hot path needs to know of one variable, resolved once per instance: the same
@@ -77,7 +84,6 @@ impl Fast {
 }
 
 pub(super) fn fast_table(m: &ModelType) -> Vec<Fast> {
-    let phases = [Phase::Instantiated, Phase::Initialization, Phase::Step];
     m.variables
         .iter()
         .map(|v| {
@@ -85,20 +91,11 @@ pub(super) fn fast_table(m: &ModelType) -> Vec<Fast> {
                 .iter()
                 .filter(|a| a.accepts(&v.ty))
                 .fold(0u8, |m, a| m | (1 << (*a as u8)));
-            let settable_in = |p: Phase| match (v.causality, v.variability) {
-                (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {
-                    phases.contains(&p)
-                }
-                (Causality::Parameter, Variability::Fixed) => {
-                    matches!(p, Phase::Instantiated | Phase::Initialization)
-                }
-                _ => false,
-            };
             let plain = matches!(v.ty, VarType::Real | VarType::Boolean | VarType::String);
             let mut set_ok = 0u64;
             for a in ACCESSES {
-                for p in phases {
-                    if plain && a.accepts(&v.ty) && settable_in(p) {
+                for &p in SETTABLE {
+                    if plain && a.accepts(&v.ty) && settable_in(v, p) == Some(true) {
                         set_ok |= 1 << (8 * a as u32 + p as u32);
                     }
                 }
@@ -150,11 +147,7 @@ impl Instance {
         access: Access,
         mut out: impl FnMut(usize, f64),
     ) -> Status {
-        let readable = phase_bit(Phase::Initialization)
-            | phase_bit(Phase::Step)
-            | phase_bit(Phase::Terminated)
-            | phase_bit(Phase::Error);
-        if phase_bit(self.phase) & readable == 0
+        if (1 << self.phase as u8) & mask(READABLE) == 0
             && let Err(s) = self.require(func, READABLE)
         {
             return s;
@@ -183,19 +176,9 @@ impl Instance {
     /// Checks that a variable may be set now and that the value is allowed.
     fn check_set(&self, func: &str, idx: usize, value: f64) -> Result<(), Status> {
         let var = &self.model_type.variables[idx];
-        let settable = match (var.causality, var.variability) {
-            (Causality::Input, _) => matches!(
-                self.phase,
-                Phase::Instantiated | Phase::Initialization | Phase::Step
-            ),
-            (Causality::Parameter, Variability::Tunable) => matches!(
-                self.phase,
-                Phase::Instantiated | Phase::Initialization | Phase::Step
-            ),
-            (Causality::Parameter, Variability::Fixed) => {
-                matches!(self.phase, Phase::Instantiated | Phase::Initialization)
-            }
-            _ => {
+        let settable = match settable_in(var, self.phase) {
+            Some(s) => s,
+            None => {
                 return Err(self.error(format_args!(
                     "{func}: variable '{}' has causality {} and variability {}; only parameters and inputs can be set",
                     var.name,
@@ -258,15 +241,8 @@ impl Instance {
         access: Access,
         value: impl Fn(usize) -> f64,
     ) -> Status {
-        let running = phase_bit(Phase::Instantiated)
-            | phase_bit(Phase::Initialization)
-            | phase_bit(Phase::Step);
-        let phase = phase_bit(self.phase);
-        if phase & running == 0
-            && let Err(s) = self.require(
-                func,
-                &[Phase::Instantiated, Phase::Initialization, Phase::Step],
-            )
+        if (1 << self.phase as u8) & mask(SETTABLE) == 0
+            && let Err(s) = self.require(func, SETTABLE)
         {
             return s;
         }
@@ -310,10 +286,7 @@ impl Instance {
     }
 
     pub fn set_strings(&mut self, func: &str, vrs: &[u32], values: &[Option<&str>]) -> Status {
-        if let Err(s) = self.require(
-            func,
-            &[Phase::Instantiated, Phase::Initialization, Phase::Step],
-        ) {
+        if let Err(s) = self.require(func, SETTABLE) {
             return s;
         }
         for (&vr, v) in vrs.iter().zip(values) {

@@ -114,11 +114,9 @@ impl Instance {
     /// A call returned Error: the instance is in the Error state from now on, until reset
     /// or until an FMU state saved before is restored.
     pub fn enter_error_state(&mut self, func: &str) {
-        if self.phase == Phase::Fatal || !self.error_reason.is_empty() {
+        if matches!(self.phase, Phase::Error | Phase::Fatal) {
             return;
         }
-        // doStep may have entered the state already (a model's step error): the reason is
-        // still the message it logged
         self.phase = Phase::Error;
         let last = self.logger.last_error.borrow();
         self.error_reason = if last.is_empty() {
@@ -275,10 +273,8 @@ impl Instance {
                 worst.min(Status::Warning)
             }
             Err(StepError::Discard) => Status::Discard,
-            Err(StepError::Error) => {
-                self.phase = Phase::Error;
-                Status::Error
-            }
+            // the Error state itself is entered by the caller, as for every Error
+            Err(StepError::Error) => Status::Error,
         }
     }
 
