@@ -191,6 +191,7 @@ impl Signal {
     }
 
     /// The physical value a frame carries for `value` (rounding and limits applied).
+    #[cfg(test)]
     pub fn quantize(&self, value: f64) -> f64 {
         let mut d = [0u8; 8];
         self.encode(&mut d, value);

@@ -56,6 +56,8 @@ pub enum Failure {
 
 pub struct Session {
     link: Box<dyn Link>,
+    /// The link's description, for messages.
+    label: String,
     codec: RigCodec,
     watchdog: Duration,
     period: Duration,
@@ -80,6 +82,7 @@ impl Session {
         pacing: bool,
     ) -> Session {
         Session {
+            label: link.describe().to_string(),
             link,
             codec,
             watchdog: Duration::from_secs_f64(watchdog),
@@ -96,16 +99,11 @@ impl Session {
     }
 
     pub fn describe(&self) -> &str {
-        self.link.describe()
+        &self.label
     }
 
     pub fn started(&self) -> bool {
         self.started
-    }
-
-    /// Sends a frame (a command the caller packed) without waiting for an answer.
-    pub fn send(&mut self, frame: &CanFrame) -> io::Result<()> {
-        self.link.send(frame)
     }
 
     /// Commands zero current with `Enable = 0`.
@@ -145,15 +143,16 @@ impl Session {
         let (mut enc, mut ana): (Option<Encoders>, Option<Analog>) = (None, None);
         let codec = &self.codec;
         let rejections = &mut self.rejections;
-        let source = self.link.describe().to_owned_stack();
+        // the messages name the transport while the link itself is borrowed for receiving
+        let source = self.label.as_str();
         while enc.is_none() || ana.is_none() {
             let mut sink = |r: Received| match r {
-                Received::Rejected(why) => rejections.note(why, source.as_str(), log),
+                Received::Rejected(why) => rejections.note(why, source, log),
                 Received::Frame(f) => match codec.decode_answer(&f) {
-                    Err(why) => rejections.note(why, source.as_str(), log),
+                    Err(why) => rejections.note(why, source, log),
                     Ok(Answer::Encoders(e)) if e.counter == counter => enc = Some(e),
                     Ok(Answer::Analog(a)) if a.counter == counter => ana = Some(a),
-                    Ok(_) => rejections.note(Reject::StaleCounter, source.as_str(), log),
+                    Ok(_) => rejections.note(Reject::StaleCounter, source, log),
                 },
             };
             if !self.link.receive(until, &mut sink).map_err(Failure::Io)? {
@@ -205,34 +204,5 @@ impl Session {
             self.jitter_max = self.jitter_max.max(late.as_secs_f64());
         }
         Ok(reply)
-    }
-}
-
-/// A transport's label copied to the stack, so that messages can name it while the link
-/// is borrowed for receiving (no allocation).
-struct StackStr {
-    buf: [u8; 96],
-    len: usize,
-}
-
-impl StackStr {
-    fn as_str(&self) -> &str {
-        std::str::from_utf8(&self.buf[..self.len]).unwrap_or("the rig")
-    }
-}
-
-trait ToStackStr {
-    fn to_owned_stack(&self) -> StackStr;
-}
-
-impl ToStackStr for str {
-    fn to_owned_stack(&self) -> StackStr {
-        let mut buf = [0u8; 96];
-        let mut len = self.len().min(96);
-        while !self.is_char_boundary(len) {
-            len -= 1;
-        }
-        buf[..len].copy_from_slice(&self.as_bytes()[..len]);
-        StackStr { buf, len }
     }
 }

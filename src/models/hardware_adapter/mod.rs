@@ -30,7 +30,7 @@ use super::eps_plant::{BELT_RATIO, SCREW_LEAD};
 use super::units::*;
 use super::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
 use crate::rig::codec::{Analog, Answer, Command, Encoders, RIG_DBC, RigCodec};
-use crate::rig::session::{Failure, Rejections, Session};
+use crate::rig::session::{Failure, Session};
 use crate::rig::{CanFrame, Link, socketcan, udp};
 use sim::{Drive, Noise, Sample, SimRig};
 
@@ -143,7 +143,6 @@ struct Outputs {
     fault: bool,
 }
 
-/// The inputs (as bits) a period's side was computed from, and the result.
 /// Element-wise equality without a call to `memcmp` (this is on the hot path).
 #[inline(always)]
 fn same<const N: usize>(a: &[u64; N], b: &[u64; N]) -> bool {
@@ -184,7 +183,6 @@ pub struct HardwareAdapter {
     out: Outputs,
     /// Angle and rack position of the last period, for the speeds.
     previous: Option<(f64, f64)>,
-    rejections: Rejections,
     clip_logged: bool,
     late_logged: bool,
     overrun_logged: bool,
@@ -290,7 +288,6 @@ impl HardwareAdapter {
             backend,
             out: Outputs::default(),
             previous,
-            rejections: Rejections::default(),
             clip_logged: false,
             late_logged: false,
             overrun_logged: false,
@@ -494,7 +491,6 @@ impl HardwareAdapter {
             };
             let (frame, _) = self.codec.encode_command(&cmd);
             let reply = session.exchange(k, &frame, cmd.counter, log);
-            self.rejections = session.rejections;
             match reply {
                 Ok(r) => {
                     if !r.fresh && !self.late_logged {
@@ -577,11 +573,13 @@ impl HardwareAdapter {
         v[Vr::LoadCurrentMeasured as usize] = o.load_measured;
         v[Vr::AssistCurrentMeasured as usize] = o.assist_measured;
         v[Vr::RigFault as usize] = if o.fault { 1.0 } else { 0.0 };
-        v[Vr::FramesRejected as usize] = self.rejections.count as f64;
-        v[Vr::PacingJitter as usize] = match &self.backend {
-            Backend::Rig(s) => s.jitter_max,
-            Backend::Simulated(_) => 0.0,
+        // the simulated rig's frames are the adapter's own: nothing to refuse or pace
+        let (rejected, jitter) = match &self.backend {
+            Backend::Rig(s) => (s.rejections.count, s.jitter_max),
+            Backend::Simulated(_) => (0, 0.0),
         };
+        v[Vr::FramesRejected as usize] = rejected as f64;
+        v[Vr::PacingJitter as usize] = jitter;
     }
 }
 
@@ -671,7 +669,6 @@ impl Model for HardwareAdapter {
             o.load_measured,
             o.assist_measured,
             f64::from(u8::from(o.fault)),
-            self.rejections.count as f64,
             f64::from(u8::from(self.failed)),
         ]);
         if let Backend::Simulated(rig) = &self.backend {
@@ -700,18 +697,16 @@ impl Model for HardwareAdapter {
             assist_measured: s[11],
             fault: s[12] != 0.0,
         };
-        self.rejections = Rejections::default();
-        self.rejections.count = s[13] as u64;
-        self.failed = s[14] != 0.0;
+        self.failed = s[13] != 0.0;
         if let Backend::Simulated(rig) = &mut self.backend {
-            rig.restore(&s[15..]);
+            rig.restore(&s[14..]);
         }
         self.generation += 1;
         Ok(())
     }
 
     fn state_len(&self) -> usize {
-        15 + match self.backend {
+        14 + match self.backend {
             Backend::Simulated(_) => SimRig::STATE_LEN,
             Backend::Rig(_) => 0,
         }

@@ -249,7 +249,7 @@ impl SimRig {
         self.ring[k as usize % RING] = p.sample;
     }
 
-    /// The state that `period` and `commit` depend on, for FMU-state save/restore.
+    /// The state that `sense`, `drive` and `commit` depend on, for FMU-state save/restore.
     pub fn save(&self, out: &mut Vec<f64>) {
         out.push(self.load.current);
         out.push(self.assist.current);
