@@ -233,17 +233,6 @@ const OBS_OUT: [&str; 6] = [
     "driverTorqueEstimated",
     "rackForceEstimated",
 ];
-const ADAPTER_OUT: [&str; 9] = [
-    "loadCurrent",
-    "assistCurrent",
-    "steeringWheelAngleMeasured",
-    "steeringWheelSpeedMeasured",
-    "rackPositionMeasured",
-    "rackSpeedMeasured",
-    "torsionBarTorqueMeasured",
-    "loadCurrentMeasured",
-    "assistCurrentMeasured",
-];
 
 /// The recorded columns, as `parking.run` names them.
 fn names() -> Vec<&'static str> {
@@ -256,7 +245,7 @@ fn names() -> Vec<&'static str> {
     ];
     n.extend_from_slice(&PLANT_OUT[..6]);
     n.extend_from_slice(&OBS_OUT);
-    n.extend_from_slice(&ADAPTER_OUT);
+    n.extend_from_slice(&common::ADAPTER_OUT);
     n
 }
 
@@ -291,7 +280,7 @@ fn case1(make: Make, stop: f64, record: bool) -> (Vec<Vec<f64>>, f64) {
         "HardwareAdapter",
         &["loadCurrentReference", "assistCurrentReference"],
     );
-    let hw_out = vrs("HardwareAdapter", &ADAPTER_OUT);
+    let hw_out = vrs("HardwareAdapter", &common::ADAPTER_OUT);
     let drv_in = vrs("Driver", &["steeringWheelAngle", "steeringWheelSpeed"]);
     let drv_out = vrs("Driver", &["driverTorque", "steeringWheelAngleReference"]);
     let fa_in = vrs("FrontAssembly", &["rackPosition", "rackSpeed"]);

@@ -167,20 +167,7 @@ fn main() {
         avr("loadMotorAngle"),
         avr("torsionBarTorque"),
     ];
-    let aouts: Vec<u32> = [
-        "loadCurrent",
-        "assistCurrent",
-        "steeringWheelAngleMeasured",
-        "steeringWheelSpeedMeasured",
-        "rackPositionMeasured",
-        "rackSpeedMeasured",
-        "torsionBarTorqueMeasured",
-        "loadCurrentMeasured",
-        "assistCurrentMeasured",
-    ]
-    .iter()
-    .map(|n| avr(n))
-    .collect();
+    let aouts: Vec<u32> = ADAPTER_OUT.iter().map(|n| avr(n)).collect();
     let sensors = |k: usize| {
         let x = (k % 1000) as f64 * 1e-3;
         [0.5 * x, 0.1, 3.0 * x, 150.0 * x, 2.0 * x]

@@ -12,6 +12,20 @@ use fmi_sys::fmi3::{Fmi3Binding, fmi3Instance, fmi3InstanceEnvironment, fmi3Stat
 
 pub const MODEL: &str = "EpsPlant";
 
+/// The HardwareAdapter's applied and measured signals, as the Case 1 master reads them
+/// (`tests/scenarios/parking.py` ADAPTER_OUT).
+pub const ADAPTER_OUT: [&str; 9] = [
+    "loadCurrent",
+    "assistCurrent",
+    "steeringWheelAngleMeasured",
+    "steeringWheelSpeedMeasured",
+    "rackPositionMeasured",
+    "rackSpeedMeasured",
+    "torsionBarTorqueMeasured",
+    "loadCurrentMeasured",
+    "assistCurrentMeasured",
+];
+
 #[derive(Clone)]
 pub struct Unpacked {
     pub dir: PathBuf,
