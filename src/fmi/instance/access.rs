@@ -48,6 +48,9 @@ const ACCESSES: [Access; 6] = [
     Access::String,
 ];
 
+const READABLE_MASK: u8 = mask(READABLE);
+const SETTABLE_MASK: u8 = mask(SETTABLE);
+
 /// Whether `var` may be set in `phase`; None for variables that can never be set.
 fn settable_in(var: &Var, phase: Phase) -> Option<bool> {
     match (var.causality, var.variability) {
@@ -147,7 +150,7 @@ impl Instance {
         access: Access,
         mut out: impl FnMut(usize, f64),
     ) -> Status {
-        if (1 << self.phase as u8) & mask(READABLE) == 0
+        if (1 << self.phase as u8) & READABLE_MASK == 0
             && let Err(s) = self.require(func, READABLE)
         {
             return s;
@@ -241,7 +244,7 @@ impl Instance {
         access: Access,
         value: impl Fn(usize) -> f64,
     ) -> Status {
-        if (1 << self.phase as u8) & mask(SETTABLE) == 0
+        if (1 << self.phase as u8) & SETTABLE_MASK == 0
             && let Err(s) = self.require(func, SETTABLE)
         {
             return s;
