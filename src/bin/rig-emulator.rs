@@ -204,7 +204,7 @@ fn parse_args() -> Result<Options, String> {
 fn build(
     m: &'static ModelType,
     overrides: &[(String, f64)],
-) -> Result<(Box<dyn Model>, Vec<f64>), String> {
+) -> Result<(eps_testbed::models::AnyModel, Vec<f64>), String> {
     let mut v = m.start_values();
     for (name, x) in overrides {
         let i = m
@@ -232,9 +232,9 @@ fn idx(m: &ModelType, name: &str) -> usize {
 
 struct Rig {
     codec: RigCodec,
-    plant: Box<dyn Model>,
+    plant: eps_testbed::models::AnyModel,
     pv: Vec<f64>,
-    driver: Box<dyn Model>,
+    driver: eps_testbed::models::AnyModel,
     dv: Vec<f64>,
     load: Drive,
     assist: Drive,

@@ -13,6 +13,7 @@ use super::{Status, with_instance};
 ///
 /// # Safety
 /// A non-null `p` points to `n` valid elements.
+#[inline(always)]
 pub unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
@@ -26,6 +27,7 @@ pub unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
 
 /// # Safety
 /// A non-null `p` points to `n` writable elements.
+#[inline(always)]
 pub unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
@@ -37,6 +39,8 @@ pub unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     }
 }
 
+#[cold]
+#[inline(never)]
 pub fn null_arg(inst: &Instance, func: &str, what: &str) -> Status {
     inst.error(format_args!("{func}: the {what} argument is NULL"))
 }
@@ -311,6 +315,7 @@ pub unsafe fn set_strings(
 /// `c` is NULL or a live instance; `vr` has `nvr` elements and `values` `nvr` writable
 /// elements (or they are NULL, which is reported).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub unsafe fn get_num<T>(
     c: *mut c_void,
     func: &str,
@@ -333,7 +338,7 @@ pub unsafe fn get_num<T>(
             let Some(out) = arr_mut(values, nvr) else {
                 return null_arg(inst, func, "values");
             };
-            inst.get_numeric(func, vrs, access, |i, x| out[i] = conv(x))
+            inst.get_numeric(func, vrs, access, out, conv)
         })
     }
 }
@@ -343,6 +348,7 @@ pub unsafe fn get_num<T>(
 /// # Safety
 /// As for [`get_num`], with `values` readable.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub unsafe fn set_num<T: Copy>(
     c: *mut c_void,
     func: &str,
@@ -365,12 +371,13 @@ pub unsafe fn set_num<T: Copy>(
             let Some(vals) = arr(values, nvr) else {
                 return null_arg(inst, func, "values");
             };
-            inst.set_numeric(func, vrs, access, |i| conv(vals[i]))
+            inst.set_numeric(func, vrs, access, vals, conv)
         })
     }
 }
 
 /// All variables are scalars: FMI 3's nValues must equal nValueReferences.
+#[inline(always)]
 fn check_n_values(
     inst: &Instance,
     func: &str,
@@ -378,11 +385,17 @@ fn check_n_values(
     n_values: Option<usize>,
 ) -> Result<(), Status> {
     match n_values {
-        Some(n) if n != nvr => Err(inst.error(format_args!(
-            "{func}: nValues = {n} but the {nvr} scalar variables need {nvr}"
-        ))),
+        Some(n) if n != nvr => Err(wrong_n_values(inst, func, nvr, n)),
         _ => Ok(()),
     }
+}
+
+#[cold]
+#[inline(never)]
+fn wrong_n_values(inst: &Instance, func: &str, nvr: usize, n: usize) -> Status {
+    inst.error(format_args!(
+        "{func}: nValues = {n} but the {nvr} scalar variables need {nvr}"
+    ))
 }
 
 /// A function this FMU does not implement: Error with the reason.

@@ -45,9 +45,13 @@ fn panic_message(p: &(dyn Any + Send)) -> &str {
 /// Runs `f` on a live instance; a panic never crosses the C boundary: it is logged and
 /// turns the instance Fatal.
 ///
+/// Inlined into every entry point so that the common case (a valid instance, `f` returns
+/// OK) costs two compares around `f`'s body; the rare outcomes are handled out of line.
+///
 /// # Safety
 /// `ptr` is NULL or a pointer returned by this library's instantiate function and not
 /// yet freed.
+#[inline(always)]
 pub unsafe fn with_instance(
     ptr: *mut std::ffi::c_void,
     func: &str,
@@ -63,22 +67,30 @@ pub unsafe fn with_instance(
         return Status::Error;
     }
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
-        Ok(Status::Error) => {
-            // FMI 2.0.4 §2.1.3, FMI 3.0 §2.2.4: after Error the simulation cannot go on
-            // with this instance; only getters, FMU state, reset and free remain
-            inst.enter_error_state(func);
-            Status::Error
-        }
+        Ok(Status::Error) => returned_error(inst, func),
         Ok(s) => s,
-        Err(p) => {
-            inst.phase = Phase::Fatal;
-            inst.logger.log(
-                Status::Fatal,
-                format_args!("{func}: internal error: {}", panic_message(&*p)),
-            );
-            Status::Fatal
-        }
+        Err(p) => panicked(inst, func, p),
     }
+}
+
+/// FMI 2.0.4 §2.1.3, FMI 3.0 §2.2.4: after Error the simulation cannot go on with this
+/// instance; only getters, FMU state, reset and free remain.
+#[cold]
+#[inline(never)]
+fn returned_error(inst: &mut Instance, func: &str) -> Status {
+    inst.enter_error_state(func);
+    Status::Error
+}
+
+#[cold]
+#[inline(never)]
+fn panicked(inst: &mut Instance, func: &str, p: Box<dyn Any + Send>) -> Status {
+    inst.phase = Phase::Fatal;
+    inst.logger.log(
+        Status::Fatal,
+        format_args!("{func}: internal error: {}", panic_message(&*p)),
+    );
+    Status::Fatal
 }
 
 /// Like [`with_instance`] for functions that do not return a status.

@@ -156,8 +156,8 @@ pub struct Driver {
     time: f64,
 }
 
-fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
-    Ok(Box::new(Driver::new(cfg)?))
+fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
+    Ok(Driver::new(cfg)?.into())
 }
 
 impl Driver {

@@ -345,17 +345,104 @@ pub struct EpsPlant {
     a: Mat4,
     b: Mat43,
     h: f64,
-    phi: Mat4,
-    gamma: Mat43,
+    /// The communication step that is one ZOH step (h; NaN with RK4, never equal).
+    one_zoh_step: f64,
+    /// `[Φ Γ]` for one internal step.
+    step: ZohColumns,
     /// Discretisation cached for the last remainder step length (variable steps).
     rem_h: f64,
-    rem_phi: Mat4,
-    rem_gamma: Mat43,
+    rem: ZohColumns,
     x: Vec4,
+    out: OutputCoefficients,
     /// loadForceGain, meq, βeq (calculated parameters).
     calculated: [f64; 3],
     travel_limit: f64,
     at_end_stop: bool,
+}
+
+/// `[Φ Γ]` column by column (`[f64; 4]` each, so that two rows go in one SIMD register).
+type ZohColumns = [[f64; N_X]; N_X + N_U];
+
+fn zoh_columns(phi: &Mat4, gamma: &Mat43) -> ZohColumns {
+    std::array::from_fn(|j| {
+        std::array::from_fn(|i| {
+            if j < N_X {
+                phi[(i, j)]
+            } else {
+                gamma[(i, j - N_X)]
+            }
+        })
+    })
+}
+
+/// `x`, read element by element as it was stored.
+///
+/// Each step loads the state the previous step stored, and the CPU forwards a load from
+/// its store buffer only if the load lies within one earlier store. The compiler stores
+/// the new state as two 16-byte pairs but, knowing the bytes around each element are
+/// readable, would load `x₁` as the pair `[x₁, x₂]` straddling both, which waits for the
+/// stores to reach the cache (a third of the step's time). Through `black_box` the
+/// reference carries no such knowledge, so each element is loaded alone.
+#[inline(always)]
+fn load_exact(x: &Vec4) -> &Vec4 {
+    std::hint::black_box(x)
+}
+
+/// `x⁺ = Φ x + Γ u` without temporaries; the sums run in the order of nalgebra's
+/// `Φ * x + Γ * u` (column by column, then the two added), so the results are the same to
+/// the bit.
+#[inline(always)]
+fn zoh_update(m: &ZohColumns, x: &Vec4, u: &Vec3) -> Vec4 {
+    let axpy = |acc: &mut [f64; N_X], c: &[f64; N_X], s: f64| {
+        for i in 0..N_X {
+            acc[i] += c[i] * s;
+        }
+    };
+    let mut px = m[0].map(|c| c * x[0]);
+    axpy(&mut px, &m[1], x[1]);
+    axpy(&mut px, &m[2], x[2]);
+    axpy(&mut px, &m[3], x[3]);
+    let mut gu = m[4].map(|c| c * u[0]);
+    axpy(&mut gu, &m[5], u[1]);
+    axpy(&mut gu, &m[6], u[2]);
+    Vec4::new(px[0] + gu[0], px[1] + gu[1], px[2] + gu[2], px[3] + gu[3])
+}
+
+/// What the outputs need beyond the state, computed once from the parameters (the
+/// getters then multiply and add, as a hand-written FMU does).
+struct OutputCoefficients {
+    kc: f64,
+    rp: f64,
+    /// Row 2 (the rack's) of A and B: the rack acceleration.
+    a2: [f64; N_X],
+    b2: [f64; N_U],
+    /// rackForce of eq (22), screw side: `f·((gj·ür + gb·u̇r) − nk·il)`.
+    f: f64,
+    gj: f64,
+    gb: f64,
+    nk: f64,
+    /// Rack position to assist- and load-motor angle.
+    ka: f64,
+    kl: f64,
+}
+
+impl OutputCoefficients {
+    fn new(p: &Params, a: &Mat4, b: &Mat43) -> OutputCoefficients {
+        let (js, bs) = p.screw_side();
+        let g = 2.0 * PI / p.p;
+        OutputCoefficients {
+            kc: p.kc,
+            rp: p.rp,
+            a2: [a[(2, 0)], a[(2, 1)], a[(2, 2)], a[(2, 3)]],
+            b2: [b[(2, 0)], b[(2, 1)], b[(2, 2)]],
+            f: 2.0 * PI * p.eta / p.p,
+            gj: g * js,
+            gb: g * bs,
+            nk: p.nl * p.ktl,
+            ka: p.na / p.rp,
+            kl: p.nl * 2.0 * PI / p.p,
+        }
+    }
 }
 
 /// `[Φ Γ] = first 4 rows of exp([A B; 0 0] h)`: the exact discretisation of
@@ -371,8 +458,8 @@ pub fn zoh(a: &Mat4, b: &Mat43, h: f64) -> (Mat4, Mat43) {
     )
 }
 
-fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
-    Ok(Box::new(EpsPlant::new(cfg.values)?))
+fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
+    Ok(EpsPlant::new(cfg.values)?.into())
 }
 
 impl EpsPlant {
@@ -429,17 +516,17 @@ impl EpsPlant {
         let calculated = [params.rack_force_screw_side(0.0, 0.0, 1.0), meq, beq];
         Ok(EpsPlant {
             calculated,
+            out: OutputCoefficients::new(&params, &a, &b),
             params,
             external,
             rk4,
             a,
             b,
             h,
-            phi,
-            gamma,
+            one_zoh_step: if rk4 { f64::NAN } else { h },
+            step: zoh_columns(&phi, &gamma),
             rem_h: f64::NAN,
-            rem_phi: Mat4::zeros(),
-            rem_gamma: Mat43::zeros(),
+            rem: [[0.0; N_X]; N_X + N_U],
             x,
             travel_limit: v[Vr::RackTravelLimit as usize],
             at_end_stop: false,
@@ -456,7 +543,9 @@ impl EpsPlant {
         (self.a, self.b)
     }
 
+    #[inline(always)]
     fn input(&self, v: &[f64]) -> Vec3 {
+        let v = &v[..N_VARS];
         let td = v[Vr::DriverTorque as usize];
         let ia = v[Vr::AssistCurrent as usize];
         if self.external {
@@ -476,13 +565,10 @@ impl EpsPlant {
         self.x = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
     }
 
-    /// Integrates over `h_total` with the input held constant.
+    /// Integrates over `h_total` with the input held constant (the general case: RK4,
+    /// several internal steps, a remainder).
+    #[inline(never)]
     fn advance(&mut self, u: &Vec3, h_total: f64) {
-        // the usual case, one internal step per communication step, without the division
-        if h_total == self.h && !self.rk4 {
-            self.x = self.phi * self.x + self.gamma * u;
-            return;
-        }
         // Whole internal steps, then a shorter remainder (relative tolerance against
         // rounding of h_total / h).
         let ratio = h_total / self.h;
@@ -496,7 +582,7 @@ impl EpsPlant {
             if self.rk4 {
                 self.rk4_step(u, self.h);
             } else {
-                self.x = self.phi * self.x + self.gamma * u;
+                self.x = zoh_update(&self.step, &self.x, u);
             }
         }
         if rem > 1e-9 * self.h {
@@ -505,14 +591,34 @@ impl EpsPlant {
             } else {
                 if rem != self.rem_h {
                     let (p, g) = zoh(&self.a, &self.b, rem);
-                    self.rem_phi = p;
-                    self.rem_gamma = g;
+                    self.rem = zoh_columns(&p, &g);
                     self.rem_h = rem;
                 }
-                self.x = self.rem_phi * self.x + self.rem_gamma * u;
+                self.x = zoh_update(&self.rem, &self.x, u);
             }
         }
     }
+}
+
+#[cold]
+#[inline(never)]
+fn not_finite(log: &mut dyn Log, t: f64) -> StepError {
+    log.log(
+        Severity::Error,
+        format_args!("state is no longer finite at t = {t} s"),
+    );
+    StepError::Error
+}
+
+#[cold]
+#[inline(never)]
+fn end_stop_warning(log: &mut dyn Log, position: f64, limit: f64, t: f64) {
+    log.log(
+        Severity::Warning,
+        format_args!(
+            "rackPosition = {position:.6} m exceeds rackTravelLimit = {limit} m at t = {t} s (no end stop is modelled)"
+        ),
+    );
 }
 
 impl Model for EpsPlant {
@@ -529,7 +635,8 @@ impl Model for EpsPlant {
     }
 
     /// The state only: the outputs follow from it (and the inputs) when read, as in a
-    /// hand-written FMU.
+    /// hand-written FMU. Inlined into the FMI layer's doStep.
+    #[inline(always)]
     fn step_state(
         &mut self,
         values: &mut [f64],
@@ -537,54 +644,53 @@ impl Model for EpsPlant {
         h: f64,
         log: &mut dyn Log,
     ) -> Result<bool, StepError> {
-        let u = self.input(values);
-        self.advance(&u, h);
-        if !self.x.iter().all(|x| x.is_finite()) {
-            log.log(
-                Severity::Error,
-                format_args!("state is no longer finite at t = {} s", t + h),
-            );
-            return Err(StepError::Error);
+        if h == self.one_zoh_step {
+            // the usual case, one internal step per communication step
+            let x = *load_exact(&self.x);
+            self.x = zoh_update(&self.step, &x, &self.input(values));
+        } else {
+            let u = self.input(values);
+            self.advance(&u, h);
+        }
+        // `&`, not `&&`: four compares without branches
+        let x = &self.x;
+        if !(x[0].is_finite() & x[1].is_finite() & x[2].is_finite() & x[3].is_finite()) {
+            return Err(not_finite(log, t + h));
         }
         let beyond = self.x[3].abs() > self.travel_limit;
         if beyond && !self.at_end_stop {
-            log.log(
-                Severity::Warning,
-                format_args!(
-                    "rackPosition = {:.6} m exceeds rackTravelLimit = {} m at t = {} s (no end stop is modelled)",
-                    self.x[3],
-                    self.travel_limit,
-                    t + h
-                ),
-            );
+            end_stop_warning(log, self.x[3], self.travel_limit, t + h);
         }
         self.at_end_stop = beyond;
         Ok(false)
     }
 
+    #[inline(always)]
     fn update_outputs(&self, v: &mut [f64]) {
-        let p = &self.params;
-        let x = &self.x;
+        // one length check; the constant indices below then need none
+        let v = &mut v[..N_VARS];
+        let c = &self.out;
+        let (x0, x1, x2, x3) = (self.x[0], self.x[1], self.x[2], self.x[3]);
         let u = self.input(v);
-        // only the rack's row of ẋ = A x + B u is an output
-        let accel = self.a.row(2).transpose().dot(x) + self.b.row(2).transpose().dot(&u);
-        v[Vr::SteeringWheelSpeed as usize] = x[0];
-        v[Vr::SteeringWheelAngle as usize] = x[1];
-        v[Vr::RackSpeed as usize] = x[2];
-        v[Vr::RackPosition as usize] = x[3];
+        // only the rack's row of ẋ = A x + B u is an output (sums in nalgebra's dot order)
+        let accel = ((c.a2[0] * x0 + c.a2[2] * x2) + (c.a2[1] * x1 + c.a2[3] * x3))
+            + ((c.b2[0] * u[0] + c.b2[1] * u[1]) + c.b2[2] * u[2]);
+        v[Vr::SteeringWheelSpeed as usize] = x0;
+        v[Vr::SteeringWheelAngle as usize] = x1;
+        v[Vr::RackSpeed as usize] = x2;
+        v[Vr::RackPosition as usize] = x3;
         v[Vr::RackAcceleration as usize] = accel;
-        v[Vr::TorsionBarTorque as usize] = p.kc * (x[1] - x[3] / p.rp);
+        v[Vr::TorsionBarTorque as usize] = c.kc * (x1 - x3 / c.rp);
         v[Vr::RackForce as usize] = if self.external {
             v[Vr::RackForceExternal as usize]
         } else {
-            p.rack_force_screw_side(x[2], accel, v[Vr::LoadCurrent as usize])
+            // eq (22), as Params::rack_force_screw_side
+            c.f * ((c.gj * accel + c.gb * x2) - c.nk * v[Vr::LoadCurrent as usize])
         };
-        let ka = p.na / p.rp;
-        let kl = p.nl * 2.0 * PI / p.p;
-        v[Vr::AssistMotorAngle as usize] = ka * x[3];
-        v[Vr::AssistMotorSpeed as usize] = ka * x[2];
-        v[Vr::LoadMotorAngle as usize] = kl * x[3];
-        v[Vr::LoadMotorSpeed as usize] = kl * x[2];
+        v[Vr::AssistMotorAngle as usize] = c.ka * x3;
+        v[Vr::AssistMotorSpeed as usize] = c.ka * x2;
+        v[Vr::LoadMotorAngle as usize] = c.kl * x3;
+        v[Vr::LoadMotorSpeed as usize] = c.kl * x2;
         v[Vr::RackEndStopReached as usize] = if self.at_end_stop { 1.0 } else { 0.0 };
         v[Vr::LoadForceGain as usize] = self.calculated[0];
         v[Vr::RackEquivalentMass as usize] = self.calculated[1];
@@ -775,6 +881,73 @@ mod tests {
         );
         assert_eq!(v[Vr::RackEndStopReached as usize], 0.0);
         assert_eq!(log.0.len(), 1);
+    }
+
+    /// A small deterministic generator for test inputs (no crate needed).
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+
+    #[test]
+    fn written_out_update_equals_the_matrix_form_to_the_bit() {
+        let v = MODEL_TYPE.start_values();
+        let plant = EpsPlant::new(&v).unwrap();
+        let (phi, gamma) = zoh(&plant.a, &plant.b, plant.h);
+        let m = zoh_columns(&phi, &gamma);
+        let mut seed = 7;
+        for _ in 0..1000 {
+            let x = Vec4::from_fn(|_, _| lcg(&mut seed) * 10.0);
+            let u = Vec3::from_fn(|_, _| lcg(&mut seed) * 50.0);
+            let want = phi * x + gamma * u;
+            let got = zoh_update(&m, load_exact(&x), &u);
+            for i in 0..N_X {
+                assert_eq!(got[i].to_bits(), want[i].to_bits(), "x = {x}, u = {u}");
+            }
+        }
+    }
+
+    #[test]
+    fn outputs_from_precomputed_coefficients_match_the_equations() {
+        let mut v = MODEL_TYPE.start_values();
+        let mut seed = 11;
+        for _ in 0..200 {
+            let x = Vec4::from_fn(|_, _| lcg(&mut seed));
+            v[Vr::SteeringWheelSpeedInitial as usize] = x[0];
+            v[Vr::SteeringWheelAngleInitial as usize] = x[1];
+            v[Vr::RackSpeedInitial as usize] = x[2];
+            v[Vr::RackPositionInitial as usize] = x[3] * 0.1;
+            v[Vr::DriverTorque as usize] = lcg(&mut seed) * 5.0;
+            v[Vr::AssistCurrent as usize] = lcg(&mut seed) * 20.0;
+            v[Vr::LoadCurrent as usize] = lcg(&mut seed) * 20.0;
+            let plant = EpsPlant::new(&v).unwrap();
+            plant.update_outputs(&mut v);
+            let p = &plant.params;
+            let xs = plant.state();
+            let u = Vec3::new(
+                v[Vr::DriverTorque as usize],
+                v[Vr::AssistCurrent as usize],
+                v[Vr::LoadCurrent as usize],
+            );
+            let accel = (plant.a * Vec4::from(xs) + plant.b * u)[2];
+            let rel = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+            assert!(rel(v[Vr::RackAcceleration as usize], accel));
+            assert!(rel(
+                v[Vr::TorsionBarTorque as usize],
+                p.kc * (xs[1] - xs[3] / p.rp)
+            ));
+            assert!(rel(
+                v[Vr::RackForce as usize],
+                p.rack_force_screw_side(xs[2], accel, u[2])
+            ));
+            assert!(rel(v[Vr::AssistMotorAngle as usize], xs[3] * p.na / p.rp));
+            assert!(rel(
+                v[Vr::LoadMotorSpeed as usize],
+                xs[2] * p.nl * 2.0 * PI / p.p
+            ));
+        }
     }
 
     #[test]

@@ -182,8 +182,8 @@ pub struct FrontAssembly {
     warned: u32,
 }
 
-fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
-    Ok(Box::new(FrontAssembly::new(cfg)?))
+fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
+    Ok(FrontAssembly::new(cfg)?.into())
 }
 
 fn smoothstep(x: f64) -> f64 {

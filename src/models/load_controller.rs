@@ -54,8 +54,8 @@ pub struct LoadController {
     k: u64,
 }
 
-fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
-    Ok(Box::new(LoadController::new(cfg.values)?))
+fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
+    Ok(LoadController::new(cfg.values)?.into())
 }
 
 impl LoadController {

@@ -9,6 +9,9 @@
 use std::fmt;
 use std::path::Path;
 
+pub use any::AnyModel;
+
+mod any;
 pub mod driver;
 pub mod eps_plant;
 pub mod front_assembly;
@@ -365,6 +368,9 @@ macro_rules! declare_variables {
         pub enum Vr { $($id),* }
         /// The model's variables, in value-reference order.
         pub static VARIABLES: &[$crate::models::Var] = &[$($decl),*];
+        /// How many variables the model has (the length of its value vector).
+        #[allow(dead_code)]
+        pub const N_VARS: usize = [$(stringify!($id)),*].len();
     };
 }
 
@@ -469,7 +475,7 @@ pub struct ModelType {
     /// Extra documentation (HTML fragment) for the FMU's documentation page.
     pub documentation: &'static str,
     /// Builds an instance from validated parameters; errors name the parameter and value.
-    pub create: fn(&Config<'_>) -> Result<Box<dyn Model>, String>,
+    pub create: fn(&Config<'_>) -> Result<AnyModel, String>,
     /// Files shipped in the FMU's `resources/` folder: (relative path, contents).
     pub resources: &'static [(&'static str, &'static [u8])],
 }

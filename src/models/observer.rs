@@ -204,8 +204,8 @@ pub struct Observer {
     pub gain: Mat42,
 }
 
-fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
-    Ok(Box::new(Observer::new(cfg.values)?))
+fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
+    Ok(Observer::new(cfg.values)?.into())
 }
 
 impl Observer {

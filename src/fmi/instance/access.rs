@@ -49,7 +49,6 @@ const ACCESSES: [Access; 6] = [
 ];
 
 const READABLE_MASK: u8 = mask(READABLE);
-const SETTABLE_MASK: u8 = mask(SETTABLE);
 
 /// Whether `var` may be set in `phase`; None for variables that can never be set.
 fn settable_in(var: &Var, phase: Phase) -> Option<bool> {
@@ -142,26 +141,61 @@ impl Instance {
         Ok(vr as usize)
     }
 
-    /// Reads numeric variables (reals, integers, enumerations, booleans as 0/1).
-    pub fn get_numeric(
+    /// Reads numeric variables (reals, integers, enumerations, booleans as 0/1) into
+    /// `out` (as long as `vrs`).
+    ///
+    /// Inlined into the getters: the common case (readable phase, every value reference
+    /// reachable with this access) is a table look-up per variable; anything else goes to
+    /// [`Instance::get_numeric_checked`], which names what is wrong (`out` is then
+    /// rewritten or, on an error, undefined, as the standard allows).
+    #[inline(always)]
+    pub fn get_numeric<T>(
         &mut self,
         func: &str,
         vrs: &[u32],
         access: Access,
-        mut out: impl FnMut(usize, f64),
+        out: &mut [T],
+        conv: impl Fn(f64) -> T,
     ) -> Status {
-        if (1 << self.phase as u8) & READABLE_MASK == 0
-            && let Err(s) = self.require(func, READABLE)
-        {
+        let bit = 1u8 << (access as u8);
+        // the Error state is readable but never refreshes (its outputs stay as they were)
+        if (1 << self.phase as u8) & READABLE_MASK & !(1 << Phase::Error as u8) != 0 {
+            if self.dirty
+                && let Err(s) = self.refresh()
+            {
+                return s;
+            }
+            let (fast, values) = (&self.fast[..], &self.values[..]);
+            let all = out.iter_mut().zip(vrs).all(|(o, &vr)| {
+                match (fast.get(vr as usize), values.get(vr as usize)) {
+                    (Some(f), Some(&x)) if f.access & bit != 0 => {
+                        *o = conv(x);
+                        true
+                    }
+                    _ => false,
+                }
+            });
+            if all {
+                return Status::Ok;
+            }
+        }
+        self.get_numeric_checked(func, vrs, access, &mut |i, x| out[i] = conv(x))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn get_numeric_checked(
+        &mut self,
+        func: &str,
+        vrs: &[u32],
+        access: Access,
+        out: &mut dyn FnMut(usize, f64),
+    ) -> Status {
+        if let Err(s) = self.require(func, READABLE) {
             return s;
         }
-        let bit = 1u8 << (access as u8);
         for &vr in vrs {
-            let reachable = self
-                .fast
-                .get(vr as usize)
-                .is_some_and(|f| f.access & bit != 0);
-            if !reachable && let Err(s) = self.resolve(func, vr, access) {
+            if let Err(s) = self.resolve(func, vr, access) {
                 return s;
             }
         }
@@ -236,35 +270,59 @@ impl Instance {
         Ok(())
     }
 
-    /// Sets numeric variables; all values are validated before any is applied.
-    pub fn set_numeric(
+    /// Sets numeric variables from `vals` (as long as `vrs`); all values are validated
+    /// before any is applied.
+    ///
+    /// Inlined into the setters: the common case (settable phase, every variable of a
+    /// plain type, settable now, the value within its range) is a table look-up per
+    /// variable; anything else (including every Integer and Enumeration, whose values need
+    /// more checks) goes to [`Instance::set_numeric_checked`].
+    #[inline(always)]
+    pub fn set_numeric<T: Copy>(
         &mut self,
         func: &str,
         vrs: &[u32],
         access: Access,
-        value: impl Fn(usize) -> f64,
+        vals: &[T],
+        conv: impl Fn(T) -> f64,
     ) -> Status {
-        if (1 << self.phase as u8) & SETTABLE_MASK == 0
-            && let Err(s) = self.require(func, SETTABLE)
-        {
+        // set_ok has bits only for settable phases, so this also checks the phase
+        let shift = 8 * access as u32 + self.phase as u32;
+        let fast = &self.fast[..];
+        let ok = !vrs.is_empty()
+            && vrs.iter().zip(vals).all(|(&vr, &v)| {
+                fast.get(vr as usize)
+                    .is_some_and(|f| f.settable(shift, conv(v)))
+            });
+        if !ok {
+            return self.set_numeric_checked(func, vrs, access, &|i| conv(vals[i]));
+        }
+        let values = &mut self.values[..];
+        for (&vr, &v) in vrs.iter().zip(vals) {
+            values[vr as usize] = conv(v);
+        }
+        self.dirty = true;
+        Status::Ok
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn set_numeric_checked(
+        &mut self,
+        func: &str,
+        vrs: &[u32],
+        access: Access,
+        value: &dyn Fn(usize) -> f64,
+    ) -> Status {
+        if let Err(s) = self.require(func, SETTABLE) {
             return s;
         }
-        let shift = 8 * access as u32 + self.phase as u32;
         for (i, &vr) in vrs.iter().enumerate() {
-            let x = value(i);
-            if self
-                .fast
-                .get(vr as usize)
-                .is_some_and(|f| f.settable(shift, x))
-            {
-                continue;
-            }
-            // the full checks, which name what is wrong
             let idx = match self.resolve(func, vr, access) {
                 Ok(idx) => idx,
                 Err(s) => return s,
             };
-            if let Err(s) = self.check_set(func, idx, x) {
+            if let Err(s) = self.check_set(func, idx, value(i)) {
                 return s;
             }
         }

@@ -6,7 +6,7 @@ use std::ffi::CString;
 use std::fmt;
 use std::path::PathBuf;
 
-use crate::models::{Config, Log, Model, ModelType, Severity, StepError};
+use crate::models::{AnyModel, Config, Log, Model, ModelType, Severity, StepError};
 
 use super::logger::Logger;
 use super::phase::{Phase, Version};
@@ -29,12 +29,14 @@ pub struct Instance {
     pub strings: Vec<String>,
     /// C copies of strings handed out by GetString (valid until the next call).
     pub string_out: Vec<CString>,
-    model: Option<Box<dyn Model>>,
+    model: Option<AnyModel>,
     /// Outputs must be recomputed before the next read.
     dirty: bool,
     pub time: f64,
     pub start_time: f64,
-    pub stop_time: Option<f64>,
+    stop_time: Option<f64>,
+    /// The latest end of a step: stopTime plus the tolerance, or +inf (for doStep).
+    step_limit: f64,
     pub resources: Option<PathBuf>,
     /// FMU states handed out and not yet freed (validated before use).
     pub fmu_states: Vec<*mut Vec<u8>>,
@@ -90,6 +92,7 @@ impl Instance {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
+            step_limit: f64::INFINITY,
             resources,
             fmu_states: Vec::new(),
             scratch: Vec::with_capacity(n + 16),
@@ -178,20 +181,42 @@ impl Instance {
     }
 
     /// Makes outputs current (after inputs or parameters were set).
+    #[inline(always)]
     fn refresh(&mut self) -> Result<(), Status> {
         if !self.dirty {
             return Ok(());
         }
-        if self.phase == Phase::Initialization || self.model.is_none() {
-            // In Initialization Mode parameters may still change: build from them.
-            self.build_model()?;
+        match &self.model {
+            Some(m) if self.phase != Phase::Initialization => {
+                self.values[0] = self.time;
+                m.update_outputs(&mut self.values);
+                self.dirty = false;
+                Ok(())
+            }
+            _ => self.rebuild_and_refresh(),
         }
+    }
+
+    /// In Initialization Mode parameters may still change: build from them, then refresh.
+    #[cold]
+    #[inline(never)]
+    fn rebuild_and_refresh(&mut self) -> Result<(), Status> {
+        self.build_model()?;
         self.values[0] = self.time;
         if let Some(m) = &self.model {
             m.update_outputs(&mut self.values);
         }
         self.dirty = false;
         Ok(())
+    }
+
+    pub fn stop_time(&self) -> Option<f64> {
+        self.stop_time
+    }
+
+    pub fn set_stop_time(&mut self, stop: Option<f64>) {
+        self.stop_time = stop;
+        self.step_limit = stop.map_or(f64::INFINITY, |s| s + time_tolerance(s));
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
@@ -202,7 +227,7 @@ impl Instance {
         }
         self.start_time = start;
         self.time = start;
-        self.stop_time = stop;
+        self.set_stop_time(stop);
         Status::Ok
     }
 
@@ -230,33 +255,21 @@ impl Instance {
         }
     }
 
+    /// Inlined into the doStep functions: the checks of the common case are a few
+    /// compares; a refused step is explained by [`Instance::step_refused`].
+    #[inline(always)]
     pub fn do_step(&mut self, func: &str, t: f64, h: f64) -> Status {
-        if self.phase != Phase::Step
-            && let Err(s) = self.require(func, &[Phase::Step])
-        {
-            return s;
-        }
-        if !(h > 0.0 && h.is_finite()) {
-            return self.error(format_args!(
-                "{func}: communicationStepSize = {h} s; it must be finite and > 0"
-            ));
-        }
-        if !t.is_finite() || (t - self.time).abs() > time_tolerance(self.time) {
-            return self.error(format_args!(
-                "{func}: currentCommunicationPoint = {t} s does not match the instance time {} s",
-                self.time
-            ));
-        }
-        if let Some(stop) = self.stop_time
-            && t + h > stop + time_tolerance(stop)
-        {
-            return self.error(format_args!(
-                "{func}: step to {} s goes beyond stopTime = {stop} s",
-                t + h
-            ));
+        let allowed = self.phase == Phase::Step
+            && h > 0.0
+            && h <= f64::MAX
+            // false for a NaN or infinite t as well
+            && (t - self.time).abs() <= time_tolerance(self.time)
+            && t + h <= self.step_limit;
+        if !allowed {
+            return self.step_refused(func, t, h);
         }
         let Some(model) = self.model.as_mut() else {
-            return self.error(format_args!("{func}: no model (internal error)"));
+            return self.no_model(func);
         };
         let mut log = StepLog {
             logger: &self.logger,
@@ -275,6 +288,39 @@ impl Instance {
             Err(StepError::Discard) => Status::Discard,
             // the Error state itself is entered by the caller, as for every Error
             Err(StepError::Error) => Status::Error,
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn no_model(&self, func: &str) -> Status {
+        self.error(format_args!("{func}: no model (internal error)"))
+    }
+
+    /// Why doStep cannot go ahead, in the order the checks are documented.
+    #[cold]
+    #[inline(never)]
+    fn step_refused(&self, func: &str, t: f64, h: f64) -> Status {
+        if let Err(s) = self.require(func, &[Phase::Step]) {
+            return s;
+        }
+        if !(h > 0.0 && h.is_finite()) {
+            return self.error(format_args!(
+                "{func}: communicationStepSize = {h} s; it must be finite and > 0"
+            ));
+        }
+        if !t.is_finite() || (t - self.time).abs() > time_tolerance(self.time) {
+            return self.error(format_args!(
+                "{func}: currentCommunicationPoint = {t} s does not match the instance time {} s",
+                self.time
+            ));
+        }
+        match self.stop_time {
+            Some(stop) => self.error(format_args!(
+                "{func}: step to {} s goes beyond stopTime = {stop} s",
+                t + h
+            )),
+            None => self.error(format_args!("{func}: refused (internal error)")),
         }
     }
 
@@ -304,7 +350,7 @@ impl Instance {
         self.dirty = true;
         self.time = 0.0;
         self.start_time = 0.0;
-        self.stop_time = None;
+        self.set_stop_time(None);
         self.error_reason.clear();
         Status::Ok
     }

@@ -1,7 +1,7 @@
 //! FMU state: everything that determines future behaviour, serialized in a versioned,
 //! length- and checksum-verified format.
 
-use crate::models::{Config, ModelType};
+use crate::models::{Config, Model, ModelType};
 
 use super::super::phase::Phase;
 use super::super::status::Status;
@@ -81,7 +81,7 @@ impl Instance {
                 self.error_reason.clear();
                 self.time = st.time;
                 self.start_time = st.start_time;
-                self.stop_time = st.stop_time;
+                self.set_stop_time(st.stop_time);
                 self.values = st.values;
                 self.strings = st.strings;
                 self.model = model;

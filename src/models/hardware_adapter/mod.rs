@@ -196,8 +196,8 @@ pub struct HardwareAdapter {
     generation: u64,
 }
 
-fn create(cfg: &Config<'_>) -> Result<Box<dyn Model>, String> {
-    Ok(Box::new(HardwareAdapter::new(cfg)?))
+fn create(cfg: &Config<'_>) -> Result<crate::models::AnyModel, String> {
+    Ok(HardwareAdapter::new(cfg)?.into())
 }
 
 /// A transport built by the caller (tests put an in-memory rig here).
