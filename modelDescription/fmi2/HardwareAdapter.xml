@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="HardwareAdapter" guid="{1adccced-0e39-f3ab-5a84-94ffb6335987}" description="Hardware adapter (Nehaoua et al. 2013, section II, low-level management): the rig's CAN frames (DBC), simulated in-process or over UDP (cannelloni) or SocketCAN, with watchdog" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="HardwareAdapter" guid="{6ae0ec40-593c-e766-a4f1-392852ba14c7}" description="Hardware adapter (Nehaoua et al. 2013, section II, low-level management): the rig's CAN frames (DBC), simulated in-process or over UDP (cannelloni) or SocketCAN, with watchdog" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="HardwareAdapter" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -41,7 +41,7 @@
   <TypeDefinitions>
     <SimpleType name="Backend">
       <Enumeration>
-        <Item name="simulated" value="1" description="In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; the DBC frames packed and unpacked"/>
+        <Item name="simulated" value="1" description="In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; values through the DBC frames' signals"/>
         <Item name="udp" value="2" description="The physical rig (or rig-emulator) over UDP in the cannelloni format, lockstep"/>
         <Item name="socketcan" value="3" description="The physical rig on a SocketCAN interface, lockstep"/>
       </Enumeration>
@@ -137,7 +137,7 @@
     <ScalarVariable name="stopOnRigFault" valueReference="26" description="Handle the rig's Fault bit like the watchdog: disable the rig and return Error" causality="parameter" variability="fixed">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="quantization" valueReference="27" description="simulated: round to whole encoder counts and to the frames' resolutions (false: the frames are still packed, but exact values are used)" causality="parameter" variability="fixed">
+    <ScalarVariable name="quantization" valueReference="27" description="simulated: round to whole encoder counts and to the frames' resolutions (false: exact values)" causality="parameter" variability="fixed">
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="encoderCountsPerRevolution" valueReference="28" description="Counts per revolution N of both encoders" causality="parameter" variability="fixed">

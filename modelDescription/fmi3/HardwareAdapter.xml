@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="HardwareAdapter" instantiationToken="{04464985-815d-7107-46cf-2f021eba1966}" description="Hardware adapter (Nehaoua et al. 2013, section II, low-level management): the rig's CAN frames (DBC), simulated in-process or over UDP (cannelloni) or SocketCAN, with watchdog" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="HardwareAdapter" instantiationToken="{1aa665df-70d4-9df1-8268-25f0e5adf78c}" description="Hardware adapter (Nehaoua et al. 2013, section II, low-level management): the rig's CAN frames (DBC), simulated in-process or over UDP (cannelloni) or SocketCAN, with watchdog" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="HardwareAdapter" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canBeInstantiatedOnlyOncePerProcess="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -40,7 +40,7 @@
   </UnitDefinitions>
   <TypeDefinitions>
     <EnumerationType name="Backend">
-      <Item name="simulated" value="1" description="In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; the DBC frames packed and unpacked"/>
+      <Item name="simulated" value="1" description="In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; values through the DBC frames' signals"/>
       <Item name="udp" value="2" description="The physical rig (or rig-emulator) over UDP in the cannelloni format, lockstep"/>
       <Item name="socketcan" value="3" description="The physical rig on a SocketCAN interface, lockstep"/>
     </EnumerationType>
@@ -89,7 +89,7 @@
     <Boolean name="realTimePacing" valueReference="24" description="udp/socketcan: doStep returns no earlier than each period's wall-clock deadline, holding the last answer when one is late" causality="parameter" variability="fixed" start="false"/>
     <Float64 name="watchdogTimeout" valueReference="25" description="udp/socketcan: longest wait for a valid answer before doStep returns Error and the rig is disabled" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.02" min="0.0001" max="10"/>
     <Boolean name="stopOnRigFault" valueReference="26" description="Handle the rig's Fault bit like the watchdog: disable the rig and return Error" causality="parameter" variability="fixed" start="true"/>
-    <Boolean name="quantization" valueReference="27" description="simulated: round to whole encoder counts and to the frames' resolutions (false: the frames are still packed, but exact values are used)" causality="parameter" variability="fixed" start="true"/>
+    <Boolean name="quantization" valueReference="27" description="simulated: round to whole encoder counts and to the frames' resolutions (false: exact values)" causality="parameter" variability="fixed" start="true"/>
     <Int32 name="encoderCountsPerRevolution" valueReference="28" description="Counts per revolution N of both encoders" causality="parameter" variability="fixed" start="4096" min="1" max="4194304"/>
     <Float64 name="beltRatio" valueReference="29" description="Belt reduction ratio Nl (θl = Nl θs)" causality="parameter" variability="fixed" start="3" min="0.1" max="100"/>
     <Float64 name="screwLead" valueReference="30" description="Ball-screw lead p" causality="parameter" variability="fixed" unit="m/rev" displayUnit="mm/rev" start="0.005" min="0.0001" max="0.1"/>

@@ -150,10 +150,10 @@ impl Signal {
         }
     }
 
-    /// Writes a physical value, rounded to the signal's resolution and limited to its
-    /// range; returns true when the value had to be limited.
+    /// The raw value a frame carries for a physical value, rounded to the signal's
+    /// resolution and limited to its range; and whether it had to be limited.
     #[inline(always)]
-    pub fn encode(&self, data: &mut [u8; 8], value: f64) -> bool {
+    fn raw_for(&self, value: f64) -> (i64, bool) {
         let mut v = value;
         let mut clipped = false;
         if self.min < self.max && (v < self.min || v > self.max) {
@@ -171,8 +171,24 @@ impl Signal {
         } else {
             round_half_away(q)
         };
+        (raw, clipped)
+    }
+
+    /// Writes a physical value, rounded to the signal's resolution and limited to its
+    /// range; returns true when the value had to be limited.
+    #[inline(always)]
+    pub fn encode(&self, data: &mut [u8; 8], value: f64) -> bool {
+        let (raw, clipped) = self.raw_for(value);
         self.insert_raw(data, raw);
         clipped
+    }
+
+    /// What a receiver decodes from a frame in which `value` was encoded: `encode` then
+    /// `decode`, without packing the bits (packing is lossless within the raw range, which
+    /// the tests check bit for bit).
+    #[inline(always)]
+    pub fn carried(&self, value: f64) -> f64 {
+        self.raw_for(value).0 as f64 * self.factor + self.offset
     }
 
     #[inline(always)]
@@ -553,6 +569,38 @@ impl RigCodec {
         (self.command.frame(d), a || b)
     }
 
+    /// What the rig decodes from `encode_command(c)` (for a simulated rig in the same
+    /// process: the same numbers without the frame).
+    #[inline]
+    pub fn carried_command(&self, c: &Command) -> Command {
+        Command {
+            load_current: self.load_command.carried(c.load_current),
+            assist_current: self.assist_command.carried(c.assist_current),
+            ..*c
+        }
+    }
+
+    /// What `decode_answer` gives for `encode_encoders(e)`, without the frame.
+    #[inline]
+    pub fn carried_encoders(&self, e: &Encoders) -> Encoders {
+        Encoders {
+            column: self.column_count.carried(e.column),
+            load_motor: self.load_motor_count.carried(e.load_motor),
+            ..*e
+        }
+    }
+
+    /// What `decode_answer` gives for `encode_analog(a)`, without the frame.
+    #[inline]
+    pub fn carried_analog(&self, a: &Analog) -> Analog {
+        Analog {
+            torque: self.torque.carried(a.torque),
+            load_current: self.load_measured.carried(a.load_current),
+            assist_current: self.assist_measured.carried(a.assist_current),
+            ..*a
+        }
+    }
+
     /// The rig's side: unpacks a command.
     #[inline]
     pub fn decode_command(&self, f: &CanFrame) -> Result<Command, Reject> {
@@ -780,6 +828,86 @@ mod tests {
             counter: 3,
         });
         assert_eq!(hex(&f), "2e fb c4 09 ff ff 03 08");
+    }
+
+    /// `carried` (the simulated rig's shortcut) against real frames, bit for bit, over
+    /// values in range, at and beyond the limits, at rounding ties, and NaN.
+    #[test]
+    fn carried_values_are_what_the_frames_carry() {
+        let c = codec();
+        let mut seed = 0x1234_5678_u64;
+        let mut values = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0];
+        for _ in 0..20_000 {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+            // spread over many magnitudes, and exact ties of the 1 mA / 0.01 N·m grids
+            values.push(u * 10f64.powi((seed % 9) as i32 - 3));
+            values.push((u * 40_000.0).round() / 1000.0 + 0.0005);
+            values.push((u * 8e6).round() + 0.5);
+        }
+        for &v in &values {
+            for sig in [
+                &c.load_command,
+                &c.assist_command,
+                &c.column_count,
+                &c.load_motor_count,
+                &c.torque,
+                &c.load_measured,
+                &c.assist_measured,
+            ] {
+                assert_eq!(
+                    sig.carried(v).to_bits(),
+                    sig.quantize(v).to_bits(),
+                    "{} {v}",
+                    sig.name
+                );
+            }
+            let cmd = Command {
+                load_current: v,
+                assist_current: -v,
+                enable: true,
+                counter: 5,
+            };
+            let (f, _) = c.encode_command(&cmd);
+            let back = c.decode_command(&f).unwrap();
+            let carried = c.carried_command(&cmd);
+            assert_eq!(back.load_current.to_bits(), carried.load_current.to_bits());
+            assert_eq!(
+                back.assist_current.to_bits(),
+                carried.assist_current.to_bits()
+            );
+            let e = Encoders {
+                column: v * 1000.0,
+                load_motor: -v * 3000.0,
+                counter: 9,
+                fault: false,
+            };
+            match c.decode_answer(&c.encode_encoders(&e)).unwrap() {
+                Answer::Encoders(x) => {
+                    let y = c.carried_encoders(&e);
+                    assert_eq!(x.column.to_bits(), y.column.to_bits());
+                    assert_eq!(x.load_motor.to_bits(), y.load_motor.to_bits());
+                }
+                other => panic!("{other:?}"),
+            }
+            let a = Analog {
+                torque: v,
+                load_current: v * 3.0,
+                assist_current: -v,
+                counter: 9,
+            };
+            match c.decode_answer(&c.encode_analog(&a)).unwrap() {
+                Answer::Analog(x) => {
+                    let y = c.carried_analog(&a);
+                    assert_eq!(x.torque.to_bits(), y.torque.to_bits());
+                    assert_eq!(x.load_current.to_bits(), y.load_current.to_bits());
+                    assert_eq!(x.assist_current.to_bits(), y.assist_current.to_bits());
+                }
+                other => panic!("{other:?}"),
+            }
+        }
     }
 
     /// Every signal, packed by hand from the DBC: Intel order, two's complement.

@@ -6,8 +6,10 @@
 //!
 //! Backends (`backend`):
 //! * `simulated`: an in-process rig ([`sim`]) between the controllers and `EpsPlant`:
-//!   drives with current loops and limits, encoders, torque sensor, noise, delay. The
-//!   frames are packed and unpacked as over a real bus. Outputs have direct feedthrough:
+//!   drives with current loops and limits, encoders, torque sensor, noise, delay. Values
+//!   cross the frames' signals as over a real bus (scaling, rounding, limits), computed
+//!   with [`RigCodec::carried_command`] and friends instead of packing bits in the same
+//!   process (the same numbers, tested). Outputs have direct feedthrough:
 //!   at a communication point on the adapter grid the applied currents follow from the
 //!   references set there and the measurements from the plant signals set there.
 //! * `udp` (cannelloni) and `socketcan`: the physical rig (or `rig-emulator`) in lockstep:
@@ -29,9 +31,9 @@ use std::f64::consts::PI;
 use super::eps_plant::{BELT_RATIO, SCREW_LEAD};
 use super::units::*;
 use super::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
-use crate::rig::codec::{Analog, Answer, Command, Encoders, RIG_DBC, RigCodec};
+use crate::rig::codec::{Analog, Command, Encoders, RIG_DBC, RigCodec};
 use crate::rig::session::{Failure, Session};
-use crate::rig::{CanFrame, Link, socketcan, udp};
+use crate::rig::{Link, socketcan, udp};
 use sim::{Drive, Noise, Sample, SimRig};
 
 pub const BACKEND_SIMULATED: i64 = 1;
@@ -44,7 +46,7 @@ pub static BACKEND: EnumType = EnumType {
         EnumItem {
             name: "simulated",
             value: 1,
-            description: "In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; the DBC frames packed and unpacked",
+            description: "In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; values through the DBC frames' signals",
         },
         EnumItem {
             name: "udp",
@@ -98,7 +100,7 @@ crate::declare_variables! {
     RealTimePacing = Var::bool_parameter("realTimePacing", false, "udp/socketcan: doStep returns no earlier than each period's wall-clock deadline, holding the last answer when one is late"),
     WatchdogTimeout = Var::parameter("watchdogTimeout", 0.02, "udp/socketcan: longest wait for a valid answer before doStep returns Error and the rig is disabled").unit(&S).display("ms").range(1e-4, 10.0),
     StopOnRigFault = Var::bool_parameter("stopOnRigFault", true, "Handle the rig's Fault bit like the watchdog: disable the rig and return Error"),
-    Quantization = Var::bool_parameter("quantization", true, "simulated: round to whole encoder counts and to the frames' resolutions (false: the frames are still packed, but exact values are used)"),
+    Quantization = Var::bool_parameter("quantization", true, "simulated: round to whole encoder counts and to the frames' resolutions (false: exact values)"),
     EncoderCountsPerRevolution = Var::int_parameter("encoderCountsPerRevolution", 4096, "Counts per revolution N of both encoders").range(1.0, 4_194_304.0),
     BeltRatio = BELT_RATIO,
     ScrewLead = SCREW_LEAD,
@@ -344,7 +346,7 @@ impl HardwareAdapter {
     }
 
     /// The sensor side of period `k` of the simulated backend, without changing the
-    /// adapter: the rig's answer frames, decoded as the real ones are. Cached for the
+    /// adapter: what the adapter decodes from the rig's answer frames. Cached for the
     /// inputs it was computed from (a master reads the outputs and steps with the same).
     fn sensor_part(&self, rig: &SimRig, v: &[f64], k: u64) -> (sim::Advance, Outputs) {
         let sample = Sample {
@@ -365,17 +367,36 @@ impl HardwareAdapter {
         {
             return (c.advance, c.out);
         }
-        let p = rig.sense(&self.codec, k, &sample, self.counter(k));
-        let (e, mut a) = decode_pair(&self.codec, &p.frames);
-        let angles = if self.quantize {
-            (self.angle(e.column), self.angle(e.load_motor))
+        let p = rig.sense(k, &sample);
+        let x = &p.exact;
+        let (angles, analog) = if self.quantize {
+            // what the adapter decodes from the rig's two answer frames (the same numbers
+            // as packing and unpacking them, which the UDP backend does)
+            let counter = self.counter(k);
+            let cpr = rig.counts_per_revolution;
+            let e = self.codec.carried_encoders(&Encoders {
+                column: sim::counts(x.column_angle, cpr),
+                load_motor: sim::counts(x.load_motor_angle, cpr),
+                counter,
+                fault: false,
+            });
+            let a = self.codec.carried_analog(&Analog {
+                torque: x.torque,
+                load_current: x.load_current,
+                assist_current: x.assist_current,
+                counter,
+            });
+            ((self.angle(e.column), self.angle(e.load_motor)), a)
         } else {
-            a.torque = p.exact.torque;
-            a.load_current = p.exact.load_current;
-            a.assist_current = p.exact.assist_current;
-            (p.exact.column_angle, p.exact.load_motor_angle)
+            let a = Analog {
+                torque: x.torque,
+                load_current: x.load_current,
+                assist_current: x.assist_current,
+                counter: 0,
+            };
+            ((x.column_angle, x.load_motor_angle), a)
         };
-        let out = self.measure(angles, &a, e.fault, (0.0, 0.0));
+        let out = self.measure(angles, &analog, false, (0.0, 0.0));
         if let Ok(mut c) = self.sensor_cache.try_borrow_mut() {
             *c = Some(SensorCache {
                 key,
@@ -386,8 +407,8 @@ impl HardwareAdapter {
         (p.advance, out)
     }
 
-    /// The command side of period `k`: the command frame to the in-process rig, unpacked
-    /// there, through the drives. Cached like the sensor side.
+    /// The command side of period `k`: the command as the in-process rig decodes it,
+    /// through the drives. Cached like the sensor side.
     fn command_part(&self, rig: &SimRig, v: &[f64], k: u64) -> (f64, f64) {
         let cmd = self.command(v, k);
         let key = [
@@ -401,9 +422,8 @@ impl HardwareAdapter {
         {
             return c.applied;
         }
-        let (frame, _) = self.codec.encode_command(&cmd);
-        // the rig's side of the bus; the frame is ours, so it decodes
-        let rx = self.codec.decode_command(&frame).unwrap_or(cmd);
+        // what the rig decodes from the command frame
+        let rx = self.codec.carried_command(&cmd);
         let commanded = if self.quantize {
             (rx.load_current, rx.assist_current)
         } else {
@@ -581,29 +601,6 @@ impl HardwareAdapter {
         v[Vr::FramesRejected as usize] = rejected as f64;
         v[Vr::PacingJitter as usize] = jitter;
     }
-}
-
-fn decode_pair(codec: &RigCodec, frames: &[CanFrame; 2]) -> (Encoders, Analog) {
-    let mut e = Encoders {
-        column: 0.0,
-        load_motor: 0.0,
-        counter: 0,
-        fault: false,
-    };
-    let mut a = Analog {
-        torque: 0.0,
-        load_current: 0.0,
-        assist_current: 0.0,
-        counter: 0,
-    };
-    for f in frames {
-        match codec.decode_answer(f) {
-            Ok(Answer::Encoders(x)) => e = x,
-            Ok(Answer::Analog(x)) => a = x,
-            Err(r) => debug_assert!(false, "own frame refused: {r:?}"),
-        }
-    }
-    (e, a)
 }
 
 impl Model for HardwareAdapter {

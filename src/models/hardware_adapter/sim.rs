@@ -158,10 +158,10 @@ pub struct SimRig {
     first: Sample,
 }
 
-/// The sensor side of one period of the simulated rig, computed without changing it.
+/// The sensor side of one period of the simulated rig, computed without changing it:
+/// what its sensors and drives report, before its frames round them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sensed {
-    pub frames: [CanFrame; 2],
     pub exact: Exact,
     pub advance: Advance,
 }
@@ -203,7 +203,7 @@ impl SimRig {
     /// Period `k`: the rig answers with its sensors, which see the plant `sample` of the
     /// period's start (the result of the previous period's currents) after the sensor
     /// delay, and the currents of the previous period.
-    pub fn sense(&self, codec: &RigCodec, k: u64, sample: &Sample, counter: u8) -> Sensed {
+    pub fn sense(&self, k: u64, sample: &Sample) -> Sensed {
         let mut rng = self.rng;
         let mut s = *sample;
         let (mut il, mut ia) = (self.load.current, self.assist.current);
@@ -224,17 +224,14 @@ impl SimRig {
         } else {
             self.ring[(k as usize - self.delay) % RING]
         };
-        let (frames, exact) = answer(
-            codec,
-            self.counts_per_revolution,
-            &seen,
-            (il, ia),
-            counter,
-            false,
-        );
         Sensed {
-            frames,
-            exact,
+            exact: Exact {
+                column_angle: seen.column_angle,
+                load_motor_angle: seen.load_motor_angle,
+                torque: seen.torque,
+                load_current: il,
+                assist_current: ia,
+            },
             advance: Advance { sample: s, rng },
         }
     }

@@ -4,7 +4,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use super::*;
-use crate::rig::{Received, Reject};
+use crate::rig::{CanFrame, Received, Reject};
 
 const T: f64 = 1e-3;
 
