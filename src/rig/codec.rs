@@ -68,9 +68,22 @@ pub struct Signal {
     /// Physical range from the DBC; not enforced when min = max (the DBC's "no range").
     pub min: f64,
     pub max: f64,
+    /// The raw range (from size and sign) and the values of (physical − offset)/factor
+    /// below and above which a raw value is limited to it: computed once by
+    /// [`Signal::with_limits`], not in every encode.
+    raw: (i64, i64),
+    limits: (f64, f64),
 }
 
 impl Signal {
+    /// The signal with its raw range and rounding limits filled in.
+    pub fn with_limits(mut self) -> Signal {
+        let (lo, hi) = self.raw_range();
+        self.raw = (lo, hi);
+        self.limits = (lo as f64 - 0.5, hi as f64 + 0.5);
+        self
+    }
+
     /// Bit positions from the least significant bit up, as frame bit numbers (byte·8 + bit).
     #[inline]
     fn bit(&self, i: u8) -> u16 {
@@ -160,12 +173,12 @@ impl Signal {
             v = v.clamp(self.min, self.max);
             clipped = true;
         }
-        let (lo, hi) = self.raw_range();
+        let ((lo, hi), (below, above)) = (self.raw, self.limits);
         let q = (v - self.offset) / self.factor;
-        let raw = if q.is_nan() || q <= lo as f64 - 0.5 {
+        let raw = if q.is_nan() || q <= below {
             clipped = true; // below the range, or NaN
             lo
-        } else if q >= hi as f64 + 0.5 {
+        } else if q >= above {
             clipped = true;
             hi
         } else {
@@ -198,12 +211,12 @@ impl Signal {
 
     /// Whether `value` lies outside what the signal can carry (it would be limited).
     pub fn clips(&self, value: f64) -> bool {
-        let (lo, hi) = self.raw_range();
+        let (below, above) = self.limits;
         let q = (value - self.offset) / self.factor;
         (self.min < self.max && (value < self.min || value > self.max))
             || q.is_nan()
-            || q <= lo as f64 - 0.5
-            || q >= hi as f64 + 0.5
+            || q <= below
+            || q >= above
     }
 
     /// The physical value a frame carries for `value` (rounding and limits applied).
@@ -489,7 +502,10 @@ impl Reader<'_> {
             offset: s.offset,
             min: number(&s.min),
             max: number(&s.max),
-        };
+            raw: (0, 0),
+            limits: (0.0, 0.0),
+        }
+        .with_limits();
         let bits = 8 * m.size as u16;
         if s.start_bit >= u64::from(bits) || (0..sig.size).any(|i| sig.bit(i) >= bits) {
             return Err(bad(&format!(
@@ -1050,7 +1066,10 @@ mod tests {
             offset: 0.0,
             min: 0.0,
             max: 0.0,
-        };
+            raw: (0, 0),
+            limits: (0.0, 0.0),
+        }
+        .with_limits();
         let mut d = [0u8; 8];
         s.insert_raw(&mut d, 0x9AB - 0x1000); // negative, raw bits 0x9AB
         assert_eq!(&d[..2], &[0x9A, 0xB0]);

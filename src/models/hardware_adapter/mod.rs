@@ -583,6 +583,8 @@ impl HardwareAdapter {
     }
 
     fn write(&self, v: &mut [f64], o: &Outputs) {
+        // one length check; the constant indices below then need none
+        let v = &mut v[..N_VARS];
         v[Vr::LoadCurrent as usize] = o.load_current;
         v[Vr::AssistCurrent as usize] = o.assist_current;
         v[Vr::SteeringWheelAngleMeasured as usize] = o.angle;
