@@ -2,8 +2,8 @@
 //! which the FMI layer derives model descriptions and get/set dispatch.
 //!
 //! A model module declares its variables once with [`declare_variables!`], implements
-//! [`Model`] and exposes a [`ModelType`]; adding it to [`MODEL_TYPES`] is all the FMI layer
-//! and the packaging command need.
+//! [`Model`] and exposes a [`ModelType`]; adding it to [`MODEL_TYPES`] and to the list of
+//! [`AnyModel`] (`any.rs`) is all the FMI layer and the packaging command need.
 #![forbid(unsafe_code)]
 
 use std::fmt;

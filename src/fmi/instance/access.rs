@@ -146,7 +146,7 @@ impl Instance {
     ///
     /// Inlined into the getters: the common case (readable phase, every value reference
     /// reachable with this access) is a table look-up per variable; anything else goes to
-    /// [`Instance::get_numeric_checked`], which names what is wrong (`out` is then
+    /// `get_numeric_checked`, which names what is wrong (`out` is then
     /// rewritten or, on an error, undefined, as the standard allows).
     #[inline(always)]
     pub fn get_numeric<T>(
@@ -276,7 +276,7 @@ impl Instance {
     /// Inlined into the setters: the common case (settable phase, every variable of a
     /// plain type, settable now, the value within its range) is a table look-up per
     /// variable; anything else (including every Integer and Enumeration, whose values need
-    /// more checks) goes to [`Instance::set_numeric_checked`].
+    /// more checks) goes to `set_numeric_checked`.
     #[inline(always)]
     pub fn set_numeric<T: Copy>(
         &mut self,

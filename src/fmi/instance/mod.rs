@@ -256,7 +256,7 @@ impl Instance {
     }
 
     /// Inlined into the doStep functions: the checks of the common case are a few
-    /// compares; a refused step is explained by [`Instance::step_refused`].
+    /// compares; a refused step is explained by `step_refused`.
     #[inline(always)]
     pub fn do_step(&mut self, func: &str, t: f64, h: f64) -> Status {
         let allowed = self.phase == Phase::Step
