@@ -6,7 +6,8 @@
 //! assembly 10 ms) with the Gauss-Seidel schedule of `parking.run`, and timed.
 //!
 //! ```text
-//! cargo bench --bench rig [-- --fmi 2|3] [--stop S] [--csv FILE] [--repeats N]
+//! cargo bench --bench rig [-- --fmi 2|3] [--adapter simulated|none] [--stop S] [--csv FILE]
+//!                          [--repeats N]
 //! ```
 //!
 //! It prints the simulated-to-wall-time ratio (the best of `--repeats` runs, default 5).
@@ -253,7 +254,11 @@ type Make = fn(&str, &str, &[(u32, f64)]) -> Box<dyn Fmu>;
 
 /// Case 1, nominal, simulated adapter: the schedule of `parking.run` call for call.
 /// Returns the rows (when `record`) and the wall time of the loop.
-fn case1(make: Make, stop: f64, record: bool) -> (Vec<Vec<f64>>, f64) {
+/// `parking.py`'s ideal rack sensor on the load motor (screwLead / beltRatio / 2π), the
+/// same expression so that the same double results.
+const RACK_PER_RADIAN: f64 = 0.005 / 3.0 / (2.0 * std::f64::consts::PI);
+
+fn case1(make: Make, stop: f64, record: bool, adapter: bool) -> (Vec<Vec<f64>>, f64) {
     let mut plant = make("EpsPlant", "plant", &[]);
     let mut gain = [0.0];
     plant.get(&vrs("EpsPlant", &["loadForceGain"]), &mut gain);
@@ -265,7 +270,8 @@ fn case1(make: Make, stop: f64, record: bool) -> (Vec<Vec<f64>>, f64) {
         &[(vrs("LoadController", &["loadForceGain"])[0], gain[0])],
     );
     let mut drv = make("Driver", "driver", &[]);
-    let mut hw = make("HardwareAdapter", "hardwareAdapter", &[]);
+    // `--adapter none`: the measured signals straight from the plant, as `parking.run`
+    let mut hw = adapter.then(|| make("HardwareAdapter", "hardwareAdapter", &[]));
 
     let plant_out = vrs("EpsPlant", &PLANT_OUT);
     let plant_in = vrs(
@@ -308,9 +314,14 @@ fn case1(make: Make, stop: f64, record: bool) -> (Vec<Vec<f64>>, f64) {
     let wall = Instant::now();
     for k in 0..=n {
         plant.get(&plant_out, &mut y);
-        hw.set(&hw_sensors, &[y[0], y[6], y[4]]);
-        hw.get(&hw_out, &mut m);
-        let (theta_m, rack_m) = (m[2], m[4]);
+        let (theta_m, rack_m) = match hw.as_mut() {
+            Some(hw) => {
+                hw.set(&hw_sensors, &[y[0], y[6], y[4]]);
+                hw.get(&hw_out, &mut m);
+                (m[2], m[4])
+            }
+            None => (y[0], y[6] * RACK_PER_RADIAN),
+        };
         if k % SLOW_EVERY == 0 {
             drv.set(&drv_in, &[y[0], y[1]]);
             drv.get(&drv_out, &mut d);
@@ -321,9 +332,14 @@ fn case1(make: Make, stop: f64, record: bool) -> (Vec<Vec<f64>>, f64) {
             obs.get(&obs_out, &mut est);
         }
         ctl.get(&ctl_out, &mut il_ref);
-        hw.set(&hw_refs, &[il_ref[0], 0.0]);
-        hw.get(&hw_out, &mut m);
-        let (il, ia) = (m[0], m[1]);
+        let (il, ia) = match hw.as_mut() {
+            Some(hw) => {
+                hw.set(&hw_refs, &[il_ref[0], 0.0]);
+                hw.get(&hw_out, &mut m);
+                (m[0], m[1])
+            }
+            None => (il_ref[0], 0.0),
+        };
         if record {
             let mut row = vec![k as f64 * H, d[1], d[0], fr_ref[0], il_ref[0]];
             row.extend_from_slice(&y[..6]);
@@ -344,7 +360,9 @@ fn case1(make: Make, stop: f64, record: bool) -> (Vec<Vec<f64>>, f64) {
         }
         ctl.set(&ctl_in, &[fr_ref[0], est[5]]);
         ctl.step(H);
-        hw.step(H);
+        if let Some(hw) = hw.as_mut() {
+            hw.step(H);
+        }
         plant.set(&plant_in, &[d[0], ia, il]);
         plant.step(H);
     }
@@ -356,6 +374,7 @@ fn main() {
     let mut stop = 24.0;
     let mut csv: Option<String> = None;
     let mut repeats = 5;
+    let mut adapter = true;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -367,6 +386,13 @@ fn main() {
                     .next()
                     .and_then(|v| v.parse().ok())
                     .expect("--repeats N")
+            }
+            "--adapter" => {
+                adapter = match args.next().as_deref() {
+                    Some("simulated") => true,
+                    Some("none") => false,
+                    other => panic!("--adapter {other:?}: allowed simulated, none"),
+                }
             }
             "--bench" => {} // cargo bench passes it
             other => panic!("unknown argument {other}"),
@@ -381,15 +407,20 @@ fn main() {
     let mut rows = Vec::new();
     for i in 0..repeats.max(1) {
         let last = i + 1 == repeats.max(1);
-        let (r, wall) = case1(make, stop, last && csv.is_some());
+        let (r, wall) = case1(make, stop, last && csv.is_some(), adapter);
         best = best.min(wall);
         if last {
             rows = r;
         }
     }
     println!(
-        "Case 1 (parking, six FMUs, simulated adapter), FMI {version}, native C-ABI master: \
+        "Case 1 (parking, {}), FMI {version}, native C-ABI master: \
          {stop} s simulated in {:.2} ms (best of {repeats}): {:.0} times faster than real time",
+        if adapter {
+            "six FMUs, simulated adapter"
+        } else {
+            "five FMUs, ideal sensors"
+        },
         best * 1e3,
         stop / best
     );
