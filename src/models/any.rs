@@ -8,6 +8,7 @@ use super::front_assembly::FrontAssembly;
 use super::hardware_adapter::HardwareAdapter;
 use super::load_controller::LoadController;
 use super::observer::Observer;
+use super::vehicle::Vehicle;
 use super::{Log, Model, StepError};
 
 macro_rules! any_model {
@@ -91,4 +92,5 @@ any_model!(
     LoadController,
     Driver,
     HardwareAdapter,
+    Vehicle,
 );

@@ -21,6 +21,7 @@ pub mod load_controller;
 pub mod observer;
 pub mod tire;
 pub mod units;
+pub mod vehicle;
 
 pub use units::Unit;
 
@@ -32,6 +33,7 @@ pub static MODEL_TYPES: &[&ModelType] = &[
     &load_controller::MODEL_TYPE,
     &driver::MODEL_TYPE,
     &hardware_adapter::MODEL_TYPE,
+    &vehicle::MODEL_TYPE,
 ];
 
 /// Looks a model up by its FMI model identifier.

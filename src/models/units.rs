@@ -88,3 +88,7 @@ pub static PER_S: Unit = unit("1/s", [0, 0, -1, 0, 0, 0, 0, 0], &[]);
 pub static RAD_PER_S4: Unit = unit("rad/s4", [0, 0, -4, 0, 0, 0, 0, 1], &[]);
 pub static M_PER_S4: Unit = unit("m/s4", [0, 1, -4, 0, 0, 0, 0, 0], &[]);
 pub static HZ: Unit = unit("Hz", [0, 0, -1, 0, 0, 0, 0, 0], &[]);
+/// Linear spring rate.
+pub static N_PER_M: Unit = unit("N/m", [1, 0, -2, 0, 0, 0, 0, 0], &[]);
+/// Aerodynamic drag coefficient ½ρ·Cd·A: N per (m/s)².
+pub static KG_PER_M: Unit = unit("kg/m", [1, -1, 0, 0, 0, 0, 0, 0], &[]);

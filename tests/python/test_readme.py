@@ -19,7 +19,7 @@ def test_fmpy_snippet_runs(monkeypatch, capsys):
 
 
 def test_signal_tables_match_the_model_descriptions():
-    for model in ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter"]:
+    for model in ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle"]:
         for row in signal_table(fmu_path(model, 2)):
             assert row in README, f"README.md lacks or has a stale row: {row}\n" \
                                   f"(regenerate with: .venv/bin/python tests/python/eps.py {model})"

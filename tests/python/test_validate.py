@@ -10,7 +10,7 @@ from fmpy.validation import validate_fmu
 
 from eps import fmu_path
 
-MODELS = ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter"]
+MODELS = ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle"]
 
 
 @pytest.mark.parametrize("version", [2, 3])
