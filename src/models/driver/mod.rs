@@ -1,0 +1,520 @@
+//! `Driver`: the driver torque on the steering wheel (paper §V-B, V-C; DOMAIN.md §4.2, §5.2).
+//!
+//! Mode `angleTracking` (the parking manoeuvre): an arm impedance holding the wheel,
+//! `Td = K·(θref − θc) + B·(θ̇ref − θ̇c)`, with θref a sine (default ±1.5 turns, 12 s,
+//! DOMAIN.md §7.2) or a table of (time, angle) read from a CSV file. The inputs are the
+//! true wheel angle and speed (the driver holds the real wheel), with direct feedthrough.
+//!
+//! The sampled loop matters: with the driver sampled every T the damping term is stable
+//! only for `B·T/Jc < 2`; the default B = 4 N·m·s/rad is stable at the paper's 10 ms with
+//! Jc = 0.04 kg·m² (DOMAIN.md's 8 N·m·s/rad assumed 1 ms).
+//!
+//! Mode `pathFollowing` (the cornering manoeuvre, §V-C): the two-point visual driver of
+//! DOMAIN.md §5.2 on a track read from a CSV file ([`path`], [`track`]), with the
+//! vehicle's position, heading and speed as inputs; its torque passes a neuromuscular lag,
+//! so it has no direct feedthrough.
+
+pub mod path;
+pub mod track;
+
+use std::f64::consts::PI;
+
+use super::units::*;
+use super::{Config, EnumItem, EnumType, Log, Model, ModelType, StepError, Var};
+
+pub static DRIVER_MODE: EnumType = EnumType {
+    name: "DriverMode",
+    items: &[
+        EnumItem {
+            name: "angleTracking",
+            value: 1,
+            description: "Track a steering-wheel angle reference with an arm impedance (parking manoeuvre)",
+        },
+        EnumItem {
+            name: "pathFollowing",
+            value: 2,
+            description: "Follow the track of trackFile with the two-point visual driver (cornering manoeuvre)",
+        },
+    ],
+};
+
+pub const ANGLE_TRACKING: i64 = 1;
+pub const PATH_FOLLOWING: i64 = 2;
+
+pub static REFERENCE_PROFILE: EnumType = EnumType {
+    name: "ReferenceProfile",
+    items: &[
+        EnumItem {
+            name: "sine",
+            value: 1,
+            description: "θref = referenceAmplitude·sin(2π t / referencePeriod)",
+        },
+        EnumItem {
+            name: "table",
+            value: 2,
+            description: "θref interpolated linearly in the CSV file referenceTable (time [s], angle [rad])",
+        },
+    ],
+};
+
+const FEEDTHROUGH: &[&str] = &["steeringWheelAngle", "steeringWheelSpeed"];
+const NONE: &[&str] = &[];
+
+crate::declare_variables! {
+    Time = Var::time(),
+    SteeringWheelAngle = Var::input("steeringWheelAngle", 0.0, "True steering-wheel angle θc (the wheel the driver holds)").unit(&RAD).display("deg"),
+    SteeringWheelSpeed = Var::input("steeringWheelSpeed", 0.0, "True steering-wheel speed θ̇c").unit(&RAD_PER_S).display("deg/s"),
+    DriverTorque = Var::output("driverTorque", "Driver torque Td on the steering wheel").unit(&N_M).depends_on(FEEDTHROUGH),
+    SteeringWheelAngleReference = Var::output("steeringWheelAngleReference", "The angle the driver aims at, θref").unit(&RAD).display("deg").depends_on(NONE),
+    SteeringWheelSpeedReference = Var::output("steeringWheelSpeedReference", "Its rate θ̇ref").unit(&RAD_PER_S).display("deg/s").depends_on(NONE),
+    // pathFollowing: the vehicle (Vehicle) and what the driver sees of the track
+    PositionX = Var::input("positionX", 0.0, "pathFollowing: position X of the vehicle's centre of gravity, earth axes (Vehicle)").unit(&M),
+    PositionY = Var::input("positionY", 0.0, "pathFollowing: position Y of the vehicle's centre of gravity (Vehicle)").unit(&M),
+    YawAngle = Var::input("yawAngle", 0.0, "pathFollowing: vehicle heading ψ (Vehicle)").unit(&RAD).display("deg"),
+    LongitudinalSpeed = Var::input("longitudinalSpeed", 0.0, "pathFollowing: vehicle longitudinal speed u (Vehicle)").unit(&M_PER_S).display("km/h"),
+    LongitudinalSpeedReference = Var::output("longitudinalSpeedReference", "pathFollowing: the track's speed at the closest point (to Vehicle)").unit(&M_PER_S).display("km/h").depends_on(NONE),
+    LateralError = Var::output("lateralError", "pathFollowing: distance of the vehicle from the centre line at the last sample, positive to the left").unit(&M).depends_on(NONE),
+    HeadingError = Var::output("headingError", "pathFollowing: vehicle heading minus the track's at the last sample").unit(&RAD).display("deg").depends_on(NONE),
+    TrackDistance = Var::output("trackDistance", "pathFollowing: arc length of the closest centre-line point at the last sample").unit(&M).depends_on(NONE),
+    DriverModeParameter = Var::enum_parameter("driverMode", &DRIVER_MODE, 1, "What the driver does"),
+    ReferenceProfileParameter = Var::enum_parameter("referenceProfile", &REFERENCE_PROFILE, 1, "Where the angle reference comes from"),
+    ReferenceAmplitude = Var::parameter("referenceAmplitude", 3.0 * PI, "Amplitude of the sine reference (default 1.5 turns)").unit(&RAD).display("deg").range(0.0, 50.0),
+    ReferencePeriod = Var::parameter("referencePeriod", 12.0, "Period of the sine reference").unit(&S).range(1e-3, 1e4),
+    ReferenceTable = Var::string_parameter("referenceTable", "", "CSV file of the table reference: rows 'time, angle' in s and rad, times increasing; relative to the FMU's resources folder, or absolute"),
+    ArmStiffness = Var::parameter("armStiffness", 300.0, "Arm stiffness K of the angle-tracking impedance").unit(&N_M_PER_RAD).range(0.0, 1e5),
+    ArmDamping = Var::parameter("armDamping", 4.0, "Arm damping B of the angle-tracking impedance (B·T/Jc < 2 for a driver sampled every T)").unit(&N_M_S_PER_RAD).range(0.0, 1e3),
+    TrackFile = Var::string_parameter("trackFile", "tracks/synthetic_track.csv", "pathFollowing: CSV of the track, rows 'arcLength, curvature, speed' (m, 1/m, m/s; +curvature = left), starting at the origin heading +X; relative to the FMU's resources folder, or absolute"),
+    FarGain = Var::parameter("farGain", 90.0, "pathFollowing: Ka, gain on the far-point angle").unit(&N_M_PER_RAD).range(0.0, 1e4),
+    NearGain = Var::parameter("nearGain", 30.0, "pathFollowing: Kc, gain on the near-point angle").unit(&N_M_PER_RAD).range(0.0, 1e4),
+    LeadTime = Var::parameter("leadTime", 0.6, "pathFollowing: TL, lead of the near-angle compensation").unit(&S).range(0.0, 100.0),
+    LagTime = Var::parameter("lagTime", 0.2, "pathFollowing: TI, lag of the near-angle compensation").unit(&S).range(0.0, 100.0),
+    ReactionDelay = Var::parameter("reactionDelay", 0.12, "pathFollowing: τ, visual reaction delay (whole driverStep samples)").unit(&S).range(0.0, 2.0),
+    NeuromuscularLag = Var::parameter("neuromuscularLag", 0.11, "pathFollowing: TN, time constant of the arm's neuromuscular lag").unit(&S).range(0.0, 10.0),
+    KinestheticGain = Var::parameter("kinestheticGain", 5.0, "pathFollowing: KD, feedback of the steering-wheel angle").unit(&N_M_PER_RAD).range(0.0, 1e4),
+    NearPointDistance = Var::parameter("nearPointDistance", 5.0, "pathFollowing: l_s, distance of the near point").unit(&M).range(0.1, 100.0),
+    FarPointTime = Var::parameter("farPointTime", 1.0, "pathFollowing: T_f, preview time of the far point (distance u·T_f/2)").unit(&S).range(0.0, 10.0),
+    DriverStep = Var::parameter("driverStep", 0.01, "pathFollowing: sample period of the driver on its own grid").unit(&S).display("ms").range(1e-4, 1.0),
+}
+
+pub static MODEL_TYPE: ModelType = ModelType {
+    name: "Driver",
+    description: "Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre) or path following by a two-point visual driver (cornering)",
+    variables: VARIABLES,
+    default_experiment: (0.0, 12.0, 1e-2),
+    documentation: "<p>angleTracking: Td = K(θref − θc) + B(θ̇ref − θ̇c), θref a sine or a \
+        CSV table. With the driver sampled every T, the damping term is stable for \
+        B·T/Jc &lt; 2.</p><p>pathFollowing: the two-point visual driver of DOMAIN.md \
+        §5.2 (near and far angles, lead-lag, reaction delay, kinesthetic feedback, \
+        neuromuscular lag) on the track of trackFile, sampled every driverStep. The \
+        synthetic track of §7.3 (2050 m, 101.8 s) ships in resources/tracks.</p>",
+    create,
+    resources: &[(
+        "tracks/synthetic_track.csv",
+        include_bytes!("../../../resources/tracks/synthetic_track.csv"),
+    )],
+};
+
+/// A piecewise-linear reference read from CSV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    pub t: Vec<f64>,
+    pub angle: Vec<f64>,
+}
+
+impl Table {
+    pub fn parse(name: &str, text: &str) -> Result<Table, String> {
+        let (mut t, mut angle) = (Vec::new(), Vec::new());
+        for (i, raw) in text.lines().enumerate() {
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let fields: Vec<&str> = line.split([',', ';']).map(str::trim).collect();
+            let nums: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
+            let nums = match nums {
+                Ok(n) => n,
+                // a header line before any data
+                Err(_) if t.is_empty() && fields.iter().all(|f| f.parse::<f64>().is_err()) => {
+                    continue;
+                }
+                Err(_) => {
+                    return Err(format!(
+                        "reference table {name}, line {}: expected two numbers 'time, angle', found '{line}'",
+                        i + 1
+                    ));
+                }
+            };
+            if nums.len() != 2 || !nums.iter().all(|x| x.is_finite()) {
+                return Err(format!(
+                    "reference table {name}, line {}: expected two finite numbers 'time, angle', found '{line}'",
+                    i + 1
+                ));
+            }
+            if let Some(&last) = t.last()
+                && nums[0] <= last
+            {
+                return Err(format!(
+                    "reference table {name}, line {}: time {} s is not after the previous {last} s",
+                    i + 1,
+                    nums[0]
+                ));
+            }
+            t.push(nums[0]);
+            angle.push(nums[1]);
+        }
+        if t.len() < 2 {
+            return Err(format!(
+                "reference table {name}: needs at least two rows, found {}",
+                t.len()
+            ));
+        }
+        Ok(Table { t, angle })
+    }
+
+    /// Angle and rate at `time` (held at the ends). Binary search: no allocation.
+    pub fn at(&self, time: f64) -> (f64, f64) {
+        let n = self.t.len();
+        if time < self.t[0] {
+            return (self.angle[0], 0.0);
+        }
+        if time >= self.t[n - 1] {
+            return (self.angle[n - 1], 0.0);
+        }
+        let i = self.t.partition_point(|&x| x <= time) - 1;
+        let slope = (self.angle[i + 1] - self.angle[i]) / (self.t[i + 1] - self.t[i]);
+        (self.angle[i] + slope * (time - self.t[i]), slope)
+    }
+}
+
+enum Reference {
+    Sine { amplitude: f64, omega: f64 },
+    Table(Table),
+}
+
+/// The path-following mode's sampling on its own grid.
+struct Path {
+    follower: path::PathFollower,
+    ts: f64,
+    start: Option<f64>,
+    k: u64,
+}
+
+pub struct Driver {
+    reference: Reference,
+    path: Option<Box<Path>>,
+    k: f64,
+    b: f64,
+    time: f64,
+}
+
+fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
+    Ok(Driver::new(cfg)?.into())
+}
+
+impl Driver {
+    pub fn new(cfg: &Config<'_>) -> Result<Driver, String> {
+        let v = cfg.values;
+        let mode = v[Vr::DriverModeParameter as usize] as i64;
+        let path = match mode {
+            ANGLE_TRACKING => None,
+            PATH_FOLLOWING => Some(Box::new(Driver::path(cfg)?)),
+            _ => {
+                return Err(format!(
+                    "driverMode = {mode} is not allowed; allowed: {}",
+                    DRIVER_MODE.allowed()
+                ));
+            }
+        };
+        let reference = match v[Vr::ReferenceProfileParameter as usize] as i64 {
+            1 => Reference::Sine {
+                amplitude: v[Vr::ReferenceAmplitude as usize],
+                omega: 2.0 * PI / v[Vr::ReferencePeriod as usize],
+            },
+            2 => {
+                let name = &cfg.strings[Vr::ReferenceTable as usize];
+                if name.is_empty() {
+                    return Err(
+                        "referenceProfile = table (2) needs referenceTable, a CSV file".into(),
+                    );
+                }
+                let path = cfg.resource_path("referenceTable", name)?;
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| format!("reference table {}: cannot read: {e}", path.display()))?;
+                Reference::Table(Table::parse(&path.display().to_string(), &text)?)
+            }
+            p => {
+                return Err(format!(
+                    "referenceProfile = {p} is not allowed; allowed: {}",
+                    REFERENCE_PROFILE.allowed()
+                ));
+            }
+        };
+        Ok(Driver {
+            reference,
+            path,
+            k: v[Vr::ArmStiffness as usize],
+            b: v[Vr::ArmDamping as usize],
+            time: v[0],
+        })
+    }
+
+    fn path(cfg: &Config<'_>) -> Result<Path, String> {
+        let v = cfg.values;
+        let g = |vr: Vr| v[vr as usize];
+        let name = &cfg.strings[Vr::TrackFile as usize];
+        if name.is_empty() {
+            return Err("driverMode = pathFollowing (2) needs trackFile, a CSV file".into());
+        }
+        let file = cfg.resource_path("trackFile", name)?;
+        let text = std::fs::read_to_string(&file).map_err(|e| {
+            format!(
+                "trackFile = '{name}': cannot read {}: {e}; it must be a CSV of rows 'arcLength, curvature, speed'",
+                file.display()
+            )
+        })?;
+        let track = track::Track::parse(&file.display().to_string(), &text)?;
+        let gains = path::Gains {
+            far: g(Vr::FarGain),
+            near: g(Vr::NearGain),
+            lead: g(Vr::LeadTime),
+            lag: g(Vr::LagTime),
+            delay: g(Vr::ReactionDelay),
+            neuromuscular: g(Vr::NeuromuscularLag),
+            kinesthetic: g(Vr::KinestheticGain),
+            near_distance: g(Vr::NearPointDistance),
+            far_time: g(Vr::FarPointTime),
+        };
+        let ts = g(Vr::DriverStep);
+        Ok(Path {
+            follower: path::PathFollower::new(track, gains, ts)?,
+            ts,
+            start: None,
+            k: 0,
+        })
+    }
+
+    pub fn reference(&self, t: f64) -> (f64, f64) {
+        match &self.reference {
+            Reference::Sine { amplitude, omega } => {
+                let (s, c) = (omega * t).sin_cos();
+                (amplitude * s, amplitude * omega * c)
+            }
+            Reference::Table(table) => table.at(t),
+        }
+    }
+}
+
+impl Model for Driver {
+    fn step(&mut self, v: &mut [f64], t: f64, h: f64, _log: &mut dyn Log) -> Result<(), StepError> {
+        self.time = t + h;
+        if let Some(p) = self.path.as_mut() {
+            let g = |vr: Vr| v[vr as usize];
+            let start = *p.start.get_or_insert(t);
+            // the grid tolerance of LoadController: far above a master's time drift
+            let eps = 1e-6 * p.ts;
+            while start + p.k as f64 * p.ts < t + h - eps {
+                p.follower.sample(
+                    g(Vr::PositionX),
+                    g(Vr::PositionY),
+                    g(Vr::YawAngle),
+                    g(Vr::LongitudinalSpeed),
+                    g(Vr::SteeringWheelAngle),
+                );
+                p.k += 1;
+            }
+        }
+        self.update_outputs(v);
+        Ok(())
+    }
+
+    fn update_outputs(&self, v: &mut [f64]) {
+        if let Some(p) = &self.path {
+            let f = &p.follower;
+            v[Vr::DriverTorque as usize] = f.torque;
+            v[Vr::LongitudinalSpeedReference as usize] = f.looked.speed_reference;
+            v[Vr::LateralError as usize] = f.looked.lateral_error;
+            v[Vr::HeadingError as usize] = f.looked.heading_error;
+            v[Vr::TrackDistance as usize] = f.looked.distance;
+            return;
+        }
+        let (r, rd) = self.reference(self.time);
+        let theta = v[Vr::SteeringWheelAngle as usize];
+        let speed = v[Vr::SteeringWheelSpeed as usize];
+        v[Vr::DriverTorque as usize] = self.k * (r - theta) + self.b * (rd - speed);
+        v[Vr::SteeringWheelAngleReference as usize] = r;
+        v[Vr::SteeringWheelSpeedReference as usize] = rd;
+    }
+
+    fn save_state(&self, out: &mut Vec<f64>) {
+        out.push(self.time);
+        if let Some(p) = &self.path {
+            out.extend_from_slice(&[p.start.unwrap_or(f64::NAN), p.k as f64]);
+            p.follower.save(out);
+        }
+    }
+
+    fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
+        self.time = s[0];
+        if let Some(p) = self.path.as_mut() {
+            p.start = (!s[1].is_nan()).then_some(s[1]);
+            p.k = s[2] as u64;
+            p.follower.restore(&s[3..]);
+        }
+        Ok(())
+    }
+
+    fn state_len(&self) -> usize {
+        if self.path.is_some() {
+            3 + path::PathFollower::STATE_LEN
+        } else {
+            1
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_interpolates_and_holds() {
+        let t = Table::parse("t.csv", "time,angle\n0, 0\n1, 2 # ramp\n3; 2\n").unwrap();
+        assert_eq!(t.at(0.5), (1.0, 2.0));
+        assert_eq!(t.at(0.0), (0.0, 2.0));
+        assert_eq!(t.at(2.0), (2.0, 0.0));
+        assert_eq!(t.at(-1.0), (0.0, 0.0));
+        assert_eq!(t.at(9.0), (2.0, 0.0));
+    }
+
+    #[test]
+    fn bad_tables_are_reported() {
+        let e = Table::parse("t.csv", "0,0\n1,x\n").unwrap_err();
+        assert!(e.contains("t.csv, line 2") && e.contains("'1,x'"), "{e}");
+        let e = Table::parse("t.csv", "0,0\n0,1\n").unwrap_err();
+        assert!(e.contains("not after"), "{e}");
+        let e = Table::parse("t.csv", "0,0\n").unwrap_err();
+        assert!(e.contains("at least two rows"), "{e}");
+        let e = Table::parse("t.csv", "0,0,3\n1,1\n").unwrap_err();
+        assert!(e.contains("two finite numbers"), "{e}");
+    }
+
+    struct NoLog;
+    impl Log for NoLog {
+        fn log(&mut self, _: super::super::Severity, _: std::fmt::Arguments<'_>) {}
+    }
+
+    fn path_driver() -> (Driver, Vec<f64>) {
+        let mut v = MODEL_TYPE.start_values();
+        v[Vr::DriverModeParameter as usize] = PATH_FOLLOWING as f64;
+        let strings = MODEL_TYPE.start_strings();
+        let res = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources");
+        let cfg = Config {
+            values: &v,
+            strings: &strings,
+            resources: Some(&res),
+        };
+        (Driver::new(&cfg).unwrap(), v)
+    }
+
+    /// DOMAIN.md §5.2's closed-loop check with this driver: EpsPlant (eq 20, set A, assist
+    /// off) steering a bicycle model (m 1600 kg, Iz 2770 kg·m², lf/lr 1.371/1.389 m, axle
+    /// cornering stiffnesses 139/160 kN/rad with tanh saturation at the axle loads, steer
+    /// ratio 7.7 rad/m of rack, rack load from a 0.05 m trail on the front force), at the
+    /// track's speed, Euler at 1 ms, the driver sampled every 10 ms, along the whole
+    /// synthetic track. DOMAIN.md reached |e_y| ≤ 0.54 m, rms 0.22 m, |Td| ≤ 8.1 N·m,
+    /// |θc| ≤ 86° with a 1 ms continuous-form driver.
+    #[test]
+    fn the_path_driver_follows_the_synthetic_track() {
+        use crate::models::eps_plant::{self, EpsPlant, RACK_LOAD_EXTERNAL};
+        let (mut driver, mut dv) = path_driver();
+        let mut pv = eps_plant::MODEL_TYPE.start_values();
+        pv[eps_plant::Vr::RackLoad as usize] = RACK_LOAD_EXTERNAL as f64;
+        let mut plant = EpsPlant::new(&pv).unwrap();
+        plant.update_outputs(&mut pv);
+        let (m, iz, lf, lr, cf, cr) = (1600.0, 2770.0, 1.371, 1.389, 139e3, 160e3);
+        let (fzf, fzr) = (m * 9.81 * lr / (lf + lr), m * 9.81 * lf / (lf + lr));
+        let tyre = |c: f64, fz: f64, alpha: f64| -fz * (c * alpha / fz).tanh();
+        let (mut x, mut y, mut psi, mut vy, mut r) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut u = 25.0;
+        let h = 1e-3;
+        let (mut worst, mut sum2, mut n, mut td_max, mut theta_max) =
+            (0.0f64, 0.0, 0, 0.0f64, 0.0f64);
+        let mut t = 0.0;
+        let mut fy_front = 0.0;
+        for k in 0..130_000 {
+            let ur = pv[eps_plant::Vr::RackPosition as usize];
+            let theta = pv[eps_plant::Vr::SteeringWheelAngle as usize];
+            if k % 10 == 0 {
+                dv[Vr::PositionX as usize] = x;
+                dv[Vr::PositionY as usize] = y;
+                dv[Vr::YawAngle as usize] = psi;
+                dv[Vr::LongitudinalSpeed as usize] = u;
+                dv[Vr::SteeringWheelAngle as usize] = theta;
+                dv[Vr::SteeringWheelSpeed as usize] =
+                    pv[eps_plant::Vr::SteeringWheelSpeed as usize];
+                driver.step(&mut dv, t, 10.0 * h, &mut NoLog).unwrap();
+                u = dv[Vr::LongitudinalSpeedReference as usize];
+                if dv[Vr::TrackDistance as usize] >= 2049.0 {
+                    break;
+                }
+                if t > 2.0 {
+                    let e = dv[Vr::LateralError as usize];
+                    worst = worst.max(e.abs());
+                    sum2 += e * e;
+                    n += 1;
+                }
+            }
+            // positive rack position steers right: the left-positive steer angle is −7.7·ur
+            let delta = -7.7 * ur;
+            // the trail's aligning moment returns the wheels: Fr = −7.7·0.05·Fy,front
+            pv[eps_plant::Vr::DriverTorque as usize] = dv[Vr::DriverTorque as usize];
+            pv[eps_plant::Vr::RackForceExternal as usize] = -7.7 * 0.05 * fy_front;
+            pv[eps_plant::Vr::AssistCurrent as usize] = 0.0;
+            plant.step(&mut pv, t, h, &mut NoLog).unwrap();
+            let af = ((vy + lf * r) / u).atan() - delta;
+            let ar = ((vy - lr * r) / u).atan();
+            fy_front = tyre(cf, fzf, af);
+            let fy_rear = tyre(cr, fzr, ar);
+            let vy_d = (fy_front * delta.cos() + fy_rear) / m - u * r;
+            let r_d = (lf * fy_front * delta.cos() - lr * fy_rear) / iz;
+            x += h * (u * psi.cos() - vy * psi.sin());
+            y += h * (u * psi.sin() + vy * psi.cos());
+            psi += h * r;
+            vy += h * vy_d;
+            r += h * r_d;
+            t += h;
+            td_max = td_max.max(dv[Vr::DriverTorque as usize].abs());
+            theta_max = theta_max.max(theta.abs());
+        }
+        let rms = (sum2 / n as f64).sqrt();
+        println!(
+            "path driver on the synthetic track: {:.0} m in {t:.1} s, |e_y| <= {worst:.3} m, rms {rms:.3} m, |Td| <= {td_max:.2} N.m, |theta_c| <= {:.1} deg",
+            dv[Vr::TrackDistance as usize],
+            theta_max.to_degrees()
+        );
+        assert!(dv[Vr::TrackDistance as usize] >= 2049.0, "did not finish");
+        assert!(worst <= 0.6 && rms <= 0.3, "|e_y| {worst}, rms {rms}");
+        assert!(td_max <= 10.0 && theta_max.to_degrees() <= 100.0);
+    }
+
+    #[test]
+    fn sine_reference_and_impedance() {
+        let v = MODEL_TYPE.start_values();
+        let strings = MODEL_TYPE.start_strings();
+        let cfg = Config {
+            values: &v,
+            strings: &strings,
+            resources: None,
+        };
+        let d = Driver::new(&cfg).unwrap();
+        let (r, rd) = d.reference(3.0);
+        assert!((r - 3.0 * PI).abs() < 1e-12 && rd.abs() < 1e-9);
+        let mut w = v.clone();
+        w[Vr::SteeringWheelAngle as usize] = 0.1;
+        w[Vr::SteeringWheelSpeed as usize] = -0.2;
+        d.update_outputs(&mut w);
+        let (r0, rd0) = d.reference(0.0);
+        let want = 300.0 * (r0 - 0.1) + 4.0 * (rd0 + 0.2);
+        assert!((w[Vr::DriverTorque as usize] - want).abs() < 1e-12);
+    }
+}
