@@ -80,6 +80,12 @@ impl PathFollower {
             ));
         }
         let d = ts + 2.0 * g.lag;
+        // before the first sample the driver asks for the track's starting speed
+        let looked = Looked {
+            speed_reference: track.speed[0],
+            distance: track.s[0],
+            ..Looked::default()
+        };
         Ok(PathFollower {
             track,
             a: (2.0 * g.lag - ts) / d,
@@ -97,7 +103,7 @@ impl PathFollower {
             },
             torque: 0.0,
             hint: 0,
-            looked: Looked::default(),
+            looked,
         })
     }
 

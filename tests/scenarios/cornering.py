@@ -1,0 +1,246 @@
+"""The paper's Case 2, cornering along a road (§V-C, Figs. 10-11), as a co-simulation of
+seven FMUs driven by a scripted fmpy master (FMU2Slave/FMU3Slave):
+
+    Driver --driverTorque--> EpsPlant --steeringWheelAngle, loadMotorAngle, torsionBarTorque--> HardwareAdapter
+    Driver --longitudinalSpeedReference--> Vehicle --positionX/Y, yawAngle, longitudinalSpeed--> Driver
+    Vehicle --longitudinalSpeed, lateralSpeed, yawRate, wheelLoadFrontLeft/Right--> FrontAssembly
+    FrontAssembly --tyreForceX/Y, tyreMomentZ (both front wheels)--> Vehicle
+    EpsPlant --rackPosition, rackSpeed--> FrontAssembly --rackForceReference--> LoadController
+    HardwareAdapter --steeringWheelAngleMeasured, rackPositionMeasured--> Observer
+    Observer --rackForceEstimated--> LoadController --loadCurrentReference--> HardwareAdapter
+    HardwareAdapter --loadCurrent, assistCurrent--> EpsPlant
+    EpsPlant --steeringWheelAngle, steeringWheelSpeed--> Driver
+
+The Driver follows the synthetic track of DOMAIN.md §7.3 (its default `trackFile`) with
+the two-point visual driver of §5.2; the Vehicle starts on it at the track's 25 m/s. Assist
+off (ia = 0), as in the paper.
+
+Two things differ from the paper's set-up, both because it does not hold yet:
+
+* `--load direct` (the default) makes EpsPlant's external rack load FrontAssembly's
+  reference itself. The paper's `--load motor` runs the load motor through the Observer
+  and the LoadController, and that loop diverges here within 10 s. The load side (ball
+  screw, belt, load motor) weighs about 2400 kg at the rack, which the load PI does not
+  compensate at its bandwidth. The Observer still runs and is scored.
+* The driver's lead is 0.5 s (DOMAIN.md: 0.6 s) and its neuromuscular lag 0.05 s
+  (0.11 s). With DOMAIN.md's set, tuned on a bicycle that understeers more, the loop
+  oscillates in the S-bend with this nearly neutral vehicle. Rates: plant, adapter and controller 1 ms, observer 5 ms,
+driver, vehicle and front assembly 10 ms. Gauss-Seidel as in `parking.py`: at a
+communication point each FMU's outputs are read, its inputs set from the latest outputs
+of the others, then it steps.
+
+    python tests/scenarios/cornering.py [--variant nominal|uncertain] [--fmi 2|3] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+
+import parking  # noqa: E402
+from eps import Slave  # noqa: E402
+from parking import (ADAPTER_OUT, H, OBS_OUT, OBSERVER_EVERY, PLANT_OUT, SLOW_EVERY,  # noqa: E402
+                     UNCERTAIN, plant_parameters, rms, write_csv)
+
+TRACK_LENGTH = 2050.0
+STOP = 110.0           # the track takes 101.8 s at its speed profile; the run ends at its end
+SPEED0 = 25.0          # the track's speed at its start
+WRENCH = ["tyreForceXFrontLeft", "tyreForceYFrontLeft", "tyreMomentZFrontLeft",
+          "tyreForceXFrontRight", "tyreForceYFrontRight", "tyreMomentZFrontRight"]
+VEH_OUT = ["positionX", "positionY", "yawAngle", "longitudinalSpeed", "lateralSpeed", "yawRate",
+           "wheelLoadFrontLeft", "wheelLoadFrontRight", "lateralAcceleration"]
+DRV_OUT = ["driverTorque", "longitudinalSpeedReference", "lateralError", "headingError",
+           "trackDistance"]
+
+
+# the driver retuned for the five-DOF vehicle (see the module documentation)
+DRIVER = {"leadTime": 0.5, "neuromuscularLag": 0.05}
+
+
+def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: str = "direct",
+        driver: dict | None = None, vehicle: dict | None = None, controller: dict | None = None):
+    """`load`: "motor" (the load motor tracks FrontAssembly's rackForceReference through the
+    observer and the PI, as in the paper) or "direct" (EpsPlant's external rack load is
+    FrontAssembly's reference itself: the steering feel without the load loop)."""
+    plant = Slave("EpsPlant", version, instance_name="plant")
+    fa = Slave("FrontAssembly", version, instance_name="frontAssembly")
+    obs = Slave("Observer", version, instance_name="observer")
+    ctl = Slave("LoadController", version, instance_name="loadController")
+    drv = Slave("Driver", version, instance_name="driver")
+    veh = Slave("Vehicle", version, instance_name="vehicle")
+    hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter")
+    slaves = [plant, fa, obs, ctl, drv, veh, hw]
+    try:
+        nominal = {n: float(plant.vars[n].start) for n in UNCERTAIN}
+        plant.init(**plant_parameters(variant, nominal), **({"rackLoad": 2} if load == "direct" else {}))
+        gain, = plant.get("loadForceGain")
+        for s in (fa, obs, hw):
+            s.init()
+        drv.init(**{"driverMode": 2, **DRIVER, **(driver or {})})
+        veh.init(**{"longitudinalSpeedInitial": SPEED0, **(vehicle or {})})
+        ctl.init(**{"loadForceGain": gain, **(controller or {})})
+        n = round(stop / H)
+        rows = []
+        est = obs.get(*OBS_OUT)
+        fr_ref = 0.0
+        wrench = [0.0] * len(WRENCH)
+        wall = time.perf_counter()
+        for k in range(n + 1):
+            t = k * H
+            y = dict(zip(PLANT_OUT, plant.get(*PLANT_OUT)))
+            theta_l, = plant.get("loadMotorAngle")
+            hw.set(steeringWheelAngle=y["steeringWheelAngle"], loadMotorAngle=theta_l,
+                   torsionBarTorque=y["torsionBarTorque"])
+            m = dict(zip(ADAPTER_OUT, hw.get(*ADAPTER_OUT)))
+            if k % SLOW_EVERY == 0:
+                vo = dict(zip(VEH_OUT, veh.get(*VEH_OUT)))
+                drv.set(positionX=vo["positionX"], positionY=vo["positionY"], yawAngle=vo["yawAngle"],
+                        longitudinalSpeed=vo["longitudinalSpeed"],
+                        steeringWheelAngle=y["steeringWheelAngle"], steeringWheelSpeed=y["steeringWheelSpeed"])
+                do = dict(zip(DRV_OUT, drv.get(*DRV_OUT)))
+                fa.set(rackPosition=y["rackPosition"], rackSpeed=y["rackSpeed"],
+                       longitudinalSpeed=vo["longitudinalSpeed"], lateralSpeed=vo["lateralSpeed"],
+                       yawRate=vo["yawRate"], wheelLoadFrontLeft=vo["wheelLoadFrontLeft"],
+                       wheelLoadFrontRight=vo["wheelLoadFrontRight"])
+                fr_ref, *wrench = fa.get("rackForceReference", *WRENCH)
+            if k % OBSERVER_EVERY == 0:
+                est = obs.get(*OBS_OUT)
+            il_ref, = ctl.get("loadCurrentReference")
+            hw.set(loadCurrentReference=il_ref, assistCurrentReference=0.0)
+            meas = hw.get(*ADAPTER_OUT)
+            il, ia = meas[0], meas[1]
+            rows.append((t, *do.values(), *vo.values(), fr_ref, il_ref, *y.values(), *est, *meas))
+            if k == n or do["trackDistance"] >= TRACK_LENGTH - 1.0:
+                break
+            if k % SLOW_EVERY == 0:
+                drv.step(SLOW_EVERY * H)
+                veh.set(**dict(zip(WRENCH, wrench)), longitudinalSpeedReference=do["longitudinalSpeedReference"])
+                veh.step(SLOW_EVERY * H)
+                fa.step(SLOW_EVERY * H)
+            if k % OBSERVER_EVERY == 0:
+                obs.set(steeringWheelAngleMeasured=m["steeringWheelAngleMeasured"],
+                        rackPositionMeasured=m["rackPositionMeasured"], assistCurrent=ia)
+                obs.step(OBSERVER_EVERY * H)
+            ctl.set(rackForceReference=fr_ref, rackForceEstimated=est[5])
+            ctl.step(H)
+            hw.step(H)
+            if load == "direct":
+                plant.set(driverTorque=do["driverTorque"], assistCurrent=ia, rackForceExternal=fr_ref)
+            else:
+                plant.set(driverTorque=do["driverTorque"], assistCurrent=ia, loadCurrent=il)
+            plant.step(H)
+        wall = time.perf_counter() - wall
+    finally:
+        for s in slaves:
+            s.close()
+    names = ["time", *DRV_OUT, *VEH_OUT, "rackForceReference", "loadCurrentReference", *PLANT_OUT,
+             *OBS_OUT, *ADAPTER_OUT]
+    data = np.array(rows, dtype=float)
+    return {name: data[:, i] for i, name in enumerate(names)}, wall
+
+
+def errors(r, after=2.0, load: str = "direct"):
+    """Path, estimation and tracking errors. The truth is the plant's (Td as applied, Fr).
+    Estimates are compared at the observer's sample instants, after its convergence."""
+    k = np.arange(len(r["time"]))
+    late = r["time"] >= after
+    m = late & (k % OBSERVER_EVERY == 0)
+    td_err = r["driverTorqueEstimated"][m] - r["driverTorque"][m]
+    fr_err = r["rackForceEstimated"][m] - r["rackForce"][m]
+    track = r["rackForce"][late] - r["rackForceReference"][late]
+    peak = float(np.max(np.abs(r["rackForceReference"])))
+    ey = r["lateralError"][late]
+    return {
+        "track distance [m]": float(r["trackDistance"][-1]),
+        "time on the track [s]": float(r["time"][-1]),
+        "lateral error max [m]": float(np.max(np.abs(ey))),
+        "lateral error rms [m]": rms(ey),
+        "Td max [N.m]": float(np.max(np.abs(r["driverTorque"]))),
+        "wheel angle max [deg]": float(np.degrees(np.max(np.abs(r["steeringWheelAngle"])))),
+        "lateral acceleration max [m/s2]": float(np.max(np.abs(r["lateralAcceleration"]))),
+        "Td estimate rms [N.m]": rms(td_err),
+        "Td estimate max [N.m]": float(np.max(np.abs(td_err))),
+        "Fr estimate rms [N]": rms(fr_err),
+        "Fr estimate max [N]": float(np.max(np.abs(fr_err))),
+        **({"Fr tracking rms / peak [-]": rms(track) / peak} if load == "motor" else {}),
+        "Fr reference peak [N]": peak,
+    }
+
+
+def plot(r, out: Path, variant: str):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = r["time"]
+    fig, ax = plt.subplots(2, 2, figsize=(12, 7.5))
+    ax[0, 0].plot(r["positionX"], r["positionY"], lw=1.2)
+    ax[0, 0].set(xlabel="X [m]", ylabel="Y [m]", title="Path (Fig. 10)")
+    ax[0, 0].axis("equal")
+    ax[0, 1].plot(r["trackDistance"], r["lateralError"], lw=1)
+    ax[0, 1].set(xlabel="track distance [m]", ylabel="lateral error [m]", title="Lateral error")
+    a2 = ax[1, 0]
+    a2.plot(t, 3.6 * r["longitudinalSpeed"], label="speed")
+    a2.plot(t, 3.6 * r["longitudinalSpeedReference"], "--", label="reference")
+    a2.set(xlabel="time [s]", ylabel="speed [km/h]", title="Speed")
+    a2.legend()
+    a3 = ax[1, 1]
+    a3.plot(t, r["lateralAcceleration"], lw=1)
+    a3.set(xlabel="time [s]", ylabel="lateral acceleration [m/s²]", title="Lateral acceleration")
+    fig.suptitle(f"Case 2, cornering: path ({variant})")
+    fig.tight_layout()
+    fig.savefig(out / f"cornering_{variant}_path.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
+    ax[0].plot(t, r["driverTorque"], label="Td")
+    ax[0].plot(t, r["driverTorqueEstimated"], "--", label="T̂d")
+    ax[0].set(ylabel="driver torque [N·m]", title="Driver torque and its estimate (Fig. 11)")
+    ax[0].legend()
+    ax[1].plot(t, r["rackForceReference"], label="Fr,ref (FrontAssembly)")
+    ax[1].plot(t, r["rackForce"], label="Fr")
+    ax[1].plot(t, r["rackForceEstimated"], "--", label="F̂r")
+    ax[1].set(ylabel="rack force [N]", title="Rack force, its reference and its estimate")
+    ax[1].legend()
+    ax[2].plot(t, np.degrees(r["steeringWheelAngle"]), label="θc")
+    ax[2].set(xlabel="time [s]", ylabel="steering-wheel angle [deg]")
+    fig.suptitle(f"Case 2, cornering: estimation ({variant})")
+    fig.tight_layout()
+    fig.savefig(out / f"cornering_{variant}_estimation.png", dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--variant", choices=["nominal", "uncertain"], default="nominal")
+    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    ap.add_argument("--stop", type=float, default=STOP)
+    ap.add_argument("--load", choices=["motor", "direct"], default="direct",
+                    help="direct (default): the plant's external rack load is the reference; "
+                         "motor: the load motor tracks it through the observer (paper; diverges)")
+    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "cornering")
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    r, wall = run(args.variant, args.fmi, args.stop, args.load)
+    write_csv(r, args.out / f"cornering_{args.variant}.csv")
+    plot(r, args.out, args.variant)
+    e = errors(r, load=args.load)
+    sim = float(r["time"][-1])
+    print(f"Cornering on the synthetic track, {args.variant}, FMI {args.fmi}, simulated rig, {args.load} rack load: {sim:.1f} s "
+          f"simulated in {wall:.2f} s (wall/simulated = {wall / sim:.3f})")
+    print(f"{'quantity (after 2 s)':34s} {'value':>12s}")
+    for k, v in e.items():
+        print(f"{k:34s} {v:12.4g}")
+    print(f"wrote {args.out}")
+    return r, e, wall
+
+
+if __name__ == "__main__":
+    main()
