@@ -23,3 +23,14 @@ def test_signal_tables_match_the_model_descriptions():
         for row in signal_table(fmu_path(model, 2)):
             assert row in README, f"README.md lacks or has a stale row: {row}\n" \
                                   f"(regenerate with: .venv/bin/python tests/python/eps.py {model})"
+
+
+def test_fmus_readme_lists_every_packaged_fmu():
+    """fmus/README.md (tracked) names every FMU a build writes there."""
+    from eps import ROOT
+
+    text = (ROOT / "fmus" / "README.md").read_text()
+    built = sorted(p.relative_to(ROOT / "fmus").as_posix() for p in (ROOT / "fmus").glob("fmi*/*.fmu"))
+    assert built, "no FMUs: run the packaging first"
+    for name in built:
+        assert f"`{name}`" in text, f"fmus/README.md does not list {name}"
