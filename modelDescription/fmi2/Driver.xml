@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Driver" guid="{e9e3e93c-9b50-0771-e781-61660c5ad3ab}" description="Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre) or path following by a two-point visual driver (cornering)" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Driver" guid="{ec049685-1786-ced9-7280-537ee86c61dd}" description="Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre) or path following by a two-point visual driver (cornering)" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Driver" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -75,83 +75,83 @@
     <ScalarVariable name="steeringWheelSpeedReference" valueReference="5" description="Its rate θ̇ref" causality="output" variability="continuous">
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="positionX" valueReference="6" description="pathFollowing: position X of the vehicle's centre of gravity, earth axes (Vehicle)" causality="input" variability="continuous">
-      <Real unit="m" start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="positionY" valueReference="7" description="pathFollowing: position Y of the vehicle's centre of gravity (Vehicle)" causality="input" variability="continuous">
-      <Real unit="m" start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="yawAngle" valueReference="8" description="pathFollowing: vehicle heading ψ (Vehicle)" causality="input" variability="continuous">
-      <Real unit="rad" displayUnit="deg" start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="longitudinalSpeed" valueReference="9" description="pathFollowing: vehicle longitudinal speed u (Vehicle)" causality="input" variability="continuous">
-      <Real unit="m/s" displayUnit="km/h" start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="longitudinalSpeedReference" valueReference="10" description="pathFollowing: the track's speed at the closest point (to Vehicle)" causality="output" variability="continuous">
-      <Real unit="m/s" displayUnit="km/h"/>
-    </ScalarVariable>
-    <ScalarVariable name="lateralError" valueReference="11" description="pathFollowing: distance of the vehicle from the centre line at the last sample, positive to the left" causality="output" variability="continuous">
-      <Real unit="m"/>
-    </ScalarVariable>
-    <ScalarVariable name="headingError" valueReference="12" description="pathFollowing: vehicle heading minus the track's at the last sample" causality="output" variability="continuous">
-      <Real unit="rad" displayUnit="deg"/>
-    </ScalarVariable>
-    <ScalarVariable name="trackDistance" valueReference="13" description="pathFollowing: arc length of the closest centre-line point at the last sample" causality="output" variability="continuous">
-      <Real unit="m"/>
-    </ScalarVariable>
-    <ScalarVariable name="driverMode" valueReference="14" description="What the driver does" causality="parameter" variability="fixed">
+    <ScalarVariable name="driverMode" valueReference="6" description="What the driver does" causality="parameter" variability="fixed">
       <Enumeration declaredType="DriverMode" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="referenceProfile" valueReference="15" description="Where the angle reference comes from" causality="parameter" variability="fixed">
+    <ScalarVariable name="referenceProfile" valueReference="7" description="Where the angle reference comes from" causality="parameter" variability="fixed">
       <Enumeration declaredType="ReferenceProfile" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="referenceAmplitude" valueReference="16" description="Amplitude of the sine reference (default 1.5 turns)" causality="parameter" variability="fixed">
+    <ScalarVariable name="referenceAmplitude" valueReference="8" description="Amplitude of the sine reference (default 1.5 turns)" causality="parameter" variability="fixed">
       <Real unit="rad" displayUnit="deg" start="9.42477796076938" min="0" max="50"/>
     </ScalarVariable>
-    <ScalarVariable name="referencePeriod" valueReference="17" description="Period of the sine reference" causality="parameter" variability="fixed">
+    <ScalarVariable name="referencePeriod" valueReference="9" description="Period of the sine reference" causality="parameter" variability="fixed">
       <Real unit="s" start="12" min="0.001" max="10000"/>
     </ScalarVariable>
-    <ScalarVariable name="referenceTable" valueReference="18" description="CSV file of the table reference: rows 'time, angle' in s and rad, times increasing; relative to the FMU's resources folder, or absolute" causality="parameter" variability="fixed">
+    <ScalarVariable name="referenceTable" valueReference="10" description="CSV file of the table reference: rows 'time, angle' in s and rad, times increasing; relative to the FMU's resources folder, or absolute" causality="parameter" variability="fixed">
       <String start=""/>
     </ScalarVariable>
-    <ScalarVariable name="armStiffness" valueReference="19" description="Arm stiffness K of the angle-tracking impedance" causality="parameter" variability="fixed">
+    <ScalarVariable name="armStiffness" valueReference="11" description="Arm stiffness K of the angle-tracking impedance" causality="parameter" variability="fixed">
       <Real unit="N.m/rad" start="300" min="0" max="100000"/>
     </ScalarVariable>
-    <ScalarVariable name="armDamping" valueReference="20" description="Arm damping B of the angle-tracking impedance (B·T/Jc &lt; 2 for a driver sampled every T)" causality="parameter" variability="fixed">
+    <ScalarVariable name="armDamping" valueReference="12" description="Arm damping B of the angle-tracking impedance (B·T/Jc &lt; 2 for a driver sampled every T)" causality="parameter" variability="fixed">
       <Real unit="N.m.s/rad" start="4" min="0" max="1000"/>
     </ScalarVariable>
-    <ScalarVariable name="trackFile" valueReference="21" description="pathFollowing: CSV of the track, rows 'arcLength, curvature, speed' (m, 1/m, m/s; +curvature = left), starting at the origin heading +X; relative to the FMU's resources folder, or absolute" causality="parameter" variability="fixed">
+    <ScalarVariable name="trackFile" valueReference="13" description="pathFollowing: CSV of the track, rows 'arcLength, curvature, speed' (m, 1/m, m/s; +curvature = left), starting at the origin heading +X; relative to the FMU's resources folder, or absolute" causality="parameter" variability="fixed">
       <String start="tracks/synthetic_track.csv"/>
     </ScalarVariable>
-    <ScalarVariable name="farGain" valueReference="22" description="pathFollowing: Ka, gain on the far-point angle" causality="parameter" variability="fixed">
+    <ScalarVariable name="farGain" valueReference="14" description="pathFollowing: Ka, gain on the far-point angle" causality="parameter" variability="fixed">
       <Real unit="N.m/rad" start="90" min="0" max="10000"/>
     </ScalarVariable>
-    <ScalarVariable name="nearGain" valueReference="23" description="pathFollowing: Kc, gain on the near-point angle" causality="parameter" variability="fixed">
+    <ScalarVariable name="nearGain" valueReference="15" description="pathFollowing: Kc, gain on the near-point angle" causality="parameter" variability="fixed">
       <Real unit="N.m/rad" start="30" min="0" max="10000"/>
     </ScalarVariable>
-    <ScalarVariable name="leadTime" valueReference="24" description="pathFollowing: TL, lead of the near-angle compensation" causality="parameter" variability="fixed">
+    <ScalarVariable name="leadTime" valueReference="16" description="pathFollowing: TL, lead of the near-angle compensation" causality="parameter" variability="fixed">
       <Real unit="s" start="0.6" min="0" max="100"/>
     </ScalarVariable>
-    <ScalarVariable name="lagTime" valueReference="25" description="pathFollowing: TI, lag of the near-angle compensation" causality="parameter" variability="fixed">
+    <ScalarVariable name="lagTime" valueReference="17" description="pathFollowing: TI, lag of the near-angle compensation" causality="parameter" variability="fixed">
       <Real unit="s" start="0.2" min="0" max="100"/>
     </ScalarVariable>
-    <ScalarVariable name="reactionDelay" valueReference="26" description="pathFollowing: τ, visual reaction delay (whole driverStep samples)" causality="parameter" variability="fixed">
+    <ScalarVariable name="reactionDelay" valueReference="18" description="pathFollowing: τ, visual reaction delay (whole driverStep samples)" causality="parameter" variability="fixed">
       <Real unit="s" start="0.12" min="0" max="2"/>
     </ScalarVariable>
-    <ScalarVariable name="neuromuscularLag" valueReference="27" description="pathFollowing: TN, time constant of the arm's neuromuscular lag" causality="parameter" variability="fixed">
+    <ScalarVariable name="neuromuscularLag" valueReference="19" description="pathFollowing: TN, time constant of the arm's neuromuscular lag" causality="parameter" variability="fixed">
       <Real unit="s" start="0.11" min="0" max="10"/>
     </ScalarVariable>
-    <ScalarVariable name="kinestheticGain" valueReference="28" description="pathFollowing: KD, feedback of the steering-wheel angle" causality="parameter" variability="fixed">
+    <ScalarVariable name="kinestheticGain" valueReference="20" description="pathFollowing: KD, feedback of the steering-wheel angle" causality="parameter" variability="fixed">
       <Real unit="N.m/rad" start="5" min="0" max="10000"/>
     </ScalarVariable>
-    <ScalarVariable name="nearPointDistance" valueReference="29" description="pathFollowing: l_s, distance of the near point" causality="parameter" variability="fixed">
+    <ScalarVariable name="nearPointDistance" valueReference="21" description="pathFollowing: l_s, distance of the near point" causality="parameter" variability="fixed">
       <Real unit="m" start="5" min="0.1" max="100"/>
     </ScalarVariable>
-    <ScalarVariable name="farPointTime" valueReference="30" description="pathFollowing: T_f, preview time of the far point (distance u·T_f/2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="farPointTime" valueReference="22" description="pathFollowing: T_f, preview time of the far point (distance u·T_f/2)" causality="parameter" variability="fixed">
       <Real unit="s" start="1" min="0" max="10"/>
     </ScalarVariable>
-    <ScalarVariable name="driverStep" valueReference="31" description="pathFollowing: sample period of the driver on its own grid" causality="parameter" variability="fixed">
+    <ScalarVariable name="driverStep" valueReference="23" description="pathFollowing: sample period of the driver on its own grid" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" start="0.01" min="0.0001" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="positionX" valueReference="24" description="pathFollowing: position X of the vehicle's centre of gravity, earth axes (Vehicle)" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="positionY" valueReference="25" description="pathFollowing: position Y of the vehicle's centre of gravity (Vehicle)" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="yawAngle" valueReference="26" description="pathFollowing: vehicle heading ψ (Vehicle)" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="longitudinalSpeed" valueReference="27" description="pathFollowing: vehicle longitudinal speed u (Vehicle)" causality="input" variability="continuous">
+      <Real unit="m/s" displayUnit="km/h" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="longitudinalSpeedReference" valueReference="28" description="pathFollowing: the track's speed at the closest point (to Vehicle)" causality="output" variability="continuous">
+      <Real unit="m/s" displayUnit="km/h"/>
+    </ScalarVariable>
+    <ScalarVariable name="lateralError" valueReference="29" description="pathFollowing: distance of the vehicle from the centre line at the last sample, positive to the left" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="headingError" valueReference="30" description="pathFollowing: vehicle heading minus the track's at the last sample" causality="output" variability="continuous">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="trackDistance" valueReference="31" description="pathFollowing: arc length of the closest centre-line point at the last sample" causality="output" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -159,19 +159,19 @@
       <Unknown index="4" dependencies="2 3" dependenciesKind="dependent dependent"/>
       <Unknown index="5" dependencies="" dependenciesKind=""/>
       <Unknown index="6" dependencies="" dependenciesKind=""/>
-      <Unknown index="11" dependencies="" dependenciesKind=""/>
-      <Unknown index="12" dependencies="" dependenciesKind=""/>
-      <Unknown index="13" dependencies="" dependenciesKind=""/>
-      <Unknown index="14" dependencies="" dependenciesKind=""/>
+      <Unknown index="29" dependencies="" dependenciesKind=""/>
+      <Unknown index="30" dependencies="" dependenciesKind=""/>
+      <Unknown index="31" dependencies="" dependenciesKind=""/>
+      <Unknown index="32" dependencies="" dependenciesKind=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="4"/>
       <Unknown index="5"/>
       <Unknown index="6"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Driver" instantiationToken="{c685bf9e-db58-bfbe-abd1-1150e91f1441}" description="Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre) or path following by a two-point visual driver (cornering)" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Driver" instantiationToken="{b40280c1-59a2-f73b-73e1-e335b7d041a8}" description="Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre) or path following by a two-point visual driver (cornering)" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Driver" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canBeInstantiatedOnlyOncePerProcess="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -59,51 +59,51 @@
     <Float64 name="driverTorque" valueReference="3" description="Driver torque Td on the steering wheel" causality="output" variability="continuous" unit="N.m"/>
     <Float64 name="steeringWheelAngleReference" valueReference="4" description="The angle the driver aims at, θref" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
     <Float64 name="steeringWheelSpeedReference" valueReference="5" description="Its rate θ̇ref" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
-    <Float64 name="positionX" valueReference="6" description="pathFollowing: position X of the vehicle's centre of gravity, earth axes (Vehicle)" causality="input" variability="continuous" unit="m" start="0"/>
-    <Float64 name="positionY" valueReference="7" description="pathFollowing: position Y of the vehicle's centre of gravity (Vehicle)" causality="input" variability="continuous" unit="m" start="0"/>
-    <Float64 name="yawAngle" valueReference="8" description="pathFollowing: vehicle heading ψ (Vehicle)" causality="input" variability="continuous" unit="rad" displayUnit="deg" start="0"/>
-    <Float64 name="longitudinalSpeed" valueReference="9" description="pathFollowing: vehicle longitudinal speed u (Vehicle)" causality="input" variability="continuous" unit="m/s" displayUnit="km/h" start="0"/>
-    <Float64 name="longitudinalSpeedReference" valueReference="10" description="pathFollowing: the track's speed at the closest point (to Vehicle)" causality="output" variability="continuous" unit="m/s" displayUnit="km/h"/>
-    <Float64 name="lateralError" valueReference="11" description="pathFollowing: distance of the vehicle from the centre line at the last sample, positive to the left" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="headingError" valueReference="12" description="pathFollowing: vehicle heading minus the track's at the last sample" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
-    <Float64 name="trackDistance" valueReference="13" description="pathFollowing: arc length of the closest centre-line point at the last sample" causality="output" variability="continuous" unit="m"/>
-    <Enumeration name="driverMode" valueReference="14" description="What the driver does" causality="parameter" variability="fixed" declaredType="DriverMode" start="1"/>
-    <Enumeration name="referenceProfile" valueReference="15" description="Where the angle reference comes from" causality="parameter" variability="fixed" declaredType="ReferenceProfile" start="1"/>
-    <Float64 name="referenceAmplitude" valueReference="16" description="Amplitude of the sine reference (default 1.5 turns)" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" start="9.42477796076938" min="0" max="50"/>
-    <Float64 name="referencePeriod" valueReference="17" description="Period of the sine reference" causality="parameter" variability="fixed" unit="s" start="12" min="0.001" max="10000"/>
-    <String name="referenceTable" valueReference="18" description="CSV file of the table reference: rows 'time, angle' in s and rad, times increasing; relative to the FMU's resources folder, or absolute" causality="parameter" variability="fixed">
+    <Enumeration name="driverMode" valueReference="6" description="What the driver does" causality="parameter" variability="fixed" declaredType="DriverMode" start="1"/>
+    <Enumeration name="referenceProfile" valueReference="7" description="Where the angle reference comes from" causality="parameter" variability="fixed" declaredType="ReferenceProfile" start="1"/>
+    <Float64 name="referenceAmplitude" valueReference="8" description="Amplitude of the sine reference (default 1.5 turns)" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" start="9.42477796076938" min="0" max="50"/>
+    <Float64 name="referencePeriod" valueReference="9" description="Period of the sine reference" causality="parameter" variability="fixed" unit="s" start="12" min="0.001" max="10000"/>
+    <String name="referenceTable" valueReference="10" description="CSV file of the table reference: rows 'time, angle' in s and rad, times increasing; relative to the FMU's resources folder, or absolute" causality="parameter" variability="fixed">
       <Start value=""/>
     </String>
-    <Float64 name="armStiffness" valueReference="19" description="Arm stiffness K of the angle-tracking impedance" causality="parameter" variability="fixed" unit="N.m/rad" start="300" min="0" max="100000"/>
-    <Float64 name="armDamping" valueReference="20" description="Arm damping B of the angle-tracking impedance (B·T/Jc &lt; 2 for a driver sampled every T)" causality="parameter" variability="fixed" unit="N.m.s/rad" start="4" min="0" max="1000"/>
-    <String name="trackFile" valueReference="21" description="pathFollowing: CSV of the track, rows 'arcLength, curvature, speed' (m, 1/m, m/s; +curvature = left), starting at the origin heading +X; relative to the FMU's resources folder, or absolute" causality="parameter" variability="fixed">
+    <Float64 name="armStiffness" valueReference="11" description="Arm stiffness K of the angle-tracking impedance" causality="parameter" variability="fixed" unit="N.m/rad" start="300" min="0" max="100000"/>
+    <Float64 name="armDamping" valueReference="12" description="Arm damping B of the angle-tracking impedance (B·T/Jc &lt; 2 for a driver sampled every T)" causality="parameter" variability="fixed" unit="N.m.s/rad" start="4" min="0" max="1000"/>
+    <String name="trackFile" valueReference="13" description="pathFollowing: CSV of the track, rows 'arcLength, curvature, speed' (m, 1/m, m/s; +curvature = left), starting at the origin heading +X; relative to the FMU's resources folder, or absolute" causality="parameter" variability="fixed">
       <Start value="tracks/synthetic_track.csv"/>
     </String>
-    <Float64 name="farGain" valueReference="22" description="pathFollowing: Ka, gain on the far-point angle" causality="parameter" variability="fixed" unit="N.m/rad" start="90" min="0" max="10000"/>
-    <Float64 name="nearGain" valueReference="23" description="pathFollowing: Kc, gain on the near-point angle" causality="parameter" variability="fixed" unit="N.m/rad" start="30" min="0" max="10000"/>
-    <Float64 name="leadTime" valueReference="24" description="pathFollowing: TL, lead of the near-angle compensation" causality="parameter" variability="fixed" unit="s" start="0.6" min="0" max="100"/>
-    <Float64 name="lagTime" valueReference="25" description="pathFollowing: TI, lag of the near-angle compensation" causality="parameter" variability="fixed" unit="s" start="0.2" min="0" max="100"/>
-    <Float64 name="reactionDelay" valueReference="26" description="pathFollowing: τ, visual reaction delay (whole driverStep samples)" causality="parameter" variability="fixed" unit="s" start="0.12" min="0" max="2"/>
-    <Float64 name="neuromuscularLag" valueReference="27" description="pathFollowing: TN, time constant of the arm's neuromuscular lag" causality="parameter" variability="fixed" unit="s" start="0.11" min="0" max="10"/>
-    <Float64 name="kinestheticGain" valueReference="28" description="pathFollowing: KD, feedback of the steering-wheel angle" causality="parameter" variability="fixed" unit="N.m/rad" start="5" min="0" max="10000"/>
-    <Float64 name="nearPointDistance" valueReference="29" description="pathFollowing: l_s, distance of the near point" causality="parameter" variability="fixed" unit="m" start="5" min="0.1" max="100"/>
-    <Float64 name="farPointTime" valueReference="30" description="pathFollowing: T_f, preview time of the far point (distance u·T_f/2)" causality="parameter" variability="fixed" unit="s" start="1" min="0" max="10"/>
-    <Float64 name="driverStep" valueReference="31" description="pathFollowing: sample period of the driver on its own grid" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.01" min="0.0001" max="1"/>
+    <Float64 name="farGain" valueReference="14" description="pathFollowing: Ka, gain on the far-point angle" causality="parameter" variability="fixed" unit="N.m/rad" start="90" min="0" max="10000"/>
+    <Float64 name="nearGain" valueReference="15" description="pathFollowing: Kc, gain on the near-point angle" causality="parameter" variability="fixed" unit="N.m/rad" start="30" min="0" max="10000"/>
+    <Float64 name="leadTime" valueReference="16" description="pathFollowing: TL, lead of the near-angle compensation" causality="parameter" variability="fixed" unit="s" start="0.6" min="0" max="100"/>
+    <Float64 name="lagTime" valueReference="17" description="pathFollowing: TI, lag of the near-angle compensation" causality="parameter" variability="fixed" unit="s" start="0.2" min="0" max="100"/>
+    <Float64 name="reactionDelay" valueReference="18" description="pathFollowing: τ, visual reaction delay (whole driverStep samples)" causality="parameter" variability="fixed" unit="s" start="0.12" min="0" max="2"/>
+    <Float64 name="neuromuscularLag" valueReference="19" description="pathFollowing: TN, time constant of the arm's neuromuscular lag" causality="parameter" variability="fixed" unit="s" start="0.11" min="0" max="10"/>
+    <Float64 name="kinestheticGain" valueReference="20" description="pathFollowing: KD, feedback of the steering-wheel angle" causality="parameter" variability="fixed" unit="N.m/rad" start="5" min="0" max="10000"/>
+    <Float64 name="nearPointDistance" valueReference="21" description="pathFollowing: l_s, distance of the near point" causality="parameter" variability="fixed" unit="m" start="5" min="0.1" max="100"/>
+    <Float64 name="farPointTime" valueReference="22" description="pathFollowing: T_f, preview time of the far point (distance u·T_f/2)" causality="parameter" variability="fixed" unit="s" start="1" min="0" max="10"/>
+    <Float64 name="driverStep" valueReference="23" description="pathFollowing: sample period of the driver on its own grid" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.01" min="0.0001" max="1"/>
+    <Float64 name="positionX" valueReference="24" description="pathFollowing: position X of the vehicle's centre of gravity, earth axes (Vehicle)" causality="input" variability="continuous" unit="m" start="0"/>
+    <Float64 name="positionY" valueReference="25" description="pathFollowing: position Y of the vehicle's centre of gravity (Vehicle)" causality="input" variability="continuous" unit="m" start="0"/>
+    <Float64 name="yawAngle" valueReference="26" description="pathFollowing: vehicle heading ψ (Vehicle)" causality="input" variability="continuous" unit="rad" displayUnit="deg" start="0"/>
+    <Float64 name="longitudinalSpeed" valueReference="27" description="pathFollowing: vehicle longitudinal speed u (Vehicle)" causality="input" variability="continuous" unit="m/s" displayUnit="km/h" start="0"/>
+    <Float64 name="longitudinalSpeedReference" valueReference="28" description="pathFollowing: the track's speed at the closest point (to Vehicle)" causality="output" variability="continuous" unit="m/s" displayUnit="km/h"/>
+    <Float64 name="lateralError" valueReference="29" description="pathFollowing: distance of the vehicle from the centre line at the last sample, positive to the left" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="headingError" valueReference="30" description="pathFollowing: vehicle heading minus the track's at the last sample" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
+    <Float64 name="trackDistance" valueReference="31" description="pathFollowing: arc length of the closest centre-line point at the last sample" causality="output" variability="continuous" unit="m"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="1 2" dependenciesKind="dependent dependent"/>
     <Output valueReference="4" dependencies="" dependenciesKind=""/>
     <Output valueReference="5" dependencies="" dependenciesKind=""/>
-    <Output valueReference="10" dependencies="" dependenciesKind=""/>
-    <Output valueReference="11" dependencies="" dependenciesKind=""/>
-    <Output valueReference="12" dependencies="" dependenciesKind=""/>
-    <Output valueReference="13" dependencies="" dependenciesKind=""/>
+    <Output valueReference="28" dependencies="" dependenciesKind=""/>
+    <Output valueReference="29" dependencies="" dependenciesKind=""/>
+    <Output valueReference="30" dependencies="" dependenciesKind=""/>
+    <Output valueReference="31" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="3"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
-    <InitialUnknown valueReference="10"/>
-    <InitialUnknown valueReference="11"/>
-    <InitialUnknown valueReference="12"/>
-    <InitialUnknown valueReference="13"/>
+    <InitialUnknown valueReference="28"/>
+    <InitialUnknown valueReference="29"/>
+    <InitialUnknown valueReference="30"/>
+    <InitialUnknown valueReference="31"/>
   </ModelStructure>
 </fmiModelDescription>

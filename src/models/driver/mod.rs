@@ -67,15 +67,6 @@ crate::declare_variables! {
     DriverTorque = Var::output("driverTorque", "Driver torque Td on the steering wheel").unit(&N_M).depends_on(FEEDTHROUGH),
     SteeringWheelAngleReference = Var::output("steeringWheelAngleReference", "The angle the driver aims at, θref").unit(&RAD).display("deg").depends_on(NONE),
     SteeringWheelSpeedReference = Var::output("steeringWheelSpeedReference", "Its rate θ̇ref").unit(&RAD_PER_S).display("deg/s").depends_on(NONE),
-    // pathFollowing: the vehicle (Vehicle) and what the driver sees of the track
-    PositionX = Var::input("positionX", 0.0, "pathFollowing: position X of the vehicle's centre of gravity, earth axes (Vehicle)").unit(&M),
-    PositionY = Var::input("positionY", 0.0, "pathFollowing: position Y of the vehicle's centre of gravity (Vehicle)").unit(&M),
-    YawAngle = Var::input("yawAngle", 0.0, "pathFollowing: vehicle heading ψ (Vehicle)").unit(&RAD).display("deg"),
-    LongitudinalSpeed = Var::input("longitudinalSpeed", 0.0, "pathFollowing: vehicle longitudinal speed u (Vehicle)").unit(&M_PER_S).display("km/h"),
-    LongitudinalSpeedReference = Var::output("longitudinalSpeedReference", "pathFollowing: the track's speed at the closest point (to Vehicle)").unit(&M_PER_S).display("km/h").depends_on(NONE),
-    LateralError = Var::output("lateralError", "pathFollowing: distance of the vehicle from the centre line at the last sample, positive to the left").unit(&M).depends_on(NONE),
-    HeadingError = Var::output("headingError", "pathFollowing: vehicle heading minus the track's at the last sample").unit(&RAD).display("deg").depends_on(NONE),
-    TrackDistance = Var::output("trackDistance", "pathFollowing: arc length of the closest centre-line point at the last sample").unit(&M).depends_on(NONE),
     DriverModeParameter = Var::enum_parameter("driverMode", &DRIVER_MODE, 1, "What the driver does"),
     ReferenceProfileParameter = Var::enum_parameter("referenceProfile", &REFERENCE_PROFILE, 1, "Where the angle reference comes from"),
     ReferenceAmplitude = Var::parameter("referenceAmplitude", 3.0 * PI, "Amplitude of the sine reference (default 1.5 turns)").unit(&RAD).display("deg").range(0.0, 50.0),
@@ -94,6 +85,16 @@ crate::declare_variables! {
     NearPointDistance = Var::parameter("nearPointDistance", 5.0, "pathFollowing: l_s, distance of the near point").unit(&M).range(0.1, 100.0),
     FarPointTime = Var::parameter("farPointTime", 1.0, "pathFollowing: T_f, preview time of the far point (distance u·T_f/2)").unit(&S).range(0.0, 10.0),
     DriverStep = Var::parameter("driverStep", 0.01, "pathFollowing: sample period of the driver on its own grid").unit(&S).display("ms").range(1e-4, 1.0),
+    // pathFollowing: the vehicle (Vehicle) and what the driver sees of the track (declared
+    // last, so that the value references of the angle-tracking variables stay as they were)
+    PositionX = Var::input("positionX", 0.0, "pathFollowing: position X of the vehicle's centre of gravity, earth axes (Vehicle)").unit(&M),
+    PositionY = Var::input("positionY", 0.0, "pathFollowing: position Y of the vehicle's centre of gravity (Vehicle)").unit(&M),
+    YawAngle = Var::input("yawAngle", 0.0, "pathFollowing: vehicle heading ψ (Vehicle)").unit(&RAD).display("deg"),
+    LongitudinalSpeed = Var::input("longitudinalSpeed", 0.0, "pathFollowing: vehicle longitudinal speed u (Vehicle)").unit(&M_PER_S).display("km/h"),
+    LongitudinalSpeedReference = Var::output("longitudinalSpeedReference", "pathFollowing: the track's speed at the closest point (to Vehicle)").unit(&M_PER_S).display("km/h").depends_on(NONE),
+    LateralError = Var::output("lateralError", "pathFollowing: distance of the vehicle from the centre line at the last sample, positive to the left").unit(&M).depends_on(NONE),
+    HeadingError = Var::output("headingError", "pathFollowing: vehicle heading minus the track's at the last sample").unit(&RAD).display("deg").depends_on(NONE),
+    TrackDistance = Var::output("trackDistance", "pathFollowing: arc length of the closest centre-line point at the last sample").unit(&M).depends_on(NONE),
 }
 
 pub static MODEL_TYPE: ModelType = ModelType {
