@@ -15,21 +15,18 @@ The Driver follows the synthetic track of DOMAIN.md §7.3 (its default `trackFil
 the two-point visual driver of §5.2; the Vehicle starts on it at the track's 25 m/s. Assist
 off (ia = 0), as in the paper.
 
-Two things differ from the paper's set-up, both because it does not hold yet:
+Two things differ from the paper's set-up:
 
 * `--load direct` (the default) makes EpsPlant's external rack load FrontAssembly's
   reference itself. The paper's `--load motor` runs the load motor through the Observer
   and the LoadController, and that loop diverges here within 10 s. The load side (ball
   screw, belt, load motor) weighs about 2400 kg at the rack, which the load PI does not
   compensate at its bandwidth. The Observer still runs and is scored.
-* The driver's lead is 0.5 s (DOMAIN.md: 0.6 s) and its neuromuscular lag 0.05 s
-  (0.11 s). With DOMAIN.md's set, tuned on a bicycle that understeers more, the loop
-  oscillates in the S-bend with this nearly neutral vehicle. Rates: plant, adapter and controller 1 ms, observer 5 ms,
-driver, vehicle and front assembly 10 ms. Gauss-Seidel as in `parking.py`: at a
-communication point each FMU's outputs are read, its inputs set from the latest outputs
-of the others, then it steps.
-
-    python tests/scenarios/cornering.py [--variant nominal|uncertain] [--fmi 2|3] [--out DIR]
+* FrontAssembly's rack friction keeps its 300 N but is smoothed over 20 mm/s
+  (`rackFrictionSpeed`; the parking default is 2 mm/s). Rack speeds in cornering are a
+  few mm/s, and with the sharp characteristic the friction sticks and slips. With the
+  driver of DOMAIN.md §5.2 (its tuned gains, unchanged) that makes a weaving limit cycle,
+  which diverges in the S-bend.
 """
 
 from __future__ import annotations
@@ -60,12 +57,15 @@ DRV_OUT = ["driverTorque", "longitudinalSpeedReference", "lateralError", "headin
            "trackDistance"]
 
 
-# the driver retuned for the five-DOF vehicle (see the module documentation)
-DRIVER = {"leadTime": 0.5, "neuromuscularLag": 0.05}
+# the driver of DOMAIN.md §5.2 as it is (its defaults); FrontAssembly's rack friction
+# smoothed for speed (see the module documentation)
+DRIVER: dict = {}
+FRONT = {"rackFrictionSpeed": 0.02}
 
 
 def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: str = "direct",
-        driver: dict | None = None, vehicle: dict | None = None, controller: dict | None = None):
+        driver: dict | None = None, vehicle: dict | None = None, controller: dict | None = None,
+        front: dict | None = None):
     """`load`: "motor" (the load motor tracks FrontAssembly's rackForceReference through the
     observer and the PI, as in the paper) or "direct" (EpsPlant's external rack load is
     FrontAssembly's reference itself: the steering feel without the load loop)."""
@@ -81,7 +81,8 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
         nominal = {n: float(plant.vars[n].start) for n in UNCERTAIN}
         plant.init(**plant_parameters(variant, nominal), **({"rackLoad": 2} if load == "direct" else {}))
         gain, = plant.get("loadForceGain")
-        for s in (fa, obs, hw):
+        fa.init(**{**FRONT, **(front or {})})
+        for s in (obs, hw):
             s.init()
         drv.init(**{"driverMode": 2, **DRIVER, **(driver or {})})
         veh.init(**{"longitudinalSpeedInitial": SPEED0, **(vehicle or {})})
