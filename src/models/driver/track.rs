@@ -35,58 +35,16 @@ impl Track {
     /// Rows `arcLength, curvature, speed` (m, 1/m, m/s); `#` comments and a header line
     /// allowed; arc length strictly increasing, speed ≥ 0.
     pub fn parse(name: &str, text: &str) -> Result<Track, String> {
-        let (mut s, mut curvature, mut speed) = (Vec::new(), Vec::new(), Vec::new());
-        for (i, raw) in text.lines().enumerate() {
-            let line = raw.split('#').next().unwrap_or("").trim();
-            if line.is_empty() {
-                continue;
-            }
-            let fields: Vec<&str> = line.split([',', ';']).map(str::trim).collect();
-            let nums: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
-            let nums = match nums {
-                Ok(n) => n,
-                Err(_) if s.is_empty() && fields.iter().all(|f| f.parse::<f64>().is_err()) => {
-                    continue;
-                }
-                Err(_) => {
-                    return Err(format!(
-                        "track {name}, line {}: expected three numbers 'arcLength, curvature, speed', found '{line}'",
-                        i + 1
-                    ));
-                }
-            };
-            if nums.len() != 3 || !nums.iter().all(|x| x.is_finite()) {
-                return Err(format!(
-                    "track {name}, line {}: expected three finite numbers 'arcLength, curvature, speed', found '{line}'",
-                    i + 1
-                ));
-            }
-            if let Some(&last) = s.last()
-                && nums[0] <= last
-            {
-                return Err(format!(
-                    "track {name}, line {}: arc length {} m is not after the previous {last} m",
-                    i + 1,
-                    nums[0]
-                ));
-            }
-            if nums[2] < 0.0 {
-                return Err(format!(
-                    "track {name}, line {}: speed {} m/s is negative",
-                    i + 1,
-                    nums[2]
-                ));
-            }
-            s.push(nums[0]);
-            curvature.push(nums[1]);
-            speed.push(nums[2]);
-        }
-        if s.len() < 2 {
-            return Err(format!(
-                "track {name}: needs at least two rows, found {}",
-                s.len()
-            ));
-        }
+        let rows = super::numeric_rows::<3>(
+            "track",
+            name,
+            text,
+            "arcLength, curvature, speed",
+            ("arc length", "m"),
+            |r| (r[2] < 0.0).then(|| format!("speed {} m/s is negative", r[2])),
+        )?;
+        let column = |c: usize| -> Vec<f64> { rows.iter().map(|(_, r)| r[c]).collect() };
+        let (s, curvature, speed) = (column(0), column(1), column(2));
         let n = s.len();
         let (mut x, mut y, mut heading) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         for i in 1..n {
