@@ -569,15 +569,8 @@ impl EpsPlant {
     /// several internal steps, a remainder).
     #[inline(never)]
     fn advance(&mut self, u: &Vec3, h_total: f64) {
-        // Whole internal steps, then a shorter remainder (relative tolerance against
-        // rounding of h_total / h).
-        let ratio = h_total / self.h;
-        let mut n = ratio.floor();
-        if ratio - n > 1.0 - 1e-9 {
-            n += 1.0;
-        }
-        let rem = h_total - n * self.h;
-        let full = n as u64;
+        // whole internal steps, then a shorter remainder
+        let (full, rem) = super::internal_steps(h_total, self.h);
         for _ in 0..full {
             if self.rk4 {
                 self.rk4_step(u, self.h);
@@ -585,7 +578,7 @@ impl EpsPlant {
                 self.x = zoh_update(&self.step, &self.x, u);
             }
         }
-        if rem > 1e-9 * self.h {
+        if let Some(rem) = rem {
             if self.rk4 {
                 self.rk4_step(u, rem);
             } else {

@@ -25,7 +25,7 @@
 use super::front_geometry::{HardPoints, Pose, Side, V3};
 use super::tire::{Pac2002, TireFile};
 use super::units::*;
-use super::{Config, Log, Model, ModelType, Severity, StepError, Var};
+use super::{Config, Log, Model, ModelType, Severity, StepError, Var, smoothstep};
 
 const ALL_INPUTS: &[&str] = &[
     "rackPosition",
@@ -186,11 +186,6 @@ fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
     Ok(FrontAssembly::new(cfg)?.into())
 }
 
-fn smoothstep(x: f64) -> f64 {
-    let s = x.clamp(0.0, 1.0);
-    s * s * (3.0 - 2.0 * s)
-}
-
 impl FrontAssembly {
     pub fn new(cfg: &Config<'_>) -> Result<FrontAssembly, String> {
         let v = cfg.values;
@@ -306,12 +301,7 @@ impl FrontAssembly {
             let vxw = cd * vx + sd * vyc;
             let vyw = -sd * vx + cd * vyc;
             let alpha = vyw.atan2(vxw.abs().max(m.vxlow));
-            // a tyre file of the other side is mirrored: F_y(α, γ) = −F_y,file(−α, −γ)
-            let mirror = if (side.sign > 0.0) == m.left_side {
-                1.0
-            } else {
-                -1.0
-            };
+            let mirror = m.mirror(side.sign > 0.0);
             let gamma_iso = -side.sign * pose.camber;
             let (fz_c, c1) = m.fz_range.clamp(fz);
             let (a_c, c2) = m.alpha_range.clamp(mirror * alpha);

@@ -376,6 +376,25 @@ macro_rules! declare_variables {
     };
 }
 
+/// A communication step `total` split into whole internal steps of `step` and the
+/// remainder after them, when it is more than a rounding error (a relative tolerance of
+/// 1e-9 against the rounding of total/step).
+pub fn internal_steps(total: f64, step: f64) -> (u64, Option<f64>) {
+    let ratio = total / step;
+    let mut n = ratio.floor();
+    if ratio - n > 1.0 - 1e-9 {
+        n += 1.0;
+    }
+    let rem = total - n * step;
+    (n as u64, (rem > 1e-9 * step).then_some(rem))
+}
+
+/// 3s² − 2s³ of s = x clamped to [0, 1]: a blend weight with zero slope at both ends.
+pub fn smoothstep(x: f64) -> f64 {
+    let s = x.clamp(0.0, 1.0);
+    s * s * (3.0 - 2.0 * s)
+}
+
 /// Severity of a message a model reports while stepping.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Severity {

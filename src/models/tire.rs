@@ -292,6 +292,12 @@ pub struct TireForces {
 }
 
 impl Pac2002 {
+    /// +1 for a wheel on the side the file describes (TYRESIDE), −1 for the other: that
+    /// tyre is the file's mirrored, F_y(α, γ) = −F_y,file(−α, −γ) (Mz likewise).
+    pub fn mirror(&self, left: bool) -> f64 {
+        if left == self.left_side { 1.0 } else { -1.0 }
+    }
+
     /// Coefficients from the file; absent coefficients are 0, absent scaling factors 1.
     pub fn new(file: &TireFile) -> Pac2002 {
         let mut v = [0.0; COEFFICIENTS.len() + SCALING.len()];

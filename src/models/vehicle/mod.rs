@@ -36,7 +36,7 @@
 
 use super::tire::{Compiled, Pac2002, TireFile};
 use super::units::*;
-use super::{Config, Log, Model, ModelType, Severity, StepError, Var};
+use super::{Config, Log, Model, ModelType, Severity, StepError, Var, smoothstep};
 
 #[cfg(test)]
 mod tests;
@@ -244,11 +244,6 @@ impl Params {
     }
 }
 
-fn smoothstep(x: f64) -> f64 {
-    let s = x.clamp(0.0, 1.0);
-    s * s * (3.0 - 2.0 * s)
-}
-
 /// What one step holds constant: the front wrench [fx, fy, mz] per wheel and the drive
 /// force.
 #[derive(Clone, Copy, Debug, Default)]
@@ -353,8 +348,7 @@ impl Vehicle {
         if w == 0.0 || fz <= 0.0 {
             return ([0.0; 3], alpha);
         }
-        // a tyre file of the other side is mirrored: F_y(α) = −F_y,file(−α)
-        let mirror = if left == t.left_side { 1.0 } else { -1.0 };
+        let mirror = t.mirror(left);
         let (fz_c, _) = t.fz_range.clamp(fz);
         let (a_c, _) = t.alpha_range.clamp(mirror * alpha);
         let f = self.rear.forces(fz_c, 0.0, a_c, 0.0);
@@ -474,17 +468,12 @@ impl Model for Vehicle {
         log: &mut dyn Log,
     ) -> Result<(), StepError> {
         let reference = self.read_inputs(values);
-        // whole internal steps, then a shorter remainder (tolerance against rounding)
-        let ratio = h_total / self.h;
-        let mut n = ratio.floor();
-        if ratio - n > 1.0 - 1e-9 {
-            n += 1.0;
-        }
-        let rem = h_total - n * self.h;
-        for _ in 0..n as u64 {
+        // whole internal steps, then a shorter remainder
+        let (full, rem) = super::internal_steps(h_total, self.h);
+        for _ in 0..full {
             self.rk4(reference, self.h);
         }
-        if rem > 1e-9 * self.h {
+        if let Some(rem) = rem {
             self.rk4(reference, rem);
         }
         if !self.x.iter().all(|x| x.is_finite()) {

@@ -55,7 +55,7 @@ fn front_wrench(t: &Pac2002, p: &Params, v: &[f64], delta: f64) -> [[f64; 3]; 2]
         let (s, c) = delta.sin_cos();
         let (vxw, vyw) = (c * vx + s * vyc, -s * vx + c * vyc);
         let alpha = vyw.atan2(vxw.abs().max(t.vxlow));
-        let mirror = if left == t.left_side { 1.0 } else { -1.0 };
+        let mirror = t.mirror(left);
         let f = t.tire.forces(loads[i], 0.0, mirror * alpha, 0.0);
         let (fy_w, mz) = (mirror * f.fy, mirror * f.mz);
         out[i] = [-s * fy_w, c * fy_w, mz];
