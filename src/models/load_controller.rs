@@ -10,7 +10,7 @@
 //! its inputs every `controllerStep` (paper: 1 ms) on its own grid and holds its output.
 
 use super::units::*;
-use super::{Config, Log, Model, ModelType, Severity, StepError, Var};
+use super::{Config, Grid, Log, Model, ModelType, Severity, StepError, Var};
 
 const NONE: &[&str] = &[];
 
@@ -45,13 +45,11 @@ pub struct LoadController {
     kp: f64,
     ki: f64,
     limit: f64,
-    ts: f64,
     integral: f64,
     output: f64,
     error: f64,
     saturated: bool,
-    start: Option<f64>,
-    k: u64,
+    grid: Grid,
 }
 
 fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
@@ -69,13 +67,11 @@ impl LoadController {
             kp: v[Vr::ProportionalGain as usize],
             ki: v[Vr::IntegralGain as usize],
             limit: v[Vr::CurrentLimit as usize],
-            ts: v[Vr::ControllerStep as usize],
             integral: 0.0,
             output: 0.0,
             error: 0.0,
             saturated: false,
-            start: None,
-            k: 0,
+            grid: Grid::new(v[Vr::ControllerStep as usize]),
         })
     }
 
@@ -89,7 +85,7 @@ impl LoadController {
         // d(raw)/d(integral) has the sign of ki/gain
         let pushes_out = (raw - out) * (self.ki * e / self.gain) > 0.0;
         if !(self.saturated && pushes_out) {
-            self.integral += e * self.ts;
+            self.integral += e * self.grid.period;
         }
         self.error = e;
         self.output = out;
@@ -101,14 +97,10 @@ impl Model for LoadController {
     fn step(&mut self, v: &mut [f64], t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError> {
         let r = v[Vr::RackForceReference as usize];
         let e = v[Vr::RackForceEstimated as usize];
-        let start = *self.start.get_or_insert(t);
-        // a master's accumulated time drifts from k·T by more than 1e-12 s within
-        // 8000 steps of 1 ms: the tolerance must be far above that, far below T
-        let eps = 1e-6 * self.ts;
         let was = self.saturated;
-        while start + self.k as f64 * self.ts < t + h - eps {
+        while self.grid.due(t, h) {
             self.sample(r, e);
-            self.k += 1;
+            self.grid.k += 1;
         }
         if self.saturated && !was {
             log.log(
@@ -137,9 +129,8 @@ impl Model for LoadController {
             self.output,
             self.error,
             f64::from(u8::from(self.saturated)),
-            self.start.unwrap_or(f64::NAN),
-            self.k as f64,
         ]);
+        out.extend_from_slice(&self.grid.save());
     }
 
     fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
@@ -147,8 +138,7 @@ impl Model for LoadController {
         self.output = s[1];
         self.error = s[2];
         self.saturated = s[3] != 0.0;
-        self.start = (!s[4].is_nan()).then_some(s[4]);
-        self.k = s[5] as u64;
+        self.grid.restore(&s[4..6]);
         Ok(())
     }
 
@@ -198,7 +188,7 @@ mod tests {
         for step in 0..24_000u64 {
             v[Vr::RackForceReference as usize] = 1.0;
             c.step(&mut v, t, 1e-3, &mut log).unwrap();
-            assert_eq!(c.k, step + 1, "step {step} at t = {t}");
+            assert_eq!(c.grid.k, step + 1, "step {step} at t = {t}");
             t += 1e-3;
         }
     }

@@ -23,7 +23,7 @@ use super::eps_plant::{
     TORSION_BAR_STIFFNESS, zoh,
 };
 use super::units::*;
-use super::{Config, Log, Model, ModelType, StepError, Var};
+use super::{Config, Grid, Log, Model, ModelType, StepError, Var};
 
 const NO_FEEDTHROUGH: &[&str] = &[];
 
@@ -193,13 +193,10 @@ pub struct Observer {
     p_inv: Mat4,
     q_inv: Matrix2<f64>,
     w: Mat24,
-    tau: f64,
     z: Vec4,
     diff: [Levant; 2],
-    /// Updates happen on the grid start + k·τ, start = the first communication point
-    /// (k counted, so the grid does not drift).
-    start: Option<f64>,
-    k: u64,
+    /// Updates happen on the grid start + k·τ, start = the first communication point.
+    grid: Grid,
     estimate: [f64; 6],
     pub gain: Mat42,
 }
@@ -243,14 +240,12 @@ impl Observer {
             p_inv,
             q_inv,
             w,
-            tau,
             z,
             diff: [
                 Levant::new(g(Vr::DifferentiatorGainAngle)),
                 Levant::new(g(Vr::DifferentiatorGainRack)),
             ],
-            start: None,
-            k: 0,
+            grid: Grid::new(tau),
             estimate: [0.0; 6],
             gain,
         };
@@ -275,14 +270,14 @@ impl Observer {
     /// One observer update from the held measurements.
     fn update(&mut self, y: [f64; 2], ia: f64) {
         let ey = nalgebra::Vector2::new(y[0], y[1]) - self.c * self.z;
-        if self.k == 0 {
+        if self.grid.k == 0 {
             // start the differentiators on the first output error (no initial mismatch)
             for i in 0..2 {
                 self.diff[i].v[0] = ey[i];
             }
         }
         for i in 0..2 {
-            self.diff[i].step(ey[i], self.tau);
+            self.diff[i].step(ey[i], self.grid.period);
         }
         self.z = self.phi * self.z + self.gamma * nalgebra::Vector3::new(y[0], y[1], ia);
         self.reconstruct();
@@ -301,13 +296,10 @@ impl Model for Observer {
         ];
         let ia = v[Vr::AssistCurrent as usize];
         let end = t + h;
-        let start = *self.start.get_or_insert(t);
         // updates at start + k·τ within [t, t + h), each with the held inputs
-        // far above a master's accumulated-time drift, far below τ (see LoadController)
-        let eps = 1e-6 * self.tau;
-        while start + self.k as f64 * self.tau < end - eps {
+        while self.grid.due(t, h) {
             self.update(y, ia);
-            self.k += 1;
+            self.grid.k += 1;
         }
         if !self.estimate.iter().all(|x| x.is_finite()) {
             log.log(
@@ -336,8 +328,7 @@ impl Model for Observer {
             out.extend_from_slice(&d.v);
         }
         out.extend_from_slice(&self.estimate);
-        out.push(self.start.unwrap_or(f64::NAN));
-        out.push(self.k as f64);
+        out.extend_from_slice(&self.grid.save());
     }
 
     fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
@@ -348,8 +339,7 @@ impl Model for Observer {
         self.diff[0].v.copy_from_slice(&s[4..8]);
         self.diff[1].v.copy_from_slice(&s[8..12]);
         self.estimate.copy_from_slice(&s[12..18]);
-        self.start = (!s[18].is_nan()).then_some(s[18]);
-        self.k = s[19] as u64;
+        self.grid.restore(&s[18..20]);
         Ok(())
     }
 

@@ -20,7 +20,7 @@ pub mod track;
 use std::f64::consts::PI;
 
 use super::units::*;
-use super::{Config, EnumItem, EnumType, Log, Model, ModelType, StepError, Var};
+use super::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, StepError, Var};
 
 pub static DRIVER_MODE: EnumType = EnumType {
     name: "DriverMode",
@@ -235,9 +235,7 @@ enum Reference {
 /// The path-following mode's sampling on its own grid.
 struct Path {
     follower: path::PathFollower,
-    ts: f64,
-    start: Option<f64>,
-    k: u64,
+    grid: Grid,
 }
 
 pub struct Driver {
@@ -328,9 +326,7 @@ impl Driver {
         let ts = g(Vr::DriverStep);
         Ok(Path {
             follower: path::PathFollower::new(track, gains, ts)?,
-            ts,
-            start: None,
-            k: 0,
+            grid: Grid::new(ts),
         })
     }
 
@@ -350,10 +346,7 @@ impl Model for Driver {
         self.time = t + h;
         if let Some(p) = self.path.as_mut() {
             let g = |vr: Vr| v[vr as usize];
-            let start = *p.start.get_or_insert(t);
-            // the grid tolerance of LoadController: far above a master's time drift
-            let eps = 1e-6 * p.ts;
-            while start + p.k as f64 * p.ts < t + h - eps {
+            while p.grid.due(t, h) {
                 p.follower.sample(
                     g(Vr::PositionX),
                     g(Vr::PositionY),
@@ -361,7 +354,7 @@ impl Model for Driver {
                     g(Vr::LongitudinalSpeed),
                     g(Vr::SteeringWheelAngle),
                 );
-                p.k += 1;
+                p.grid.k += 1;
             }
         }
         self.update_outputs(v);
@@ -389,7 +382,7 @@ impl Model for Driver {
     fn save_state(&self, out: &mut Vec<f64>) {
         out.push(self.time);
         if let Some(p) = &self.path {
-            out.extend_from_slice(&[p.start.unwrap_or(f64::NAN), p.k as f64]);
+            out.extend_from_slice(&p.grid.save());
             p.follower.save(out);
         }
     }
@@ -397,8 +390,7 @@ impl Model for Driver {
     fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
         self.time = s[0];
         if let Some(p) = self.path.as_mut() {
-            p.start = (!s[1].is_nan()).then_some(s[1]);
-            p.k = s[2] as u64;
+            p.grid.restore(&s[1..3]);
             p.follower.restore(&s[3..]);
         }
         Ok(())
