@@ -55,12 +55,16 @@ class Slave:
     def vr(self, name: str) -> int:
         return self.vars[name].valueReference
 
-    def init(self, start_time: float = 0.0, **params):
+    def enter_init(self, start_time: float = 0.0):
+        """setupExperiment + enterInitializationMode (FMI 2) or its FMI 3 form."""
         if self.version == 2:
             self.fmu.setupExperiment(startTime=start_time)
             self.fmu.enterInitializationMode()
         else:
             self.fmu.enterInitializationMode(startTime=start_time)
+
+    def init(self, start_time: float = 0.0, **params):
+        self.enter_init(start_time)
         self.set(**params)
         self.fmu.exitInitializationMode()
         self.time = start_time

@@ -33,11 +33,7 @@ def test_table_reference(tmp_path, version):
     d = Slave("Driver", version)
     try:
         init = dict(referenceProfile=2)
-        if version == 2:
-            d.fmu.setupExperiment(startTime=0)
-            d.fmu.enterInitializationMode()
-        else:
-            d.fmu.enterInitializationMode(startTime=0)
+        d.enter_init()
         d.set(**init)
         d.fmu.setString([d.vr("referenceTable")], [str(path)])
         d.fmu.exitInitializationMode()
@@ -57,11 +53,7 @@ def test_malformed_table_fails_initialisation(tmp_path, capsys, version):
     path.write_text("0, 0\n1, one\n")
     d = Slave("Driver", version, instance_name="badtable")
     try:
-        if version == 2:
-            d.fmu.setupExperiment(startTime=0)
-            d.fmu.enterInitializationMode()
-        else:
-            d.fmu.enterInitializationMode(startTime=0)
+        d.enter_init()
         d.set(referenceProfile=2)
         d.fmu.setString([d.vr("referenceTable")], [str(path)])
         with pytest.raises(Exception):
@@ -104,11 +96,7 @@ def test_path_following_on_the_shipped_track(version):
 def test_path_following_without_a_track_fails_with_a_reason(tmp_path, capsys, version):
     d = Slave("Driver", version, instance_name="notrack")
     try:
-        if version == 2:
-            d.fmu.setupExperiment(startTime=0)
-            d.fmu.enterInitializationMode()
-        else:
-            d.fmu.enterInitializationMode(startTime=0)
+        d.enter_init()
         d.set(driverMode=2)
         d.fmu.setString([d.vr("trackFile")], [str(tmp_path / "missing.csv")])
         with pytest.raises(Exception):

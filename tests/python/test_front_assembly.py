@@ -94,13 +94,8 @@ def test_malformed_tyre_file_fails_initialisation(tmp_path, capsys, version, edi
     s = Slave("FrontAssembly", version, instance_name="badtyre")
     try:
         path = write(tmp_path, edit(SEDAN))
-        if version == 2:
-            s.fmu.setupExperiment(startTime=0)
-            s.fmu.enterInitializationMode()
-            s.fmu.setString([s.vr("tyreFile")], [path])
-        else:
-            s.fmu.enterInitializationMode(startTime=0)
-            s.fmu.setString([s.vr("tyreFile")], [path])
+        s.enter_init()
+        s.fmu.setString([s.vr("tyreFile")], [path])
         with pytest.raises(Exception):
             s.fmu.exitInitializationMode()
         log = capsys.readouterr().out
@@ -115,9 +110,7 @@ def test_malformed_tyre_file_fails_initialisation(tmp_path, capsys, version, edi
 def test_missing_tyre_file_fails_initialisation(tmp_path, capsys, version):
     s = Slave("FrontAssembly", version, instance_name="notyre")
     try:
-        if version == 2:
-            s.fmu.setupExperiment(startTime=0)
-        s.fmu.enterInitializationMode() if version == 2 else s.fmu.enterInitializationMode(startTime=0)
+        s.enter_init()
         s.fmu.setString([s.vr("tyreFile")], [str(tmp_path / "nope.tir")])
         with pytest.raises(Exception):
             s.fmu.exitInitializationMode()
