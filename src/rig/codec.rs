@@ -211,12 +211,7 @@ impl Signal {
 
     /// Whether `value` lies outside what the signal can carry (it would be limited).
     pub fn clips(&self, value: f64) -> bool {
-        let (below, above) = self.limits;
-        let q = (value - self.offset) / self.factor;
-        (self.min < self.max && (value < self.min || value > self.max))
-            || q.is_nan()
-            || q <= below
-            || q >= above
+        self.raw_for(value).1
     }
 
     /// The physical value a frame carries for `value` (rounding and limits applied).
