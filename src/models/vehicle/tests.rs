@@ -12,7 +12,7 @@ fn resources() -> PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources")
 }
 
-fn vehicle(overrides: &[(Vr, f64)]) -> (Vehicle, Vec<f64>) {
+fn try_vehicle(overrides: &[(Vr, f64)]) -> (Result<Vehicle, String>, Vec<f64>) {
     let mut v = MODEL_TYPE.start_values();
     for &(vr, x) in overrides {
         v[vr as usize] = x;
@@ -24,7 +24,12 @@ fn vehicle(overrides: &[(Vr, f64)]) -> (Vehicle, Vec<f64>) {
         strings: &s,
         resources: Some(&res),
     };
-    (Vehicle::new(&cfg).unwrap(), v)
+    (Vehicle::new(&cfg), v)
+}
+
+fn vehicle(overrides: &[(Vr, f64)]) -> (Vehicle, Vec<f64>) {
+    let (car, v) = try_vehicle(overrides);
+    (car.unwrap(), v)
 }
 
 fn get(v: &[f64], vr: Vr) -> f64 {
@@ -304,16 +309,7 @@ fn communication_step_is_split_into_internal_steps() {
 
 #[test]
 fn sprung_mass_above_total_is_refused() {
-    let mut v = MODEL_TYPE.start_values();
-    v[Vr::SprungMass as usize] = 2000.0;
-    let s = MODEL_TYPE.start_strings();
-    let res = resources();
-    let cfg = Config {
-        values: &v,
-        strings: &s,
-        resources: Some(&res),
-    };
-    let e = Vehicle::new(&cfg).err().unwrap();
+    let e = try_vehicle(&[(Vr::SprungMass, 2000.0)]).0.err().unwrap();
     assert!(
         e.contains("sprungMass = 2000") && e.contains("mass = 1600"),
         "{e}"
