@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Driver" guid="{ec049685-1786-ced9-7280-537ee86c61dd}" description="Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre) or path following by a two-point visual driver (cornering)" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Driver" guid="{92eed48a-468f-d3fe-ec55-52e4211e30b1}" description="Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre) or path following by a two-point visual driver (cornering)" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Driver" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -35,17 +35,11 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
-    <SimpleType name="DriverMode">
-      <Enumeration>
-        <Item name="angleTracking" value="1" description="Track a steering-wheel angle reference with an arm impedance (parking manoeuvre)"/>
-        <Item name="pathFollowing" value="2" description="Follow the track of trackFile with the two-point visual driver (cornering manoeuvre)"/>
-      </Enumeration>
+    <SimpleType name="DriverMode" description="1 = angleTracking: Track a steering-wheel angle reference with an arm impedance (parking manoeuvre); 2 = pathFollowing: Follow the track of trackFile with the two-point visual driver (cornering manoeuvre)">
+      <Integer min="1" max="2"/>
     </SimpleType>
-    <SimpleType name="ReferenceProfile">
-      <Enumeration>
-        <Item name="sine" value="1" description="θref = referenceAmplitude·sin(2π t / referencePeriod)"/>
-        <Item name="table" value="2" description="θref interpolated linearly in the CSV file referenceTable (time [s], angle [rad])"/>
-      </Enumeration>
+    <SimpleType name="ReferenceProfile" description="1 = sine: θref = referenceAmplitude·sin(2π t / referencePeriod); 2 = table: θref interpolated linearly in the CSV file referenceTable (time [s], angle [rad])">
+      <Integer min="1" max="2"/>
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
@@ -76,10 +70,10 @@
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="driverMode" valueReference="6" description="What the driver does" causality="parameter" variability="fixed">
-      <Enumeration declaredType="DriverMode" start="1"/>
+      <Integer declaredType="DriverMode" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="referenceProfile" valueReference="7" description="Where the angle reference comes from" causality="parameter" variability="fixed">
-      <Enumeration declaredType="ReferenceProfile" start="1"/>
+      <Integer declaredType="ReferenceProfile" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="referenceAmplitude" valueReference="8" description="Amplitude of the sine reference (default 1.5 turns)" causality="parameter" variability="fixed">
       <Real unit="rad" displayUnit="deg" start="9.42477796076938" min="0" max="50"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EpsPlant" guid="{39bb1681-cc92-1854-004d-0576d8a8f0db}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="EpsPlant" guid="{dc9cba2a-962f-d067-4adf-7d8452049a60}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="EpsPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -64,17 +64,11 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
-    <SimpleType name="RackLoad">
-      <Enumeration>
-        <Item name="loadMotor" value="1" description="Load motor, belt and ball screw on the rack (eq 24); rackForce is computed"/>
-        <Item name="external" value="2" description="No load motor; the rack load is the input rackForceExternal (eq 20)"/>
-      </Enumeration>
+    <SimpleType name="RackLoad" description="1 = loadMotor: Load motor, belt and ball screw on the rack (eq 24); rackForce is computed; 2 = external: No load motor; the rack load is the input rackForceExternal (eq 20)">
+      <Integer min="1" max="2"/>
     </SimpleType>
-    <SimpleType name="IntegrationMethod">
-      <Enumeration>
-        <Item name="exactZeroOrderHold" value="1" description="Exact discretisation for inputs held over the step (matrix exponential)"/>
-        <Item name="rungeKutta4" value="2" description="Classical Runge-Kutta 4 at integrationStep, as in the paper"/>
-      </Enumeration>
+    <SimpleType name="IntegrationMethod" description="1 = exactZeroOrderHold: Exact discretisation for inputs held over the step (matrix exponential); 2 = rungeKutta4: Classical Runge-Kutta 4 at integrationStep, as in the paper">
+      <Integer min="1" max="2"/>
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
@@ -216,10 +210,10 @@
       <Real unit="m/s" displayUnit="mm/s" start="0" min="-2" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="rackLoad" valueReference="43" description="What loads the rack: the load motor (eq 24) or an external force (eq 20)" causality="parameter" variability="fixed">
-      <Enumeration declaredType="RackLoad" start="1"/>
+      <Integer declaredType="RackLoad" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="integrationMethod" valueReference="44" description="Internal integrator: exact zero-order hold (default; exact for inputs held over a step) or RK4" causality="parameter" variability="fixed">
-      <Enumeration declaredType="IntegrationMethod" start="1"/>
+      <Integer declaredType="IntegrationMethod" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="integrationStep" valueReference="45" description="Internal integration step; communication steps are split into steps of this length and a shorter remainder" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" start="0.001" min="0.000001" max="1"/>

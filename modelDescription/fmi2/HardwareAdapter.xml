@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="HardwareAdapter" guid="{6ae0ec40-593c-e766-a4f1-392852ba14c7}" description="Hardware adapter (Nehaoua et al. 2013, section II, low-level management): the rig's CAN frames (DBC), simulated in-process or over UDP (cannelloni) or SocketCAN, with watchdog" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="HardwareAdapter" guid="{0bd74d9c-2a20-2b89-7717-b8f2dc5098f7}" description="Hardware adapter (Nehaoua et al. 2013, section II, low-level management): the rig's CAN frames (DBC), simulated in-process or over UDP (cannelloni) or SocketCAN, with watchdog" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="HardwareAdapter" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -39,12 +39,8 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
-    <SimpleType name="Backend">
-      <Enumeration>
-        <Item name="simulated" value="1" description="In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; values through the DBC frames' signals"/>
-        <Item name="udp" value="2" description="The physical rig (or rig-emulator) over UDP in the cannelloni format, lockstep"/>
-        <Item name="socketcan" value="3" description="The physical rig on a SocketCAN interface, lockstep"/>
-      </Enumeration>
+    <SimpleType name="Backend" description="1 = simulated: In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; values through the DBC frames' signals; 2 = udp: The physical rig (or rig-emulator) over UDP in the cannelloni format, lockstep; 3 = socketcan: The physical rig on a SocketCAN interface, lockstep">
+      <Integer min="1" max="3"/>
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
@@ -111,7 +107,7 @@
       <Real unit="s" displayUnit="ms"/>
     </ScalarVariable>
     <ScalarVariable name="backend" valueReference="18" description="Where the rig is: simulated in-process, or the physical rig over UDP (cannelloni) or SocketCAN" causality="parameter" variability="fixed">
-      <Enumeration declaredType="Backend" start="1"/>
+      <Integer declaredType="Backend" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="adapterStep" valueReference="19" description="Adapter period: one command and one answer per period (paper: 1 ms)" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" start="0.001" min="0.00001" max="1"/>

@@ -308,18 +308,35 @@ struct Fmi2Types {
     types: Vec<Fmi2SimpleType>,
 }
 
+/// FMI 2 enumerations are declared as Integer types whose description lists the items:
+/// OSP libcosim ignores FMI 2 Enumeration variables (libcosim issue 246), so a mode held
+/// in one could not be chosen there. FMI 3 keeps its Enumeration types.
 #[derive(Serialize)]
 struct Fmi2SimpleType {
     #[serde(rename = "@name")]
     name: &'static str,
-    #[serde(rename = "Enumeration")]
-    enumeration: Fmi2EnumItems,
+    #[serde(rename = "@description")]
+    description: String,
+    #[serde(rename = "Integer")]
+    integer: Fmi2IntegerRange,
 }
 
 #[derive(Serialize)]
-struct Fmi2EnumItems {
-    #[serde(rename = "Item")]
-    items: Vec<ItemXml>,
+struct Fmi2IntegerRange {
+    #[serde(rename = "@min")]
+    min: i32,
+    #[serde(rename = "@max")]
+    max: i32,
+}
+
+/// "1 = angleTracking: Track ...; 2 = pathFollowing: Follow ..."
+fn items_text(e: &EnumType) -> String {
+    let list: Vec<String> = e
+        .items
+        .iter()
+        .map(|i| format!("{} = {}: {}", i.value, i.name, i.description))
+        .collect();
+    list.join("; ")
 }
 
 #[derive(Serialize)]
@@ -365,7 +382,6 @@ enum Fmi2Type {
     Real(TypeAttrs),
     Integer(TypeAttrs),
     Boolean(TypeAttrs),
-    Enumeration(TypeAttrs),
     String(TypeAttrs),
 }
 
@@ -425,7 +441,7 @@ fn fmi2_xml(m: &ModelType, guid: &str) -> String {
                     VarType::Real => Fmi2Type::Real(a),
                     VarType::Integer => Fmi2Type::Integer(a),
                     VarType::Boolean => Fmi2Type::Boolean(a),
-                    VarType::Enumeration(_) => Fmi2Type::Enumeration(a),
+                    VarType::Enumeration(_) => Fmi2Type::Integer(a),
                     VarType::String => Fmi2Type::String(a),
                 },
             }
@@ -460,7 +476,11 @@ fn fmi2_xml(m: &ModelType, guid: &str) -> String {
                 .iter()
                 .map(|e| Fmi2SimpleType {
                     name: e.name,
-                    enumeration: Fmi2EnumItems { items: items(e) },
+                    description: items_text(e),
+                    integer: Fmi2IntegerRange {
+                        min: e.items.iter().map(|i| i.value).min().unwrap_or(0),
+                        max: e.items.iter().map(|i| i.value).max().unwrap_or(0),
+                    },
                 })
                 .collect(),
         }),

@@ -227,11 +227,15 @@ def env_flag(name: str) -> bool:
     return os.environ.get(name, "") not in ("", "0")
 
 
-def signal_table(fmu: Path) -> list[str]:
-    """The README's variable table of one FMU, one markdown row per variable."""
+def signal_table(model: str) -> list[str]:
+    """The README's variable table of one FMU (from its FMI 2 model description), one
+    markdown row per variable. An enumeration (Integer with a declared type in FMI 2, an
+    Enumeration in FMI 3) lists its items from the FMI 3 description."""
     from fmpy import read_model_description
 
-    md = read_model_description(str(fmu))
+    md = read_model_description(str(fmu_path(model, 2)))
+    md3 = read_model_description(str(fmu_path(model, 3)))
+    items = {t.name: t.items for t in md3.typeDefinitions if t.type == "Enumeration"}
     rows = ["| name | causality | type | unit | start | range | description |",
             "|---|---|---|---|---|---|---|"]
     for v in md.modelVariables:
@@ -239,8 +243,13 @@ def signal_table(fmu: Path) -> list[str]:
             continue
         rng = f"[{v.min}, {v.max}]" if v.min is not None else ""
         start = v.start if v.start is not None else ""
-        ty = f"Enumeration {v.declaredType.name}" if v.type == "Enumeration" else v.type
-        rows.append(f"| `{v.name}` | {v.causality} | {ty} | {v.unit or ''} | {start} | {rng} | {v.description} |")
+        ty, text = v.type, v.description
+        if v.declaredType is not None:
+            ty = f"{v.type} {v.declaredType.name}"
+            if v.declaredType.name in items:
+                listed = ", ".join(f"{i.value} = {i.name}" for i in items[v.declaredType.name])
+                text = f"{text} ({listed})"
+        rows.append(f"| `{v.name}` | {v.causality} | {ty} | {v.unit or ''} | {start} | {rng} | {text} |")
     return rows
 
 
@@ -254,7 +263,7 @@ def update_readme(model: str) -> None:
     end = start
     while end < len(lines) and lines[end].startswith("|"):
         end += 1
-    lines[start:end] = signal_table(fmu_path(model, 2))
+    lines[start:end] = signal_table(model)
     readme.write_text("\n".join(lines))
 
 

@@ -2,7 +2,7 @@
 
 import re
 
-from eps import ROOT, fmu_path, signal_table
+from eps import ROOT, signal_table
 
 README = (ROOT / "README.md").read_text()
 
@@ -20,17 +20,18 @@ def test_fmpy_snippet_runs(monkeypatch, capsys):
 
 def test_signal_tables_match_the_model_descriptions():
     for model in ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle"]:
-        for row in signal_table(fmu_path(model, 2)):
+        for row in signal_table(model):
             assert row in README, f"README.md lacks or has a stale row: {row}\n" \
                                   f"(regenerate with: .venv/bin/python tests/python/eps.py {model})"
 
 
 def test_fmus_readme_lists_every_packaged_fmu():
-    """fmus/README.md (tracked) names every FMU a build writes there."""
+    """fmus/README.md (tracked) names every FMU and system file a build writes there."""
     from eps import ROOT
 
     text = (ROOT / "fmus" / "README.md").read_text()
-    built = sorted(p.relative_to(ROOT / "fmus").as_posix() for p in (ROOT / "fmus").glob("fmi*/*.fmu"))
+    built = sorted(p.relative_to(ROOT / "fmus").as_posix()
+                   for pattern in ("fmi*/*.fmu", "*.ssp", "osp/*/*.xml") for p in (ROOT / "fmus").glob(pattern))
     assert built, "no FMUs: run the packaging first"
     for name in built:
         assert f"`{name}`" in text, f"fmus/README.md does not list {name}"
