@@ -41,110 +41,58 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-import parking  # noqa: E402
-from eps import Slave  # noqa: E402
-from parking import (ADAPTER_OUT, H, OBS_OUT, OBSERVER_EVERY, PLANT_OUT, SLOW_EVERY,  # noqa: E402
-                     UNCERTAIN, plant_parameters, rms, write_csv)
+from parking import ADAPTER_OUT, OBS_OUT, OBSERVER_EVERY, PLANT_OUT, rms, write_csv  # noqa: E402
+from system import System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
 
 TRACK_LENGTH = 2050.0
 STOP = 110.0           # the track takes 101.8 s at its speed profile; the run ends at its end
-SPEED0 = 25.0          # the track's speed at its start
-WRENCH = ["tyreForceXFrontLeft", "tyreForceYFrontLeft", "tyreMomentZFrontLeft",
-          "tyreForceXFrontRight", "tyreForceYFrontRight", "tyreMomentZFrontRight"]
+JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
 VEH_OUT = ["positionX", "positionY", "yawAngle", "longitudinalSpeed", "lateralSpeed", "yawRate",
            "wheelLoadFrontLeft", "wheelLoadFrontRight", "lateralAcceleration"]
 DRV_OUT = ["driverTorque", "longitudinalSpeedReference", "lateralError", "headingError",
            "trackDistance"]
 
 
-# the driver of DOMAIN.md §5.2 as it is (its defaults); FrontAssembly's rack friction
-# smoothed for speed (see the module documentation)
-DRIVER: dict = {}
-FRONT = {"rackFrictionSpeed": 0.02}
+SYSTEM = System.load("cornering")
+RECORD = {"driver": DRV_OUT, "vehicle": VEH_OUT, "frontAssembly": ["rackForceReference"],
+          "loadController": ["loadCurrentReference"], "plant": PLANT_OUT, "observer": OBS_OUT,
+          "hardwareAdapter": ADAPTER_OUT}
+# the paper's rack load: the load motor, driven by the load PI through the adapter
+LOAD_MOTOR = {"remove": ["frontAssembly.rackForceReference -> plant.rackForceExternal"],
+              "values": {"plant.rackLoad": 1}}
+
+
+def system(load: str = "direct") -> System:
+    """The rig of systems/cornering.toml (`direct`), or with the paper's load motor."""
+    if load == "direct":
+        return SYSTEM
+    if load == "motor":
+        return SYSTEM.variant(**LOAD_MOTOR)
+    raise ValueError(f"load '{load}': expected direct or motor")
 
 
 def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: str = "direct",
         driver: dict | None = None, vehicle: dict | None = None, controller: dict | None = None,
-        front: dict | None = None):
-    """`load`: "motor" (the load motor tracks FrontAssembly's rackForceReference through the
-    observer and the PI, as in the paper) or "direct" (EpsPlant's external rack load is
-    FrontAssembly's reference itself: the steering feel without the load loop)."""
-    plant = Slave("EpsPlant", version, instance_name="plant")
-    fa = Slave("FrontAssembly", version, instance_name="frontAssembly")
-    obs = Slave("Observer", version, instance_name="observer")
-    ctl = Slave("LoadController", version, instance_name="loadController")
-    drv = Slave("Driver", version, instance_name="driver")
-    veh = Slave("Vehicle", version, instance_name="vehicle")
-    hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter")
-    slaves = [plant, fa, obs, ctl, drv, veh, hw]
+        front: dict | None = None, scheme: str = "gauss-seidel", sample: int = 1):
+    """`variant` is a parameter set of the system (nominal, uncertain); `load`: "direct"
+    (the described rig: EpsPlant's external rack load is FrontAssembly's reference) or
+    "motor" (the load motor tracks it through the observer and the PI, as in the paper).
+    `scheme`: "gauss-seidel" (ends at the end of the track) or "jacobi" (libcosim's
+    schedule, recorded every `sample` base steps, runs to `stop`)."""
+    sys_ = system(load)
+    extra = {"driver": driver or {}, "vehicle": vehicle or {}, "loadController": controller or {},
+             "frontAssembly": front or {}}
+    slaves = open_slaves(sys_, version)
     try:
-        nominal = {n: float(plant.vars[n].start) for n in UNCERTAIN}
-        plant.init(**plant_parameters(variant, nominal), **({"rackLoad": 2} if load == "direct" else {}))
-        gain, = plant.get("loadForceGain")
-        fa.init(**{**FRONT, **(front or {})})
-        for s in (obs, hw):
-            s.init()
-        drv.init(**{"driverMode": 2, **DRIVER, **(driver or {})})
-        veh.init(**{"longitudinalSpeedInitial": SPEED0, **(vehicle or {})})
-        ctl.init(**{"loadForceGain": gain, **(controller or {})})
-        n = round(stop / H)
-        rows = []
-        est = obs.get(*OBS_OUT)
-        fr_ref = 0.0
-        wrench = [0.0] * len(WRENCH)
-        wall = time.perf_counter()
-        for k in range(n + 1):
-            t = k * H
-            y = dict(zip(PLANT_OUT, plant.get(*PLANT_OUT)))
-            theta_l, = plant.get("loadMotorAngle")
-            hw.set(steeringWheelAngle=y["steeringWheelAngle"], loadMotorAngle=theta_l,
-                   torsionBarTorque=y["torsionBarTorque"])
-            m = dict(zip(ADAPTER_OUT, hw.get(*ADAPTER_OUT)))
-            if k % SLOW_EVERY == 0:
-                vo = dict(zip(VEH_OUT, veh.get(*VEH_OUT)))
-                drv.set(positionX=vo["positionX"], positionY=vo["positionY"], yawAngle=vo["yawAngle"],
-                        longitudinalSpeed=vo["longitudinalSpeed"],
-                        steeringWheelAngle=y["steeringWheelAngle"], steeringWheelSpeed=y["steeringWheelSpeed"])
-                do = dict(zip(DRV_OUT, drv.get(*DRV_OUT)))
-                fa.set(rackPosition=y["rackPosition"], rackSpeed=y["rackSpeed"],
-                       longitudinalSpeed=vo["longitudinalSpeed"], lateralSpeed=vo["lateralSpeed"],
-                       yawRate=vo["yawRate"], wheelLoadFrontLeft=vo["wheelLoadFrontLeft"],
-                       wheelLoadFrontRight=vo["wheelLoadFrontRight"])
-                fr_ref, *wrench = fa.get("rackForceReference", *WRENCH)
-            if k % OBSERVER_EVERY == 0:
-                est = obs.get(*OBS_OUT)
-            il_ref, = ctl.get("loadCurrentReference")
-            hw.set(loadCurrentReference=il_ref, assistCurrentReference=0.0)
-            meas = hw.get(*ADAPTER_OUT)
-            il, ia = meas[0], meas[1]
-            rows.append((t, *do.values(), *vo.values(), fr_ref, il_ref, *y.values(), *est, *meas))
-            if k == n or do["trackDistance"] >= TRACK_LENGTH - 1.0:
-                break
-            if k % SLOW_EVERY == 0:
-                drv.step(SLOW_EVERY * H)
-                veh.set(**dict(zip(WRENCH, wrench)), longitudinalSpeedReference=do["longitudinalSpeedReference"])
-                veh.step(SLOW_EVERY * H)
-                fa.step(SLOW_EVERY * H)
-            if k % OBSERVER_EVERY == 0:
-                obs.set(steeringWheelAngleMeasured=m["steeringWheelAngleMeasured"],
-                        rackPositionMeasured=m["rackPositionMeasured"], assistCurrent=ia)
-                obs.step(OBSERVER_EVERY * H)
-            ctl.set(rackForceReference=fr_ref, rackForceEstimated=est[5])
-            ctl.step(H)
-            hw.step(H)
-            if load == "direct":
-                plant.set(driverTorque=do["driverTorque"], assistCurrent=ia, rackForceExternal=fr_ref)
-            else:
-                plant.set(driverTorque=do["driverTorque"], assistCurrent=ia, loadCurrent=il)
-            plant.step(H)
-        wall = time.perf_counter() - wall
+        initialise(sys_, slaves, variant, extra)
+        if scheme == "jacobi":
+            return jacobi(sys_, slaves, stop, RECORD, sample)
+        if scheme != "gauss-seidel":
+            raise ValueError(f"scheme '{scheme}': expected gauss-seidel or jacobi")
+        return gauss_seidel(sys_, slaves, stop, RECORD,
+                            until=lambda v: v[("driver", "trackDistance")] >= TRACK_LENGTH - 1.0)
     finally:
-        for s in slaves:
-            s.close()
-    names = ["time", *DRV_OUT, *VEH_OUT, "rackForceReference", "loadCurrentReference", *PLANT_OUT,
-             *OBS_OUT, *ADAPTER_OUT]
-    data = np.array(rows, dtype=float)
-    return {name: data[:, i] for i, name in enumerate(names)}, wall
+        close(slaves)
 
 
 def errors(r, after=2.0, load: str = "direct"):

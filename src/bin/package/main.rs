@@ -1,5 +1,6 @@
 //! Builds the shared library and writes `fmus/fmi2/<Name>.fmu` and `fmus/fmi3/<Name>.fmu`
-//! for every model, plus the generated model descriptions under `modelDescription/`.
+//! for every model, plus the generated model descriptions under `modelDescription/`, and
+//! the rigs of `systems/*.toml` as SSP packages and OSP system structures beside them.
 //!
 //! Usage: `cargo run --release --bin package [-- --out DIR] [--debug]`
 
@@ -11,7 +12,10 @@ use std::process::{Command, ExitCode};
 use eps_testbed::fmi::Version;
 use eps_testbed::fmi::description::{documentation_html, model_description};
 use eps_testbed::models::MODEL_TYPES;
+use system::System;
 use zip::write::SimpleFileOptions;
+
+mod system;
 
 fn main() -> ExitCode {
     match run() {
@@ -86,6 +90,71 @@ fn run() -> Result<(), String> {
             ];
             files.extend(resources.iter().map(|(p, d)| (p.as_str(), *d)));
             write_fmu(&path, &files)?;
+            println!("wrote {}", path.display());
+        }
+    }
+    write_systems(&root.join("systems"), &out)
+}
+
+/// Every `systems/<name>.toml` as `<Name>.ssp` (SSP 1.0, with the FMI 2 FMUs just written)
+/// and as `osp/<name>/OspSystemStructure.xml` (the first parameter set) with
+/// `OspSystemStructure.<set>.xml` for the others.
+fn write_systems(systems: &Path, out: &Path) -> Result<(), String> {
+    let mut files: Vec<PathBuf> = fs::read_dir(systems)
+        .map_err(|e| format!("{}: {e}", systems.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    for file in files {
+        let text = fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+        let system = System::parse(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+        let stem = file
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("system");
+
+        let ssd = system.ssd();
+        let mut entries: Vec<(String, Vec<u8>)> =
+            vec![("SystemStructure.ssd".into(), ssd.into_bytes())];
+        let mut models: Vec<&str> = system.components.iter().map(|c| c.model.name).collect();
+        models.dedup();
+        for m in models {
+            if entries
+                .iter()
+                .any(|(n, _)| n == &format!("resources/{m}.fmu"))
+            {
+                continue;
+            }
+            let fmu = out.join("fmi2").join(format!("{m}.fmu"));
+            let data = fs::read(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+            entries.push((format!("resources/{m}.fmu"), data));
+        }
+        for set in &system.parameter_sets {
+            entries.push((
+                format!("resources/{}.ssv", set.name),
+                system.ssv(set).into_bytes(),
+            ));
+        }
+        let ssp = out.join(format!("{}.ssp", system.name));
+        let refs: Vec<(&str, &[u8])> = entries
+            .iter()
+            .map(|(n, d)| (n.as_str(), d.as_slice()))
+            .collect();
+        write_fmu(&ssp, &refs)?;
+        println!("wrote {}", ssp.display());
+
+        let dir = out.join("osp").join(stem);
+        fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        for (k, set) in system.parameter_sets.iter().enumerate() {
+            let name = if k == 0 {
+                "OspSystemStructure.xml".to_string()
+            } else {
+                format!("OspSystemStructure.{}.xml", set.name)
+            };
+            let path = dir.join(name);
+            fs::write(&path, system.osp(set, "../../fmi2"))
+                .map_err(|e| format!("{}: {e}", path.display()))?;
             println!("wrote {}", path.display());
         }
     }

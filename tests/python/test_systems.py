@@ -1,0 +1,184 @@
+"""The Case 2 rig for other masters, written by the packaging command from
+systems/cornering.toml: the SSP 1.0 package (fmus/Cornering.ssp) and the OSP system
+structures (fmus/osp/cornering/). The SSP files validate against the SSP 1.0 schema, fmpy
+reads and runs the package, and libcosim runs the OSP file along the whole track with the
+same result as the fmpy master under the same (Jacobi) schedule."""
+
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cornering
+from eps import ROOT, Slave
+from system import System
+
+HERE = Path(__file__).parent
+SCENARIOS = HERE.parent / "scenarios"
+SSP = ROOT / "fmus" / "Cornering.ssp"
+OSP = ROOT / "fmus" / "osp" / "cornering"
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+
+
+def schema(name):
+    from lxml import etree
+    import fmpy.ssp.ssd
+
+    return etree.XMLSchema(etree.parse(str(Path(fmpy.ssp.ssd.__file__).parent / "schema" / name)))
+
+
+def test_the_ssp_files_validate_against_the_ssp_1_0_schema():
+    from lxml import etree
+
+    z = zipfile.ZipFile(SSP)
+    files = {"SystemStructure.ssd": "SystemStructureDescription.xsd",
+             "resources/nominal.ssv": "SystemStructureParameterValues.xsd",
+             "resources/uncertain.ssv": "SystemStructureParameterValues.xsd"}
+    for name, xsd in files.items():
+        s = schema(xsd)
+        doc = etree.fromstring(z.read(name))
+        assert s.validate(doc), (name, str(s.error_log))
+    # a broken document is refused: the check can fail
+    bad = z.read("SystemStructure.ssd").replace(b'kind="input"', b'kind="sideways"', 1)
+    assert not schema("SystemStructureDescription.xsd").validate(etree.fromstring(bad))
+
+
+def test_the_ssd_is_the_description():
+    """Every component, FMU, connection and step of systems/cornering.toml, and nothing else."""
+    from lxml import etree
+
+    system = System.load("cornering")
+    z = zipfile.ZipFile(SSP)
+    ssd = etree.fromstring(z.read("SystemStructure.ssd"))
+    comps = ssd.findall("ssd:System/ssd:Elements/ssd:Component", NS)
+    assert {c.get("name"): c.get("source") for c in comps} == \
+        {c.name: f"resources/{c.model}.fmu" for c in system.components.values()}
+    for c in comps:
+        assert c.get("source") in z.namelist()
+        step = c.find(".//{urn:eps-testbed:co-simulation}CoSimulation").get("stepSize")
+        assert float(step) == system.components[c.get("name")].step
+    conns = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+             for c in ssd.findall("ssd:System/ssd:Connections/ssd:Connection", NS)}
+    assert conns == {(c.source, c.output, c.target, c.input) for c in system.connections}
+    binding = ssd.find("ssd:System/ssd:ParameterBindings/ssd:ParameterBinding", NS)
+    assert binding.get("source") == "resources/nominal.ssv"
+
+
+@pytest.mark.parametrize("set_name", ["nominal", "uncertain"])
+def test_the_parameter_files_hold_the_sets(set_name):
+    """The .ssv files and the OSP initial values hold each set of the description, with
+    the scaled parameters computed from the FMUs' own defaults; the load PI's gain is the
+    plant's own loadForceGain under that set."""
+    from lxml import etree
+
+    system = System.load("cornering")
+    plant = Slave("EpsPlant", 2)
+    try:
+        starts = {"plant": {n: float(v.start) for n, v in plant.vars.items() if v.start is not None}}
+        expected = system.flat_parameters(set_name, lambda c, n: starts[c][n])
+        p = system.parameters(set_name, lambda c, n: starts[c][n])["plant"]
+        plant.init(**p)
+        gain, = plant.get("loadForceGain")
+    finally:
+        plant.close()
+    assert expected["loadController.loadForceGain"] == gain
+    ssv = etree.fromstring(zipfile.ZipFile(SSP).read(f"resources/{set_name}.ssv"))
+    got = {e.get("name"): float(e[0].get("value")) for e in ssv.findall("ssv:Parameters/ssv:Parameter", NS)}
+    assert got == pytest.approx(expected, rel=0, abs=0)
+    osp_file = OSP / ("OspSystemStructure.xml" if set_name == "nominal" else f"OspSystemStructure.{set_name}.xml")
+    osp = etree.parse(str(osp_file)).getroot()
+    ns = {"o": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
+    init = {f"{s.get('name')}.{i.get('variable')}": float(i[0].get("value"))
+            for s in osp.findall("o:Simulators/o:Simulator", ns) for i in s.findall("o:InitialValues/o:InitialValue", ns)}
+    assert init == expected
+    steps = {s.get("name"): float(s.get("stepSize")) for s in osp.findall("o:Simulators/o:Simulator", ns)}
+    assert steps == {c.name: c.step for c in system.components.values()}
+
+
+def test_fmpy_reads_and_runs_the_ssp_package():
+    """fmpy's SSP support: it reads the package (FMI 2 components, connections, the
+    parameter binding) and simulates it with one step size for every FMU, Jacobi, applying
+    a parameter set only when given one (it does not apply the SSD's binding itself). With
+    the .ssv files the same SSD runs nominal or uncertain."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssd, read_ssv
+
+    ssd = read_ssd(str(SSP))
+    assert len(ssd.system.elements) == 7
+    assert len(ssd.system.connections) == len(System.load("cornering").connections)
+    z = zipfile.ZipFile(SSP)
+    runs = {}
+    for name in ("nominal", "uncertain"):
+        path = Path(os.environ.get("TMPDIR", "/tmp")) / f"cornering_{os.getpid()}_{name}.ssv"
+        path.write_bytes(z.read(f"resources/{name}.ssv"))
+        try:
+            runs[name] = simulate_ssp(str(SSP), stop_time=10.0, step_size=1e-3, parameter_set=read_ssv(str(path)))
+        finally:
+            path.unlink()
+    for name, r in runs.items():
+        # the car follows the track's speed profile and the driver steers it into the
+        # first bend (pathFollowing, from the set)
+        ref = r["driver.longitudinalSpeedReference"]
+        assert np.min(ref) < 24.0 and ref[-1] > 15.0, name
+        assert np.max(np.abs(r["vehicle.longitudinalSpeed"][1000:] - ref[1000:])) < 1.5, name  # the speed PI lags by ~1 m/s braking
+        assert 0.05 < np.max(np.abs(r["plant.steeringWheelAngle"])) < 1.0, name
+        assert r["vehicle.positionX"][-1] > 200.0, name
+    a, b = runs["nominal"]["plant.rackPosition"], runs["uncertain"]["plant.rackPosition"]
+    assert np.max(np.abs(a - b)) > 1e-5  # the uncertain plant is another plant
+
+
+def run_osp(tmp_path, xml: Path, stop: float, sample: int):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), str(SCENARIOS)]))
+    out = tmp_path / "osp.json"
+    proc = subprocess.run([sys.executable, str(SCENARIOS / "osp_run.py"), str(xml), str(out), str(stop),
+                           str(sample), json.dumps(cornering.RECORD)],
+                          capture_output=True, text=True, env=env, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    d = json.loads(out.read_text())
+    rows = np.array(d["rows"])
+    return {n: rows[:, i] for i, n in enumerate(d["names"])}, d["wall"]
+
+
+def largest_difference(a, b):
+    worst = (0.0, "")
+    for name, ref in b.items():
+        if name == "time":
+            continue
+        err = np.max(np.abs(a[name] - ref)) / max(np.max(np.abs(ref)), 1e-300)
+        worst = max(worst, (err, name))
+    return worst
+
+
+def test_libcosim_runs_the_whole_track_as_the_fmpy_jacobi_master_does(tmp_path):
+    """The OSP file through libcosim, whose fixed-step algorithm is a Jacobi schedule: the
+    driver's 10 ms loop with its neuromuscular lag stays stable, the car completes the
+    track, and every recorded output equals the fmpy master's under the same schedule."""
+    stop, sample = cornering.JACOBI_STOP, 10
+    cosim, wall = run_osp(tmp_path, OSP / "OspSystemStructure.xml", stop, sample)
+    ours, _ = cornering.run("nominal", 2, stop, scheme="jacobi", sample=sample)
+    assert np.allclose(cosim["time"], ours["time"], rtol=0, atol=1e-9)
+    err, name = largest_difference(ours, cosim)
+    print(f"libcosim vs fmpy Jacobi, whole track: largest relative difference {err:.1e} ({name}); "
+          f"libcosim wall {wall:.1f} s for {stop} s")
+    assert err <= 1e-12, name
+    e = cornering.errors(cosim)
+    print(e)
+    assert e["track distance [m]"] >= cornering.TRACK_LENGTH - 1.0
+    assert e["lateral error max [m]"] <= 0.6
+    assert e["lateral error rms [m]"] <= 0.3
+
+
+def test_libcosim_runs_the_uncertain_set(tmp_path):
+    stop, sample = 10.0, 10
+    cosim, _ = run_osp(tmp_path, OSP / "OspSystemStructure.uncertain.xml", stop, sample)
+    ours, _ = cornering.run("uncertain", 2, stop, scheme="jacobi", sample=sample)
+    nominal, _ = cornering.run("nominal", 2, stop, scheme="jacobi", sample=sample)
+    err, name = largest_difference(ours, cosim)
+    assert err <= 1e-12, name
+    assert not np.array_equal(nominal["rackPosition"], cosim["rackPosition"])

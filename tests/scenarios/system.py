@@ -1,0 +1,308 @@
+"""One description of a rig, `systems/<name>.toml` (its FMUs, their rates, the connections
+and the parameter sets), and the two fmpy masters that run it:
+
+* `gauss_seidel`: at each base step the outputs are brought up to date in the order of
+  their direct dependencies (an output that depends on an input is read after that input
+  is set from its source), then every FMU that is due steps. A component's inputs are set
+  and its outputs read only at its own communication points, so a slow FMU's outputs are
+  held between them.
+* `jacobi`: OSP libcosim's fixed-step algorithm. Every FMU that is due steps from the
+  inputs it has; then the outputs of each FMU that has just completed a step are passed
+  on. An output is seen one step of its source later than with `gauss_seidel`.
+
+The packaging command (`cargo run --release --bin package`) writes the SSP package and
+the OSP system structure from the same file, so the three cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import time
+import tomllib
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+SYSTEMS = ROOT / "systems"
+
+
+@dataclass(frozen=True)
+class Connection:
+    source: str
+    output: str
+    target: str
+    input: str
+
+    @staticmethod
+    def parse(text: str) -> "Connection":
+        src, arrow, dst = text.partition("->")
+        a, _, x = src.strip().partition(".")
+        b, _, y = dst.strip().partition(".")
+        if not (arrow and a and x and b and y):
+            raise ValueError(f"connection '{text}': expected 'source.output -> target.input'")
+        return Connection(a, x, b, y)
+
+    def __str__(self) -> str:
+        return f"{self.source}.{self.output} -> {self.target}.{self.input}"
+
+
+@dataclass(frozen=True)
+class Component:
+    name: str
+    model: str
+    step: float
+
+
+@dataclass(frozen=True)
+class System:
+    name: str
+    description: str
+    base_step: float
+    stop_time: float
+    components: dict[str, Component]
+    connections: tuple[Connection, ...]
+    parameter_sets: dict[str, dict]
+
+    @staticmethod
+    def load(name_or_path: str | Path) -> "System":
+        path = Path(name_or_path)
+        if not path.suffix:
+            path = SYSTEMS / f"{name_or_path}.toml"
+        d = tomllib.loads(path.read_text())
+        comps = {c["name"]: Component(c["name"], c["model"], float(c["step"])) for c in d["components"]}
+        sys_ = System(d["name"], d.get("description", ""), float(d["baseStep"]), float(d["stopTime"]),
+                      comps, tuple(Connection.parse(c) for c in d["connections"]),
+                      d.get("parameterSets", {}))
+        sys_.check()
+        return sys_
+
+    def check(self):
+        for c in self.components.values():
+            self.every(c.name)
+        fed = set()
+        for c in self.connections:
+            for name in (c.source, c.target):
+                if name not in self.components:
+                    raise ValueError(f"{self.name}: connection '{c}' names the unknown component '{name}'")
+            if (c.target, c.input) in fed:
+                raise ValueError(f"{self.name}: {c.target}.{c.input} has more than one source")
+            fed.add((c.target, c.input))
+
+    def every(self, name: str) -> int:
+        """A component's step in base steps."""
+        ratio = self.components[name].step / self.base_step
+        k = round(ratio)
+        if k < 1 or abs(ratio - k) > 1e-9 * k:
+            raise ValueError(f"{self.name}: {name}'s step {self.components[name].step} s is not a "
+                             f"whole multiple of the base step {self.base_step} s")
+        return k
+
+    def variant(self, remove=(), add=(), values: dict | None = None, parameter_set: str = "nominal") -> "System":
+        """A copy with connections removed or added ("a.x -> b.y") and parameter values
+        changed in one set: for a scenario's option that is not the described rig."""
+        gone = {Connection.parse(c) for c in remove}
+        missing = gone - set(self.connections)
+        if missing:
+            raise ValueError(f"{self.name}: no connection {', '.join(map(str, missing))} to remove")
+        conns = tuple(c for c in self.connections if c not in gone) + tuple(Connection.parse(c) for c in add)
+        sets = {k: dict(v) for k, v in self.parameter_sets.items()}
+        if values:
+            sets[parameter_set] = {**sets[parameter_set],
+                                   "values": {**sets[parameter_set].get("values", {}), **values}}
+        v = replace(self, connections=conns, parameter_sets=sets)
+        v.check()
+        return v
+
+    def parameters(self, set_name: str, start) -> dict[str, dict[str, float]]:
+        """{component: {parameter: value}} of a parameter set. `start(component, name)` is
+        an FMU's default, for the parameters a set scales."""
+        if set_name not in self.parameter_sets:
+            raise ValueError(f"{self.name}: no parameter set '{set_name}' "
+                             f"(there are {', '.join(self.parameter_sets)})")
+        s = self.parameter_sets[set_name]
+        flat = dict(self.flat_parameters(s["base"], start)) if "base" in s else {}
+        flat.update(s.get("values", {}))
+        for key in s.get("scaled", []):
+            comp, _, name = key.partition(".")
+            flat[key] = s["scale"] * start(comp, name)
+        out: dict[str, dict[str, float]] = {c: {} for c in self.components}
+        for key, value in flat.items():
+            comp, _, name = key.partition(".")
+            if comp not in self.components:
+                raise ValueError(f"{self.name}: parameter '{key}' names the unknown component '{comp}'")
+            out[comp][name] = value
+        return out
+
+    def flat_parameters(self, set_name: str, start) -> dict[str, float]:
+        return {f"{c}.{k}": v for c, p in self.parameters(set_name, start).items() for k, v in p.items()}
+
+
+def open_slaves(system: System, version: int) -> dict:
+    from eps import Slave
+
+    slaves = {}
+    try:
+        for c in system.components.values():
+            slaves[c.name] = Slave(c.model, version, instance_name=c.name)
+    except BaseException:
+        close(slaves)
+        raise
+    return slaves
+
+
+def close(slaves: dict):
+    for s in slaves.values():
+        s.close()
+
+
+def initialise(system: System, slaves: dict, parameter_set: str = "nominal", extra: dict | None = None):
+    """Initialises every FMU with its parameters from a set (and `extra`, {component:
+    {name: value}}, on top)."""
+    params = system.parameters(parameter_set, lambda c, n: float(slaves[c].vars[n].start))
+    for name, s in slaves.items():
+        s.init(**{**params[name], **(extra or {}).get(name, {})})
+
+
+class _Io:
+    """Real inputs and outputs of one FMU by value reference, without fmpy's name look-up."""
+
+    def __init__(self, slave):
+        self.slave = slave
+        fmu = slave.fmu
+        self.get = fmu.getReal if slave.version == 2 else fmu.getFloat64
+        self.set = fmu.setReal if slave.version == 2 else fmu.setFloat64
+
+    def vrs(self, names):
+        for n in names:
+            t = self.slave.vars[n].type
+            if t not in ("Real", "Float64"):
+                raise TypeError(f"{self.slave.path.name}: {n} is {t}; connections carry reals")
+        return [self.slave.vr(n) for n in names]
+
+
+def _record_names(record: dict[str, list[str]]) -> list[str]:
+    return ["time"] + [n for names in record.values() for n in names]
+
+
+def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, list[str]],
+                 until=None):
+    """Runs the system from t = 0 to `stop` and returns ({column: values at each base step},
+    wall time). `record` names the outputs to keep, by component; `until(values)` (a dict
+    {(component, output): value}) ends the run at the first base step where it is true."""
+    names = list(slaves)
+    every = {n: system.every(n) for n in names}
+    io = {n: _Io(s) for n, s in slaves.items()}
+    source = {(c.target, c.input): (c.source, c.output) for c in system.connections}
+    needed = {n: [] for n in names}
+    for c in system.connections:
+        if c.output not in needed[c.source]:
+            needed[c.source].append(c.output)
+    for n, outs in record.items():
+        needed[n] += [x for x in outs if x not in needed[n]]
+    # direct dependencies of each output on the connected inputs, from the model description
+    deps = {}
+    for n, s in slaves.items():
+        declared = {u.variable.name: [d.name for d in (u.dependencies or [])] for u in s.md.outputs}
+        for x in needed[n]:
+            deps[(n, x)] = [i for i in declared.get(x, []) if (n, i) in source]
+    # order the outputs so that each is read after the outputs it depends on (through a
+    # connection and an input); consecutive outputs of one FMU make one visit
+    order, done = [], set()
+    pending = [(n, x) for n in names for x in needed[n]]
+    while pending:
+        ready = [o for o in pending if all(source[(o[0], i)] in done for i in deps[o])]
+        if not ready:
+            raise ValueError(f"{system.name}: an algebraic loop through {sorted(pending)}")
+        last = order[-1][0] if order else None
+        pick = next((o for o in ready if o[0] == last), ready[0])
+        order.append(pick)
+        done.add(pick)
+        pending.remove(pick)
+    visits = []
+    set_early = {n: [] for n in names}
+    for n, x in order:
+        new_inputs = [i for i in deps[(n, x)] if i not in set_early[n]]
+        set_early[n] += new_inputs
+        if visits and visits[-1][0] == n and not new_inputs:
+            visits[-1][2].append(x)
+        else:
+            visits.append((n, new_inputs, [x]))
+    plan = [(n, io[n].vrs(ins), [source[(n, i)] for i in ins], io[n].vrs(outs), outs)
+            for n, ins, outs in visits]
+    late = {n: [i for (t, i) in source if t == n and i not in set_early[n]] for n in names}
+    late_plan = {n: (io[n].vrs(late[n]), [source[(n, i)] for i in late[n]]) for n in names}
+    cols = [(n, x) for n, outs in record.items() for x in outs]
+    value: dict = {}
+    rows = []
+    h = system.base_step
+    steps = round(stop / h)
+    wall = time.perf_counter()
+    for k in range(steps + 1):
+        for n, in_vrs, in_src, out_vrs, outs in plan:
+            if k % every[n]:
+                continue
+            if in_vrs:
+                io[n].set(in_vrs, [value[s] for s in in_src])
+            for x, v in zip(outs, io[n].get(out_vrs)):
+                value[(n, x)] = v
+        rows.append([k * h] + [value[c] for c in cols])
+        if k == steps or (until is not None and until(value)):
+            break
+        for n in names:
+            if k % every[n]:
+                continue
+            in_vrs, in_src = late_plan[n]
+            if in_vrs:
+                io[n].set(in_vrs, [value[s] for s in in_src])
+            slaves[n].step(every[n] * h)
+    wall = time.perf_counter() - wall
+    data = np.array(rows, dtype=float)
+    return {c: data[:, i] for i, c in enumerate(_record_names(record))}, wall
+
+
+def jacobi(system: System, slaves: dict, stop: float, record: dict[str, list[str]], sample: int = 1):
+    """Runs the system with libcosim's fixed-step schedule and returns ({column: values after
+    every `sample` base steps}, wall time). Times are libcosim's: integer nanoseconds,
+    converted to seconds; a step's size is the difference of its converted end and start."""
+    names = list(slaves)
+    every = {n: system.every(n) for n in names}
+    io = {n: _Io(s) for n, s in slaves.items()}
+    outs = {n: sorted({c.output for c in system.connections if c.source == n} | set(record.get(n, [])))
+            for n in names}
+    out_vrs = {n: io[n].vrs(outs[n]) for n in names}
+    feeds = {n: [] for n in names}
+    for c in system.connections:
+        feeds[c.source].append((c.target, io[c.target].vrs([c.input]), c.output))
+    cache, visible = {}, {}
+
+    def read(n):
+        cache[n] = dict(zip(outs[n], io[n].get(out_vrs[n])))
+
+    def transfer(n):
+        visible[n] = cache[n]
+        for target, vr, x in feeds[n]:
+            io[target].set(vr, [cache[n][x]])
+
+    for _ in range(2):  # initial values through the feedthrough chain, as libcosim does
+        for n in names:
+            read(n)
+            transfer(n)
+    ns = round(system.base_step * 1e9)
+    rows = []
+    wall = time.perf_counter()
+    for k in range(round(stop / system.base_step)):
+        for n in names:
+            if k % every[n] == 0:
+                t0 = k * ns / 1e9
+                t1 = (k + every[n]) * ns / 1e9
+                slaves[n].fmu.doStep(currentCommunicationPoint=t0, communicationStepSize=t1 - t0)
+                read(n)
+        for n in names:
+            if (k + 1) % every[n] == 0:
+                transfer(n)
+        if (k + 1) % sample == 0:
+            rows.append([(k + 1) * ns / 1e9] + [visible[n][x] for n, xs in record.items() for x in xs])
+    wall = time.perf_counter() - wall
+    data = np.array(rows, dtype=float)
+    return {c: data[:, i] for i, c in enumerate(_record_names(record))}, wall
