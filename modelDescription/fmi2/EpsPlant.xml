@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EpsPlant" guid="{dc9cba2a-962f-d067-4adf-7d8452049a60}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="EpsPlant" guid="{59aec8ca-48dd-d0a2-3569-b865174231b8}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="EpsPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -218,6 +218,12 @@
     <ScalarVariable name="integrationStep" valueReference="45" description="Internal integration step; communication steps are split into steps of this length and a shorter remainder" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" start="0.001" min="0.000001" max="1"/>
     </ScalarVariable>
+    <ScalarVariable name="loadSideMass" valueReference="46" description="Load-side inertia at the rack, ml = (2π/p)²·η·(Js + Nl²·Jl): the screw side of eq (22) is Fr = ml·ür + bl·u̇r + loadForceGain·il" causality="calculatedParameter" variability="fixed">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="loadSideDamping" valueReference="47" description="Load-side damping at the rack, bl = (2π/p)²·η·(βs + Nl²·βl)" causality="calculatedParameter" variability="fixed">
+      <Real unit="N.s/m"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -250,6 +256,8 @@
       <Unknown index="18"/>
       <Unknown index="19"/>
       <Unknown index="20"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

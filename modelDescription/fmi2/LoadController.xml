@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="LoadController" guid="{e933a8f7-ba9a-ec80-0ea6-2ba3d55c2fe1}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="LoadController" guid="{1dcb0743-edd2-1f18-b4ca-d5cfcbcd0836}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="LoadController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -12,8 +12,19 @@
       <BaseUnit kg="1" m="1" s="-2"/>
       <DisplayUnit name="kN" factor="0.001" offset="0"/>
     </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
     <Unit name="N/A">
       <BaseUnit kg="1" m="1" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+      <DisplayUnit name="mm/s" factor="1000" offset="0"/>
+      <DisplayUnit name="km/h" factor="3.6" offset="0"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -62,17 +73,37 @@
     <ScalarVariable name="controllerStep" valueReference="10" description="Sample period of the controller (paper: 1 ms)" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" start="0.001" min="0.00001" max="1"/>
     </ScalarVariable>
+    <ScalarVariable name="rackSpeedEstimated" valueReference="11" description="Estimated rack speed v̂r (Observer), for the load-side compensation" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="inertiaCompensation" valueReference="12" description="m̂l: load-side inertia at the rack taken out of the force, (2π/p)²·η·(Js + Nl²·Jl) for all of it (EpsPlant's loadSideMass); 0: none" causality="parameter" variability="fixed">
+      <Real unit="kg" start="0" min="0" max="100000"/>
+    </ScalarVariable>
+    <ScalarVariable name="dampingCompensation" valueReference="13" description="b̂l: load-side damping at the rack taken out of the force, (2π/p)²·η·(βs + Nl²·βl) for all of it (EpsPlant's loadSideDamping); 0: none" causality="parameter" variability="fixed">
+      <Real unit="N.s/m" start="0" min="0" max="1000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="accelerationFilterTime" valueReference="14" description="Time constant of the first-order filter on the difference of rackSpeedEstimated that gives âr" causality="parameter" variability="fixed">
+      <Real unit="s" displayUnit="ms" start="0.02" min="0.0001" max="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="estimateFadeIn" valueReference="15" description="The terms that use the observer's estimates (the PI's error, the compensation) are faded in over this time from the start (smoothstep), so that the observer's start-up transient does not drive the load motor; 0: from the first sample" causality="parameter" variability="fixed">
+      <Real unit="s" start="0" min="0" max="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="compensationForce" valueReference="16" description="m̂l·âr + b̂l·v̂r at the last sample (subtracted from the feed-forward)" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="4" dependencies="" dependenciesKind=""/>
       <Unknown index="5" dependencies="" dependenciesKind=""/>
       <Unknown index="6" dependencies="" dependenciesKind=""/>
+      <Unknown index="17" dependencies="" dependenciesKind=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="4"/>
       <Unknown index="5"/>
       <Unknown index="6"/>
+      <Unknown index="17"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="EpsPlant" instantiationToken="{9dfd5f88-480b-3220-3c20-72ce25f7b283}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="EpsPlant" instantiationToken="{543f1819-7359-5249-76c3-07f445028336}" description="Electric power steering simulator dynamics (Nehaoua et al. 2013, eqs 15-24): column, torsion bar, assist motor, rack, ball screw, belt and load motor" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="EpsPlant" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canBeInstantiatedOnlyOncePerProcess="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -128,6 +128,8 @@
     <Enumeration name="rackLoad" valueReference="43" description="What loads the rack: the load motor (eq 24) or an external force (eq 20)" causality="parameter" variability="fixed" declaredType="RackLoad" start="1"/>
     <Enumeration name="integrationMethod" valueReference="44" description="Internal integrator: exact zero-order hold (default; exact for inputs held over a step) or RK4" causality="parameter" variability="fixed" declaredType="IntegrationMethod" start="1"/>
     <Float64 name="integrationStep" valueReference="45" description="Internal integration step; communication steps are split into steps of this length and a shorter remainder" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.001" min="0.000001" max="1"/>
+    <Float64 name="loadSideMass" valueReference="46" description="Load-side inertia at the rack, ml = (2π/p)²·η·(Js + Nl²·Jl): the screw side of eq (22) is Fr = ml·ür + bl·u̇r + loadForceGain·il" causality="calculatedParameter" variability="fixed" unit="kg"/>
+    <Float64 name="loadSideDamping" valueReference="47" description="Load-side damping at the rack, bl = (2π/p)²·η·(βs + Nl²·βl)" causality="calculatedParameter" variability="fixed" unit="N.s/m"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="5" dependencies="" dependenciesKind=""/>
@@ -157,5 +159,7 @@
     <InitialUnknown valueReference="17"/>
     <InitialUnknown valueReference="18"/>
     <InitialUnknown valueReference="19"/>
+    <InitialUnknown valueReference="46"/>
+    <InitialUnknown valueReference="47"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="LoadController" instantiationToken="{50af60dc-6cbd-fa5f-c3af-eca49edca912}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="LoadController" instantiationToken="{cd94de45-9e8f-e0cc-e2f8-711c5bc7e846}" description="Load rack-force controller (Nehaoua et al. 2013, section V-A): PI on the reference minus the estimated rack force with feed-forward, current limit and anti-windup" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="LoadController" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canBeInstantiatedOnlyOncePerProcess="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -12,8 +12,19 @@
       <BaseUnit kg="1" m="1" s="-2"/>
       <DisplayUnit name="kN" factor="0.001" offset="0"/>
     </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
     <Unit name="N/A">
       <BaseUnit kg="1" m="1" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+      <DisplayUnit name="mm/s" factor="1000" offset="0"/>
+      <DisplayUnit name="km/h" factor="3.6" offset="0"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -40,13 +51,21 @@
     <Float64 name="integralGain" valueReference="8" description="Ki of the PI on the force error" causality="parameter" variability="fixed" unit="1/s" start="2" min="0" max="100000"/>
     <Float64 name="currentLimit" valueReference="9" description="|il| limit of the load motor's current" causality="parameter" variability="fixed" unit="A" start="10" min="0.001" max="1000"/>
     <Float64 name="controllerStep" valueReference="10" description="Sample period of the controller (paper: 1 ms)" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.001" min="0.00001" max="1"/>
+    <Float64 name="rackSpeedEstimated" valueReference="11" description="Estimated rack speed v̂r (Observer), for the load-side compensation" causality="input" variability="continuous" unit="m/s" start="0"/>
+    <Float64 name="inertiaCompensation" valueReference="12" description="m̂l: load-side inertia at the rack taken out of the force, (2π/p)²·η·(Js + Nl²·Jl) for all of it (EpsPlant's loadSideMass); 0: none" causality="parameter" variability="fixed" unit="kg" start="0" min="0" max="100000"/>
+    <Float64 name="dampingCompensation" valueReference="13" description="b̂l: load-side damping at the rack taken out of the force, (2π/p)²·η·(βs + Nl²·βl) for all of it (EpsPlant's loadSideDamping); 0: none" causality="parameter" variability="fixed" unit="N.s/m" start="0" min="0" max="1000000"/>
+    <Float64 name="accelerationFilterTime" valueReference="14" description="Time constant of the first-order filter on the difference of rackSpeedEstimated that gives âr" causality="parameter" variability="fixed" unit="s" displayUnit="ms" start="0.02" min="0.0001" max="10"/>
+    <Float64 name="estimateFadeIn" valueReference="15" description="The terms that use the observer's estimates (the PI's error, the compensation) are faded in over this time from the start (smoothstep), so that the observer's start-up transient does not drive the load motor; 0: from the first sample" causality="parameter" variability="fixed" unit="s" start="0" min="0" max="100"/>
+    <Float64 name="compensationForce" valueReference="16" description="m̂l·âr + b̂l·v̂r at the last sample (subtracted from the feed-forward)" causality="output" variability="continuous" unit="N"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="" dependenciesKind=""/>
     <Output valueReference="4" dependencies="" dependenciesKind=""/>
     <Output valueReference="5" dependencies="" dependenciesKind=""/>
+    <Output valueReference="16" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="3"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
+    <InitialUnknown valueReference="16"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -175,6 +175,8 @@ crate::declare_variables! {
     RackLoad = Var::enum_parameter("rackLoad", &RACK_LOAD, 1, "What loads the rack: the load motor (eq 24) or an external force (eq 20)"),
     IntegrationMethod = Var::enum_parameter("integrationMethod", &INTEGRATION_METHOD, 1, "Internal integrator: exact zero-order hold (default; exact for inputs held over a step) or RK4"),
     IntegrationStep = Var::parameter("integrationStep", 1e-3, "Internal integration step; communication steps are split into steps of this length and a shorter remainder").unit(&S).display("ms").range(1e-6, 1.0),
+    LoadSideMass = Var::calculated_parameter("loadSideMass", "Load-side inertia at the rack, ml = (2π/p)²·η·(Js + Nl²·Jl): the screw side of eq (22) is Fr = ml·ür + bl·u̇r + loadForceGain·il").unit(&KG),
+    LoadSideDamping = Var::calculated_parameter("loadSideDamping", "Load-side damping at the rack, bl = (2π/p)²·η·(βs + Nl²·βl)").unit(&N_S_PER_M),
 }
 
 pub static MODEL_TYPE: ModelType = ModelType {
@@ -354,8 +356,8 @@ pub struct EpsPlant {
     rem: ZohColumns,
     x: Vec4,
     out: OutputCoefficients,
-    /// loadForceGain, meq, βeq (calculated parameters).
-    calculated: [f64; 3],
+    /// loadForceGain, meq, βeq, ml, bl (calculated parameters).
+    calculated: [f64; 5],
     travel_limit: f64,
     at_end_stop: bool,
 }
@@ -513,7 +515,13 @@ impl EpsPlant {
             v[Vr::RackPositionInitial as usize],
         );
         let (meq, beq) = params.rack_equivalent();
-        let calculated = [params.rack_force_screw_side(0.0, 0.0, 1.0), meq, beq];
+        let calculated = [
+            params.rack_force_screw_side(0.0, 0.0, 1.0),
+            meq,
+            beq,
+            params.rack_force_screw_side(0.0, 1.0, 0.0),
+            params.rack_force_screw_side(1.0, 0.0, 0.0),
+        ];
         Ok(EpsPlant {
             calculated,
             out: OutputCoefficients::new(&params, &a, &b),
@@ -688,6 +696,8 @@ impl Model for EpsPlant {
         v[Vr::LoadForceGain as usize] = self.calculated[0];
         v[Vr::RackEquivalentMass as usize] = self.calculated[1];
         v[Vr::RackEquivalentDamping as usize] = self.calculated[2];
+        v[Vr::LoadSideMass as usize] = self.calculated[3];
+        v[Vr::LoadSideDamping as usize] = self.calculated[4];
     }
 
     fn save_state(&self, out: &mut Vec<f64>) {
@@ -783,6 +793,19 @@ mod tests {
         let p = Params::defaults();
         let fr = p.rack_force_screw_side(0.0, 0.0, 1.0);
         assert!(close(fr, -2714.3, 1e-4), "{fr}");
+    }
+
+    /// The load side at the rack, from the defaults by hand: (2π/p)²·η = 1.4212e6 m⁻², times
+    /// Js + Nl²Jl = 1.5e-3 kg·m² and βs + Nl²βl = 1e-2 N·m·s/rad.
+    #[test]
+    fn load_side_mass_and_damping() {
+        let mut v = MODEL_TYPE.start_values();
+        let plant = EpsPlant::new(&v).unwrap();
+        plant.update_outputs(&mut v);
+        let k = (2.0 * PI / 0.005_f64).powi(2) * 0.9;
+        assert!(close(v[Vr::LoadSideMass as usize], k * 1.5e-3, 1e-12));
+        assert!(close(v[Vr::LoadSideDamping as usize], k * 1e-2, 1e-12));
+        assert!(close(v[Vr::LoadSideMass as usize], 2131.8, 1e-4));
     }
 
     /// Step response against an independent Euler integration with a tiny step.
