@@ -84,10 +84,12 @@ def test_the_parameter_files_hold_the_sets(set_name):
         expected = system.flat_parameters(set_name, lambda c, n: starts[c][n])
         p = system.parameters(set_name, lambda c, n: starts[c][n])["plant"]
         plant.init(**p)
-        gain, = plant.get("loadForceGain")
+        gain, mass, damping = plant.get("loadForceGain", "loadSideMass", "loadSideDamping")
     finally:
         plant.close()
     assert expected["loadController.loadForceGain"] == gain
+    assert expected["loadController.inertiaCompensation"] == mass
+    assert expected["loadController.dampingCompensation"] == damping
     ssv = etree.fromstring(zipfile.ZipFile(SSP).read(f"resources/{set_name}.ssv"))
     got = {e.get("name"): float(e[0].get("value")) for e in ssv.findall("ssv:Parameters/ssv:Parameter", NS)}
     assert got == pytest.approx(expected, rel=0, abs=0)

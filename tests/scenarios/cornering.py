@@ -1,5 +1,5 @@
-"""The paper's Case 2, cornering along a road (§V-C, Figs. 10-11), as a co-simulation of
-seven FMUs driven by a scripted fmpy master (FMU2Slave/FMU3Slave):
+"""The paper's Case 2, cornering along a road (§V-C, Figs. 10-11): the seven FMUs of
+systems/cornering.toml in an fmpy master (FMU2Slave/FMU3Slave, tests/scenarios/system.py):
 
     Driver --driverTorque--> EpsPlant --steeringWheelAngle, loadMotorAngle, torsionBarTorque--> HardwareAdapter
     Driver --longitudinalSpeedReference--> Vehicle --positionX/Y, yawAngle, longitudinalSpeed--> Driver
@@ -7,26 +7,31 @@ seven FMUs driven by a scripted fmpy master (FMU2Slave/FMU3Slave):
     FrontAssembly --tyreForceX/Y, tyreMomentZ (both front wheels)--> Vehicle
     EpsPlant --rackPosition, rackSpeed--> FrontAssembly --rackForceReference--> LoadController
     HardwareAdapter --steeringWheelAngleMeasured, rackPositionMeasured--> Observer
-    Observer --rackForceEstimated--> LoadController --loadCurrentReference--> HardwareAdapter
+    Observer --rackForceEstimated, rackSpeedEstimated--> LoadController --loadCurrentReference--> HardwareAdapter
     HardwareAdapter --loadCurrent, assistCurrent--> EpsPlant
     EpsPlant --steeringWheelAngle, steeringWheelSpeed--> Driver
 
 The Driver follows the synthetic track of DOMAIN.md §7.3 (its default `trackFile`) with
 the two-point visual driver of §5.2; the Vehicle starts on it at the track's 25 m/s. Assist
-off (ia = 0), as in the paper.
+off (ia = 0), as in the paper. The rack is loaded by the load motor, which the
+LoadController drives on the Observer's estimate, as in the paper.
 
-Two things differ from the paper's set-up:
+What the set-up adds to the paper's (all in systems/cornering.toml):
 
-* `--load direct` (the default) makes EpsPlant's external rack load FrontAssembly's
-  reference itself. The paper's `--load motor` runs the load motor through the Observer
-  and the LoadController, and that loop diverges here within 10 s. The load side (ball
-  screw, belt, load motor) weighs about 2400 kg at the rack, which the load PI does not
-  compensate at its bandwidth. The Observer still runs and is scored.
+* The LoadController's feed-forward takes the load side's inertia and damping out of the
+  rack force (`inertiaCompensation`, `dampingCompensation`: the ball screw, belt and
+  load motor weigh 2132 kg at the rack), with the Observer's rack speed and its filtered
+  derivative, and fades the estimate terms in over the first 2 s (`estimateFadeIn`) while
+  the Observer converges from its initial error. Without the compensation the loop
+  diverges in the first bend; without the fade-in, at the start.
 * FrontAssembly's rack friction keeps its 300 N but is smoothed over 20 mm/s
   (`rackFrictionSpeed`; the parking default is 2 mm/s). Rack speeds in cornering are a
   few mm/s, and with the sharp characteristic the friction sticks and slips. With the
   driver of DOMAIN.md §5.2 (its tuned gains, unchanged) that makes a weaving limit cycle,
   which diverges in the S-bend.
+
+`--load direct` replaces the load loop by FrontAssembly's reference as EpsPlant's external
+rack load: the steering feel without the load motor.
 """
 
 from __future__ import annotations
@@ -57,31 +62,34 @@ SYSTEM = System.load("cornering")
 RECORD = {"driver": DRV_OUT, "vehicle": VEH_OUT, "frontAssembly": ["rackForceReference"],
           "loadController": ["loadCurrentReference"], "plant": PLANT_OUT, "observer": OBS_OUT,
           "hardwareAdapter": ADAPTER_OUT}
-# the paper's rack load: the load motor, driven by the load PI through the adapter
-LOAD_MOTOR = {"remove": ["frontAssembly.rackForceReference -> plant.rackForceExternal"],
-              "values": {"plant.rackLoad": 1}}
+# the rack load without the load loop: FrontAssembly's reference itself on the rack
+DIRECT = {"add": ["frontAssembly.rackForceReference -> plant.rackForceExternal"],
+          "values": {"plant.rackLoad": 2}}
 
 
-def system(load: str = "direct") -> System:
-    """The rig of systems/cornering.toml (`direct`), or with the paper's load motor."""
-    if load == "direct":
-        return SYSTEM
+def system(load: str = "motor") -> System:
+    """The rig of systems/cornering.toml (`motor`, the paper's), or with the rack load
+    straight from FrontAssembly (`direct`)."""
     if load == "motor":
-        return SYSTEM.variant(**LOAD_MOTOR)
-    raise ValueError(f"load '{load}': expected direct or motor")
+        return SYSTEM
+    if load == "direct":
+        return SYSTEM.variant(**DIRECT)
+    raise ValueError(f"load '{load}': expected motor or direct")
 
 
-def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: str = "direct",
+def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: str = "motor",
         driver: dict | None = None, vehicle: dict | None = None, controller: dict | None = None,
-        front: dict | None = None, scheme: str = "gauss-seidel", sample: int = 1):
-    """`variant` is a parameter set of the system (nominal, uncertain); `load`: "direct"
-    (the described rig: EpsPlant's external rack load is FrontAssembly's reference) or
-    "motor" (the load motor tracks it through the observer and the PI, as in the paper).
+        front: dict | None = None, scheme: str = "gauss-seidel", sample: int = 1,
+        observer: dict | None = None):
+    """`variant` is a parameter set of the system (nominal, uncertain); `load`: "motor"
+    (the described rig: the load motor tracks FrontAssembly's reference through the
+    observer and the PI, as in the paper) or "direct" (EpsPlant's external rack load is
+    the reference itself: the steering feel without the load loop).
     `scheme`: "gauss-seidel" (ends at the end of the track) or "jacobi" (libcosim's
     schedule, recorded every `sample` base steps, runs to `stop`)."""
     sys_ = system(load)
     extra = {"driver": driver or {}, "vehicle": vehicle or {}, "loadController": controller or {},
-             "frontAssembly": front or {}}
+             "frontAssembly": front or {}, "observer": observer or {}}
     slaves = open_slaves(sys_, version)
     try:
         initialise(sys_, slaves, variant, extra)
@@ -95,7 +103,7 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
         close(slaves)
 
 
-def errors(r, after=2.0, load: str = "direct"):
+def errors(r, after=2.0, load: str = "motor"):
     """Path, estimation and tracking errors. The truth is the plant's (Td as applied, Fr).
     Estimates are compared at the observer's sample instants, after its convergence."""
     k = np.arange(len(r["time"]))
@@ -171,9 +179,9 @@ def main(argv=None):
     ap.add_argument("--variant", choices=["nominal", "uncertain"], default="nominal")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--stop", type=float, default=STOP)
-    ap.add_argument("--load", choices=["motor", "direct"], default="direct",
-                    help="direct (default): the plant's external rack load is the reference; "
-                         "motor: the load motor tracks it through the observer (paper; diverges)")
+    ap.add_argument("--load", choices=["motor", "direct"], default="motor",
+                    help="motor (default, the paper's): the load motor tracks FrontAssembly's "
+                         "reference through the observer; direct: the plant's rack load is the reference")
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "cornering")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
