@@ -299,66 +299,22 @@ def run_udp(variant: str, version: int, stop: float, driver: dict, adapter_param
 
 
 def run_jacobi(variant: str, version: int, stop: float, driver: dict):
-    """The schedule of OSP libcosim's fixed-step algorithm: at each 1 ms base step every
-    simulator that is due steps from the inputs it has; then each simulator that just
-    completed a step has its outputs transferred to the inputs it feeds. So an output is
-    seen one step of its source later than in the Gauss-Seidel schedule of `run`."""
-    from parking_osp import CONNECTIONS, LOAD_FORCE_GAIN, MODELS, RECORD, STEPS
+    """The schedule of OSP libcosim's fixed-step algorithm (`system.jacobi`) on the system of
+    parking_osp.py: at each 1 ms base step every simulator that is due steps from the inputs
+    it has; then each simulator that just completed a step has its outputs transferred to
+    the inputs it feeds. So an output is seen one step of its source later than in the
+    Gauss-Seidel schedule of `run`."""
+    import system
+    from parking_osp import RECORD, SYSTEM
 
     if variant != "nominal":
         raise ValueError("the Jacobi schedule is provided for the nominal variant")
-    sims = {name: Slave(model, version, instance_name=name) for name, model in MODELS.items()}
+    slaves = system.open_slaves(SYSTEM, version)
     try:
-        for name, s in sims.items():
-            params = {"loadForceGain": LOAD_FORCE_GAIN} if name == "loadController" else {}
-            if name == "driver":
-                params = dict(driver)
-            s.init(**params)
-        every = {name: round(step / H) for name, step in STEPS.items()}
-        # outputs are read right after a simulator's step and cached: transfers and
-        # recordings use these values, not ones recomputed after later input changes
-        outputs = {name: sorted({x for a, x, _, _ in CONNECTIONS if a == name} | set(RECORD.get(name, [])))
-                   for name in sims}
-        cache, visible = {}, {}
-
-        def read(name):
-            cache[name] = dict(zip(outputs[name], sims[name].get(*outputs[name])))
-
-        def transfer(source):
-            visible[source] = cache[source]
-            for a, x, b, y in CONNECTIONS:
-                if a == source:
-                    sims[b].set(**{y: cache[a][x]})
-
-        for _ in range(2):  # initial values through the feedthrough chain
-            for name in sims:
-                read(name)
-                transfer(name)
-        rows = []
-        wall = time.perf_counter()
-        for n in range(round(stop / H)):
-            for name, s in sims.items():
-                if n % every[name] == 0:
-                    # libcosim's times: integer nanoseconds, converted to seconds; the
-                    # step is the difference of the converted end and start times
-                    t0 = n * 1_000_000 / 1e9
-                    t1 = (n + every[name]) * 1_000_000 / 1e9
-                    s.fmu.doStep(currentCommunicationPoint=t0, communicationStepSize=t1 - t0)
-                    read(name)
-            for name in sims:
-                if (n + 1) % every[name] == 0:
-                    transfer(name)
-            row = [(n + 1) * H]
-            for sim, names in RECORD.items():
-                row += [visible[sim][x] for x in names]
-            rows.append(row)
-        wall = time.perf_counter() - wall
+        system.initialise(SYSTEM, slaves, "nominal", {"driver": driver})
+        return system.jacobi(SYSTEM, slaves, stop, RECORD)
     finally:
-        for s in sims.values():
-            s.close()
-    names = ["time"] + [n for sim in RECORD for n in RECORD[sim]]
-    data = np.array(rows)
-    return {name: data[:, i] for i, name in enumerate(names)}, wall
+        system.close(slaves)
 
 
 def rms(x):

@@ -16,9 +16,12 @@ import math
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
+import osp_run  # noqa: E402
 from eps import fmu_path  # noqa: E402
+from system import Component, Connection, System  # noqa: E402
 
 STEPS = {"plant": 1e-3, "loadController": 1e-3, "observer": 5e-3, "driver": 1e-2, "frontAssembly": 1e-2}
 MODELS = {"plant": "EpsPlant", "loadController": "LoadController", "observer": "Observer",
@@ -45,6 +48,12 @@ RECORD = {
     "observer": ["driverTorqueEstimated", "rackForceEstimated"],
     "loadController": ["loadCurrentReference"],
 }
+# the same for the fmpy masters of system.py (parking.run(scheme="jacobi"))
+SYSTEM = System("Parking", "Case 1 without the hardware adapter, as run in libcosim", 1e-3, 24.0,
+                {n: Component(n, MODELS[n], step) for n, step in STEPS.items()},
+                tuple(Connection(*c) for c in CONNECTIONS),
+                {"nominal": {"values": {"loadController.loadForceGain": LOAD_FORCE_GAIN}}})
+SYSTEM.check()
 
 
 def system_structure(driver: dict | None = None) -> str:
@@ -78,32 +87,10 @@ def system_structure(driver: dict | None = None) -> str:
 
 
 def main(out: Path, stop: float, driver: dict | None = None):
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-
-    log_output_level(CosimLogLevel.WARNING)
     out.mkdir(parents=True, exist_ok=True)
     xml = out / "OspSystemStructure.xml"
     xml.write_text(system_structure(driver))
-    ex = CosimExecution.from_osp_config_file(str(xml))
-    index = {info.name.decode(): info.index for info in ex.slave_infos()}
-    refs = {}
-    for sim, names in RECORD.items():
-        vars_ = {v.name.decode(): v.reference for v in ex.slave_variables(index[sim])}
-        refs[sim] = [vars_[n] for n in names]
-    obs = CosimObserver.create_last_value()
-    ex.add_observer(obs)
-    rows = []
-    for k in range(round(stop / 1e-3)):
-        if not ex.step():
-            raise SystemExit(f"libcosim step {k} failed")
-        row = [(k + 1) * 1e-3]
-        for sim in RECORD:
-            row += obs.last_real_values(index[sim], refs[sim])
-        rows.append(row)
-    names = ["time"] + [n for sim in RECORD for n in RECORD[sim]]
-    (out / "parking_osp.json").write_text(json.dumps({"names": names, "rows": rows}))
+    osp_run.main(xml, out / "parking_osp.json", stop, 1, RECORD)
 
 
 if __name__ == "__main__":
