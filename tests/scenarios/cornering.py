@@ -46,7 +46,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-from parking import ADAPTER_OUT, OBS_OUT, OBSERVER_EVERY, PLANT_OUT, rms, write_csv  # noqa: E402
+from parking import (ADAPTER_OUT, OBS_OUT, PLANT_OUT, estimation_errors, observer_instants, rms,  # noqa: E402
+                     write_csv)
 from system import System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
 
 TRACK_LENGTH = 2050.0
@@ -106,11 +107,7 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
 def errors(r, after=2.0, load: str = "motor"):
     """Path, estimation and tracking errors. The truth is the plant's (Td as applied, Fr).
     Estimates are compared at the observer's sample instants, after its convergence."""
-    k = np.arange(len(r["time"]))
     late = r["time"] >= after
-    m = late & (k % OBSERVER_EVERY == 0)
-    td_err = r["driverTorqueEstimated"][m] - r["driverTorque"][m]
-    fr_err = r["rackForceEstimated"][m] - r["rackForce"][m]
     track = r["rackForce"][late] - r["rackForceReference"][late]
     peak = float(np.max(np.abs(r["rackForceReference"])))
     ey = r["lateralError"][late]
@@ -122,10 +119,7 @@ def errors(r, after=2.0, load: str = "motor"):
         "Td max [N.m]": float(np.max(np.abs(r["driverTorque"]))),
         "wheel angle max [deg]": float(np.degrees(np.max(np.abs(r["steeringWheelAngle"])))),
         "lateral acceleration max [m/s2]": float(np.max(np.abs(r["lateralAcceleration"]))),
-        "Td estimate rms [N.m]": rms(td_err),
-        "Td estimate max [N.m]": float(np.max(np.abs(td_err))),
-        "Fr estimate rms [N]": rms(fr_err),
-        "Fr estimate max [N]": float(np.max(np.abs(fr_err))),
+        **estimation_errors(r, observer_instants(r, after)),
         **({"Fr tracking rms / peak [-]": rms(track) / peak} if load == "motor" else {}),
         "Fr reference peak [N]": peak,
     }

@@ -321,21 +321,33 @@ def rms(x):
     return float(np.sqrt(np.mean(np.square(x))))
 
 
-def errors(r, after=0.5):
-    """Estimation and tracking errors; the truth is the plant's (Td as applied, Fr).
-    Estimates are compared at the observer's sample instants, where they are defined
-    (between samples they are held)."""
+def observer_instants(r, after):
+    """The rows at the observer's sample instants from `after` on: estimates are defined
+    there (between samples they are held)."""
     k = np.arange(len(r["time"]))
-    m = (r["time"] >= after) & (k % OBSERVER_EVERY == 0)
+    return (r["time"] >= after) & (k % OBSERVER_EVERY == 0)
+
+
+def estimation_errors(r, m) -> dict:
+    """rms and max of T̂d − Td and F̂r − Fr over the rows `m`; the truth is the plant's
+    (Td as applied, Fr)."""
     td_err = r["driverTorqueEstimated"][m] - r["driverTorque"][m]
     fr_err = r["rackForceEstimated"][m] - r["rackForce"][m]
-    track = r["rackForce"] - r["rackForceReference"]
-    peak = float(np.max(np.abs(r["rackForceReference"])))
     return {
         "Td estimate rms [N.m]": rms(td_err),
         "Td estimate max [N.m]": float(np.max(np.abs(td_err))),
         "Fr estimate rms [N]": rms(fr_err),
         "Fr estimate max [N]": float(np.max(np.abs(fr_err))),
+    }
+
+
+def errors(r, after=0.5):
+    """Estimation and tracking errors; estimates at the observer's instants after `after`."""
+    m = observer_instants(r, after)
+    track = r["rackForce"] - r["rackForceReference"]
+    peak = float(np.max(np.abs(r["rackForceReference"])))
+    return {
+        **estimation_errors(r, m),
         "angle estimate max [rad]": float(np.max(np.abs(r["steeringWheelAngleEstimated"][m] - r["steeringWheelAngle"][m]))),
         "rack estimate max [m]": float(np.max(np.abs(r["rackPositionEstimated"][m] - r["rackPosition"][m]))),
         "Fr tracking rms / peak [-]": rms(track) / peak,
