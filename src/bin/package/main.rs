@@ -117,9 +117,7 @@ fn write_systems(systems: &Path, out: &Path) -> Result<(), String> {
         let ssd = system.ssd();
         let mut entries: Vec<(String, Vec<u8>)> =
             vec![("SystemStructure.ssd".into(), ssd.into_bytes())];
-        let mut models: Vec<&str> = system.components.iter().map(|c| c.model.name).collect();
-        models.dedup();
-        for m in models {
+        for m in system.components.iter().map(|c| c.model.name) {
             if entries
                 .iter()
                 .any(|(n, _)| n == &format!("resources/{m}.fmu"))

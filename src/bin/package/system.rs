@@ -63,6 +63,17 @@ pub enum Value {
     Integer(i64),
 }
 
+impl Value {
+    /// `<{prefix}Real value="…"/>` or `<{prefix}Integer value="…"/>`: the value element of
+    /// an SSV parameter (prefix "ssv:") and of an OSP initial value (no prefix).
+    fn element(&self, prefix: &str) -> String {
+        match self {
+            Value::Real(r) => format!("<{prefix}Real value=\"{}\"/>", num(*r)),
+            Value::Integer(n) => format!("<{prefix}Integer value=\"{n}\"/>"),
+        }
+    }
+}
+
 pub struct ParameterSet {
     pub name: String,
     pub description: String,
@@ -299,10 +310,7 @@ impl System {
                 "\n    <ssv:Parameter name=\"{}.{}\">{}</ssv:Parameter>",
                 esc(&self.components[*c].name),
                 v.name,
-                match value {
-                    Value::Real(r) => format!("<ssv:Real value=\"{}\"/>", num(*r)),
-                    Value::Integer(n) => format!("<ssv:Integer value=\"{n}\"/>"),
-                }
+                value.element("ssv:")
             );
         }
         x.push_str("\n  </ssv:Parameters>\n</ssv:ParameterSet>\n");
@@ -338,10 +346,7 @@ impl System {
                         x,
                         "\n        <InitialValue variable=\"{}\">{}</InitialValue>",
                         v.name,
-                        match value {
-                            Value::Real(r) => format!("<Real value=\"{}\"/>", num(*r)),
-                            Value::Integer(n) => format!("<Integer value=\"{n}\"/>"),
-                        }
+                        value.element("")
                     );
                 }
                 x.push_str("\n      </InitialValues>\n    ");
@@ -380,16 +385,13 @@ fn model_names() -> String {
 }
 
 fn variable(c: &Component, name: &str, what: &str) -> Result<&'static Var, String> {
-    c.model
-        .variables
-        .iter()
-        .find(|v| v.name == name)
-        .ok_or_else(|| {
-            format!(
-                "{what}: {} ({}) has no variable '{name}'",
-                c.name, c.model.name
-            )
-        })
+    let vars: &'static [Var] = c.model.variables;
+    c.model.var_index(name).map(|i| &vars[i]).ok_or_else(|| {
+        format!(
+            "{what}: {} ({}) has no variable '{name}'",
+            c.name, c.model.name
+        )
+    })
 }
 
 fn parameter_set(
