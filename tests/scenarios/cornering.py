@@ -51,7 +51,6 @@ from parking import (ADAPTER_OUT, OBS_OUT, PLANT_OUT, estimation_errors, observe
 from system import System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
 
 TRACK_LENGTH = 2050.0
-STOP = 110.0           # the track takes 101.8 s at its speed profile; the run ends at its end
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
 VEH_OUT = ["positionX", "positionY", "yawAngle", "longitudinalSpeed", "lateralSpeed", "yawRate",
            "wheelLoadFrontLeft", "wheelLoadFrontRight", "lateralAcceleration"]
@@ -60,6 +59,8 @@ DRV_OUT = ["driverTorque", "longitudinalSpeedReference", "lateralError", "headin
 
 
 SYSTEM = System.load("cornering")
+# the track takes 101.8 s at its speed profile; a Gauss-Seidel run ends at its end
+STOP = SYSTEM.stop_time
 RECORD = {"driver": DRV_OUT, "vehicle": VEH_OUT, "frontAssembly": ["rackForceReference"],
           "loadController": ["loadCurrentReference"], "plant": PLANT_OUT, "observer": OBS_OUT,
           "hardwareAdapter": ADAPTER_OUT}
