@@ -4,8 +4,11 @@ equations (paper eqs 20 and 24, corrected as in DOMAIN.md §1.1) with scipy."""
 
 from __future__ import annotations
 
+import atexit
 import math
 import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -22,33 +25,67 @@ def fmu_path(name: str, version: int) -> Path:
     return p
 
 
+# one unzipped copy of each FMU file per process, removed when the process ends: a Monte
+# Carlo worker opens thousands of instances, and an unzip per instance filled /tmp
+_UNZIPPED: dict[tuple, tuple] = {}
+
+
+def unzipped(path: Path):
+    """(model description, unzip directory) of an FMU file, unzipped once per process; a
+    rebuilt file (other size or time) is unzipped again."""
+    from fmpy import extract, read_model_description
+
+    st = path.stat()
+    key = (str(path.resolve()), st.st_size, st.st_mtime_ns)
+    if key not in _UNZIPPED:
+        d = tempfile.mkdtemp(prefix=f"eps-{path.stem}-")
+        atexit.register(shutil.rmtree, d, ignore_errors=True)
+        _UNZIPPED[key] = (read_model_description(str(path)), extract(str(path), unzipdir=d))
+    return _UNZIPPED[key]
+
+
+def _fmi2_callbacks(log):
+    """FMI 2 callbacks whose logger hands each message to log(status, message); fmpy's
+    proxy formats the logger's variadic arguments into the message first."""
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+    from ctypes import byref
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, text: log(int(status), text.decode()))
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(cb))
+    return cb
+
+
 class Slave:
     """Drives one FMU instance by variable name, FMI 2 or 3, through fmpy."""
 
     def __init__(self, name: str, version: int, instance_name: str = "instance", log=None,
                  logging_on: bool = False):
-        from fmpy import extract, read_model_description
-
+        """`log`: None prints the FMU's messages (fmpy's default); a callable receives each
+        as log(status, message), status 0 OK ... 4 Fatal."""
         self.version = version
         self.path = fmu_path(name, version)
-        self.md = read_model_description(str(self.path))
+        self.md, self.unzipdir = unzipped(self.path)
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self.unzipdir = extract(str(self.path))
-        self.messages: list[tuple[int, str]] = []
-        self._log = log
+        common = dict(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                      modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
         if version == 2:
             from fmpy.fmi2 import FMU2Slave
 
-            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
-                                 instanceName=instance_name)
+            self.fmu = FMU2Slave(**common)
+            self._callbacks = None if log is None else _fmi2_callbacks(log)
+            self.fmu.instantiate(loggingOn=logging_on, callbacks=self._callbacks)
         else:
             from fmpy.fmi3 import FMU3Slave
 
-            self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
-                                 instanceName=instance_name)
-        self.fmu.instantiate(loggingOn=logging_on)
+            self.fmu = FMU3Slave(**common)
+            message = None if log is None else (lambda env, status, category, text: log(int(status), text.decode()))
+            self.fmu.instantiate(loggingOn=logging_on, logMessage=message)
         self.time = 0.0
         self.initialized = False
 
