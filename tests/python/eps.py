@@ -44,21 +44,50 @@ def unzipped(path: Path):
     return _UNZIPPED[key]
 
 
+# fmpy formats an FMI 2 logger's variadic arguments in a native proxy that forwards to ONE
+# process-wide Python function, the one of the last addLoggerProxy call. So every Slave's
+# callbacks install this same dispatcher, kept alive here; it finds the Slave's handler by
+# the componentEnvironment the FMU hands back, and prints as fmpy does for any other
+# instance (fmpy's default callbacks end here too once the proxy points to it).
+_FMI2_HANDLERS: dict[int, object] = {}
+_FMI2_NEXT = [1]
+
+
+def _fmi2_dispatch(env, name, status, category, text):
+    handler = _FMI2_HANDLERS.get(env or 0)
+    if handler is None:
+        label = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"][status]
+        print(f"[{label}] {text.decode('utf-8')}")
+    else:
+        handler(int(status), text.decode("utf-8"))
+
+
+_FMI2_DISPATCHER = None
+
+
 def _fmi2_callbacks(log):
-    """FMI 2 callbacks whose logger hands each message to log(status, message); fmpy's
-    proxy formats the logger's variadic arguments into the message first."""
+    """FMI 2 callbacks whose messages reach log(status, message); returns (callbacks, key
+    to release when the instance is freed)."""
+    global _FMI2_DISPATCHER
+    from ctypes import byref
+
     from fmpy import calloc, free
     from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                            fmi2CallbackLoggerTYPE)
     from fmpy.logging import addLoggerProxy
-    from ctypes import byref
 
+    if _FMI2_DISPATCHER is None:
+        _FMI2_DISPATCHER = fmi2CallbackLoggerTYPE(_fmi2_dispatch)
+    key = _FMI2_NEXT[0]
+    _FMI2_NEXT[0] += 1
+    _FMI2_HANDLERS[key] = log
     cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, text: log(int(status), text.decode()))
+    cb.logger = _FMI2_DISPATCHER
     cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb.componentEnvironment = key
     addLoggerProxy(byref(cb))
-    return cb
+    return cb, key
 
 
 class Slave:
@@ -78,12 +107,13 @@ class Slave:
             from fmpy.fmi2 import FMU2Slave
 
             self.fmu = FMU2Slave(**common)
-            self._callbacks = None if log is None else _fmi2_callbacks(log)
+            self._callbacks, self._log_key = _fmi2_callbacks(log) if log is not None else (None, None)
             self.fmu.instantiate(loggingOn=logging_on, callbacks=self._callbacks)
         else:
             from fmpy.fmi3 import FMU3Slave
 
             self.fmu = FMU3Slave(**common)
+            self._log_key = None
             message = None if log is None else (lambda env, status, category, text: log(int(status), text.decode()))
             self.fmu.instantiate(loggingOn=logging_on, logMessage=message)
         self.time = 0.0
@@ -146,6 +176,7 @@ class Slave:
             except Exception:  # noqa: BLE001 - an instance in Error cannot terminate
                 pass
         self.fmu.freeInstance()
+        _FMI2_HANDLERS.pop(self._log_key, None)
 
 
 PARAMETERS = [

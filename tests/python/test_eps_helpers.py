@@ -38,3 +38,33 @@ def test_a_slave_hands_the_fmu_messages_to_its_handler(version):
         s.close()
     assert got[0][0] == 3
     assert "'proportionalGain'" in got[0][1] and "allowed [0, 1000]" in got[0][1]
+
+
+def test_a_handler_does_not_outlive_its_slave_nor_take_the_other_instances_messages(capsys):
+    """fmpy's FMI 2 logger proxy is process-wide: after a Slave with a handler is gone, an
+    instance with fmpy's default callbacks still prints its messages (it used to call the
+    freed handler and crash the process)."""
+    got = []
+    a = eps.Slave("LoadController", 2, log=lambda status, text: got.append(text))
+    b = eps.Slave("LoadController", 2, instance_name="plain")
+    try:
+        for s in (a, b):
+            s.enter_init()
+            with pytest.raises(FMICallException):
+                s.set(integralGain=-2.0)
+    finally:
+        a.close()
+    del a
+    import gc
+
+    gc.collect()
+    try:
+        with pytest.raises(FMICallException):
+            b.set(proportionalGain=-3.0)
+    finally:
+        b.close()
+    assert len(got) == 1 and "-2" in got[0]
+    out = capsys.readouterr().out
+    # b's first error, then (after a is gone) its refusal of the second call
+    assert "[ERROR] fmi2SetReal: -2 1/s is out of range for 'integralGain'" in out
+    assert "[ERROR] fmi2SetReal refused: the instance is in the Error state" in out
