@@ -46,8 +46,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-from parking import (ADAPTER_OUT, OBS_OUT, PLANT_OUT, estimation_errors, observer_instants, rms,  # noqa: E402
-                     write_csv)
+from parking import (ADAPTER_OUT, OBS_OUT, PLANT_OUT, check_limits, estimation_errors,  # noqa: E402
+                     observer_instants, rms, write_csv)
 from system import System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
 
 TRACK_LENGTH = 2050.0
@@ -82,27 +82,63 @@ def system(load: str = "motor") -> System:
 def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: str = "motor",
         driver: dict | None = None, vehicle: dict | None = None, controller: dict | None = None,
         front: dict | None = None, scheme: str = "gauss-seidel", sample: int = 1,
-        observer: dict | None = None):
+        observer: dict | None = None, params: dict[str, dict] | None = None,
+        limits: dict[str, float] | None = None, limits_from: float = 2.0, log=None):
     """`variant` is a parameter set of the system (nominal, uncertain); `load`: "motor"
     (the described rig: the load motor tracks FrontAssembly's reference through the
     observer and the PI, as in the paper) or "direct" (EpsPlant's external rack load is
     the reference itself: the steering feel without the load loop).
     `scheme`: "gauss-seidel" (ends at the end of the track) or "jacobi" (libcosim's
-    schedule, recorded every `sample` base steps, runs to `stop`)."""
+    schedule, recorded every `sample` base steps, runs to `stop`).
+    `params`: start values by component, on top of the others. `limits`: bounds on |signal|
+    of recorded outputs (by name) and rackForceError (rackForce − rackForceReference),
+    checked at every base step from `limits_from` (Gauss-Seidel only); leaving one raises
+    parking.Diverged. `log`: the FMUs' message handler (eps.Slave)."""
     sys_ = system(load)
     extra = {"driver": driver or {}, "vehicle": vehicle or {}, "loadController": controller or {},
              "frontAssembly": front or {}, "observer": observer or {}}
-    slaves = open_slaves(sys_, version)
+    for comp, values in (params or {}).items():
+        if comp not in sys_.components:
+            raise ValueError(f"params for '{comp}': not a component of {sys_.name} "
+                             f"({', '.join(sys_.components)})")
+        extra[comp] = {**extra.get(comp, {}), **values}
+    watch = _limit_signals(limits or {})
+    slaves = open_slaves(sys_, version, log)
     try:
         initialise(sys_, slaves, variant, extra)
         if scheme == "jacobi":
+            if limits:
+                raise ValueError("limits are checked in the Gauss-Seidel schedule")
             return jacobi(sys_, slaves, stop, RECORD, sample)
         if scheme != "gauss-seidel":
             raise ValueError(f"scheme '{scheme}': expected gauss-seidel or jacobi")
-        return gauss_seidel(sys_, slaves, stop, RECORD,
-                            until=lambda v: v[("driver", "trackDistance")] >= TRACK_LENGTH - 1.0)
+        steps = iter(range(1 << 62))
+        first = round(limits_from / sys_.base_step)
+
+        def until(v):
+            k = next(steps)
+            if watch and k >= first:
+                check_limits(k * sys_.base_step, {name: f(v) for name, f in watch.items()}, limits)
+            return v[("driver", "trackDistance")] >= TRACK_LENGTH - 1.0
+
+        return gauss_seidel(sys_, slaves, stop, RECORD, until=until)
     finally:
         close(slaves)
+
+
+def _limit_signals(limits: dict[str, float]) -> dict:
+    """How to read each bounded signal from the master's {(component, output): value}."""
+    where = {name: (comp, name) for comp, names in RECORD.items() for name in names}
+    watch = {}
+    for name in limits:
+        if name == "rackForceError":
+            watch[name] = lambda v: v[("plant", "rackForce")] - v[("frontAssembly", "rackForceReference")]
+        elif name in where:
+            watch[name] = lambda v, key=where[name]: v[key]
+        else:
+            raise ValueError(f"limit on '{name}': not a recorded signal (allowed rackForceError, "
+                             f"{', '.join(sorted(where))})")
+    return watch
 
 
 def errors(r, after=2.0, load: str = "motor"):

@@ -43,6 +43,9 @@ STOP = 24.0            # two periods of the 12 s reference
 H = 1e-3               # base tick: plant and controller
 OBSERVER_EVERY = 5     # 5 ms
 SLOW_EVERY = 10        # 10 ms: driver and front assembly
+# the instances of Case 1 and their models
+INSTANCES = {"plant": "EpsPlant", "frontAssembly": "FrontAssembly", "observer": "Observer",
+             "loadController": "LoadController", "driver": "Driver", "hardwareAdapter": "HardwareAdapter"}
 # DOMAIN.md §6.4: +20 % on these plant parameters while the observer keeps the nominal
 UNCERTAIN = ["columnInertia", "columnDamping", "torsionBarStiffness", "rackMass",
              "rackDamping", "assistMotorInertia", "assistMotorDamping"]
@@ -84,43 +87,74 @@ def adapter_parameters(variant: str, ideal: bool, extra: dict | None, seed: int 
     return p
 
 
+class Diverged(RuntimeError):
+    """A run left the bounds it was given (`limits` of `run`) at `time`."""
+
+    def __init__(self, time: float, message: str):
+        super().__init__(message)
+        self.time = time
+
+
+def check_limits(t: float, values: dict, limits: dict[str, float]):
+    for name, bound in limits.items():
+        v = values[name]
+        if not abs(v) <= bound:  # also NaN
+            raise Diverged(t, f"t = {t:.3f} s: {name} = {v:.4g}, outside ±{bound:g}")
+
+
 def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float = STOP,
         scheme: str = "gauss-seidel", driver: dict | None = None, adapter: str = "simulated",
         adapter_params: dict | None = None, ideal: bool = False, front: str | None = None,
-        emulator_args: list[str] | None = None, ports: tuple[int, int] = (20000, 20001)):
+        emulator_args: list[str] | None = None, ports: tuple[int, int] = (20000, 20001),
+        params: dict[str, dict] | None = None, limits: dict[str, float] | None = None,
+        limits_from: float = 0.0, log=None):
     """One run of Case 1. `adapter`: "none" (the measured signals straight from the plant),
     "simulated" (the HardwareAdapter's in-process rig between the controllers and the plant)
     or "udp" (the HardwareAdapter over UDP to rig-emulator, which holds plant and driver).
     `front`: where FrontAssembly reads the rack: "plant" (default with the plant in the
-    master) or "measured" (the adapter's; always so over UDP)."""
+    master) or "measured" (the adapter's; always so over UDP).
+    `params`: start values by instance name (plant, frontAssembly, observer, loadController,
+    driver, hardwareAdapter), applied after the variant's. `limits`: bounds on |signal| for
+    plant outputs, driverTorque, rackForceReference, loadCurrentReference and
+    rackForceError (rackForce − rackForceReference), checked every 10 ms from `limits_from`;
+    leaving one raises `Diverged` naming the time, the signal and its value. `log`: the
+    FMUs' message handler (eps.Slave)."""
     if scheme == "jacobi":
+        if params or limits:
+            raise ValueError("params and limits are provided for the Gauss-Seidel schedule")
         return run_jacobi(variant, version, stop, driver or {})
     if adapter not in ("none", "simulated", "udp"):
         raise ValueError(f"adapter {adapter!r}: allowed none, simulated, udp")
     front = front or ("measured" if adapter == "udp" else "plant")
+    params = params or {}
     if adapter == "udp":
+        if params or limits:
+            raise ValueError("params and limits are provided for the in-process adapters")
         return run_udp(variant, version, stop, driver or {}, adapter_params or {}, emulator_args or [], ports)
-    plant = Slave("EpsPlant", version, instance_name="plant")
-    fa = Slave("FrontAssembly", version, instance_name="frontAssembly")
-    obs = Slave("Observer", version, instance_name="observer")
-    ctl = Slave("LoadController", version, instance_name="loadController")
-    drv = Slave("Driver", version, instance_name="driver")
+    unknown = set(params) - (set(INSTANCES) - ({"hardwareAdapter"} if adapter == "none" else set()))
+    if unknown:
+        raise ValueError(f"params for {sorted(unknown)}: not an instance of this run")
+    plant = Slave("EpsPlant", version, instance_name="plant", log=log)
+    fa = Slave("FrontAssembly", version, instance_name="frontAssembly", log=log)
+    obs = Slave("Observer", version, instance_name="observer", log=log)
+    ctl = Slave("LoadController", version, instance_name="loadController", log=log)
+    drv = Slave("Driver", version, instance_name="driver", log=log)
     slaves = [plant, fa, obs, ctl, drv]
     hw = None
     if adapter == "simulated":
-        hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter")
+        hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter", log=log)
         slaves.append(hw)
     try:
         nominal = dict(zip(UNCERTAIN, [plant.vars[n].start for n in UNCERTAIN]))
         nominal = {k: float(v) for k, v in nominal.items()}
-        plant.init(**plant_parameters(variant, nominal))
+        plant.init(**{**plant_parameters(variant, nominal), **params.get("plant", {})})
         gain, = plant.get("loadForceGain")
-        for s in (fa, obs):
-            s.init()
-        drv.init(**(driver or {}))
-        ctl.init(loadForceGain=gain)
+        fa.init(**params.get("frontAssembly", {}))
+        obs.init(**params.get("observer", {}))
+        drv.init(**{**(driver or {}), **params.get("driver", {})})
+        ctl.init(**{"loadForceGain": gain, **params.get("loadController", {})})
         if hw:
-            hw.init(**adapter_parameters(variant, ideal, adapter_params, seed))
+            hw.init(**{**adapter_parameters(variant, ideal, adapter_params, seed), **params.get("hardwareAdapter", {})})
         rng = np.random.default_rng(seed)
         n = round(stop / H)
         rows = []
@@ -153,6 +187,10 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
                 else:
                     fa.set(rackPosition=y["rackPosition"], rackSpeed=y["rackSpeed"])
                 fr_ref, = fa.get("rackForceReference")
+                if limits and t >= limits_from:
+                    check_limits(t, {**y, "driverTorque": td, "rackForceReference": fr_ref,
+                                     "rackForceError": y["rackForce"] - fr_ref,
+                                     "loadCurrentReference": ctl.get("loadCurrentReference")[0]}, limits)
             if k % OBSERVER_EVERY == 0:
                 est = obs.get(*OBS_OUT)
             il_ref, = ctl.get("loadCurrentReference")

@@ -138,13 +138,14 @@ class System:
         return {f"{c}.{k}": v for c, p in self.parameters(set_name, start).items() for k, v in p.items()}
 
 
-def open_slaves(system: System, version: int) -> dict:
+def open_slaves(system: System, version: int, log=None) -> dict:
+    """One instance of each component's FMU; `log` as eps.Slave takes it."""
     from eps import Slave
 
     slaves = {}
     try:
         for c in system.components.values():
-            slaves[c.name] = Slave(c.model, version, instance_name=c.name)
+            slaves[c.name] = Slave(c.model, version, instance_name=c.name, log=log)
     except BaseException:
         close(slaves)
         raise
