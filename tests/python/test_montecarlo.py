@@ -1,0 +1,320 @@
+"""The Monte Carlo study on Dask (tests/scenarios/montecarlo.py): a small study end to end
+on a LocalCluster, rows rerun alone, a deliberately unstable draw, resuming on a cluster
+started separately (`dask scheduler` + `dask worker`), and the checks on its settings."""
+
+import csv
+import math
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import eps
+import montecarlo
+import parking
+
+SCRIPT = Path(montecarlo.__file__)
+PY = sys.executable
+UNSTABLE = 5          # the run whose load PI gain is set 50 times too high
+N = 8
+
+
+def cli(*args, check=True, **kw):
+    p = subprocess.run([PY, str(SCRIPT), *map(str, args)], capture_output=True, text=True, timeout=600, **kw)
+    if check and p.returncode != 0:
+        raise AssertionError(f"montecarlo {' '.join(map(str, args))} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
+    return p
+
+
+def table(path: Path) -> list[dict]:
+    """runs.csv read here with the csv module (not the script's reader)."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def numbers(row: dict) -> dict:
+    """Every column but the wall time, numbers as floats (NaN compares equal to NaN)."""
+    out = {}
+    for k, v in row.items():
+        if k == "wallTime":
+            continue
+        try:
+            x = float(v)
+            out[k] = "nan" if math.isnan(x) else x
+        except ValueError:
+            out[k] = v
+    return out
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mc") / "study"
+    p = cli("--runs", N, "--workers", 2, "--out", out, "--no-progress",
+            "--override", f"{UNSTABLE}:loadController.proportionalGain=5")
+    print(p.stdout)
+    return out, p.stdout
+
+
+def test_every_row_is_present_with_its_draw(study):
+    out, stdout = study
+    rows = table(out / "runs.csv")
+    assert [int(r["run"]) for r in rows] == list(range(N))
+    for col in ["run", "seed", *montecarlo.PLANT, "driverTorqueEstimateRms", "rackForceEstimateRms",
+                "rackForceTrackingRms", "diverged", "reason", "wallTime"]:
+        assert col in rows[0], col
+    assert len({r["seed"] for r in rows}) == N
+    # the draws: within ±20 % of the EpsPlant FMU's defaults, read from its description
+    md, _ = eps.unzipped(eps.fmu_path("EpsPlant", 2))
+    start = {v.name: float(v.start) for v in md.modelVariables if v.start is not None}
+    dev = np.array([[float(r[n]) / start[n] - 1.0 for n in montecarlo.PLANT] for r in rows])
+    assert np.all(np.abs(dev) <= 0.2)
+    assert np.all(np.ptp(dev, axis=0) > 0.1)  # and spread over the range, each parameter
+    ok = [r for r in rows if r["outcome"] == "ok"]
+    assert len(ok) == N - 1
+    for r in ok:
+        assert r["diverged"] == "False" and float(r["wallTime"]) > 0.0
+        # the estimates err more than nominally (0.285 N·m) but the loop holds
+        assert 0.2 < float(r["driverTorqueEstimateRms"]) < 10.0
+        assert float(r["rackForceTrackingRms"]) < 0.3
+    assert f"{N} runs in" in stdout
+    for name in ("histograms.png", "sensitivity.png", "outcomes.png", "nominal.csv", "study.json"):
+        assert (out / name).stat().st_size > 0, name
+
+
+def test_an_unstable_draw_is_a_diverged_row_with_its_reason(study):
+    out, stdout = study
+    row = table(out / "runs.csv")[UNSTABLE]
+    assert row["outcome"] == "diverged" and row["diverged"] == "True"
+    assert "rackForceError" in row["reason"] and "outside ±4000" in row["reason"]
+    assert 0.5 <= float(row["divergedAt"]) < parking.STOP
+    assert math.isnan(float(row["driverTorqueEstimateRms"]))
+    assert f"run {UNSTABLE} (seed {row['seed']}) diverged" in stdout
+
+
+@pytest.mark.parametrize("run", [2, UNSTABLE])
+def test_a_row_rerun_alone_from_its_seed_is_identical(study, run):
+    out, _ = study
+    p = cli("--rerun", run, "--out", out)
+    assert f"identical to row {run}" in p.stdout, p.stdout
+    # and independently of the script's own comparison
+    again, _ = montecarlo.rerun(out, run)
+    stored = table(out / "runs.csv")[run]
+    assert numbers({k: str(v) for k, v in again.items()}) == numbers(stored)
+
+
+def test_the_nominal_point_is_the_parking_run(study):
+    """With no spread and no noise, a run is Case 1 as parking.py prints it."""
+    out, _ = study
+    r, _ = parking.run("nominal", 2)
+    e = parking.errors(r)
+    nominal = table(out / "nominal.csv")[0]
+    for col, key in montecarlo.Study().metrics().items():
+        assert float(nominal[col]) == e[key], col
+    plan = montecarlo.plan(montecarlo.Study(runs=3, spread=0.0, noise="off"),
+                           montecarlo.nominal_values(montecarlo.Study()))
+    for task in plan:
+        row = montecarlo.run_row(task)
+        assert row["outcome"] == "ok"
+        assert all(row[col] == e[key] for col, key in montecarlo.Study().metrics().items())
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_resuming_on_a_separately_started_cluster(study, tmp_path):
+    """A `dask scheduler` and a `dask worker` started here, the worker in an empty folder
+    with no path to the repository: the study's code and FMUs reach it through the plugin.
+    The study is cut to 3 rows and resumed there; the table is the LocalCluster's."""
+    out, _ = study
+    resumed = tmp_path / "resumed"
+    resumed.mkdir()
+    (resumed / "study.json").write_bytes((out / "study.json").read_bytes())
+    full = (out / "runs.csv").read_text().splitlines(keepends=True)
+    (resumed / "runs.csv").write_text("".join(full[:4]))
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = str(Path(PY).parent / "dask")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    scheduler = subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                  "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                 text=True, env=env, cwd=tmp_path)
+    workdir = tmp_path / "worker"
+    workdir.mkdir()
+    worker = None
+    try:
+        worker = subprocess.Popen([dask, "worker", address, "--nworkers", "1", "--nthreads", "1",
+                                   "--no-dashboard", "--local-directory", str(workdir)],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                                  env=env, cwd=workdir)
+        from distributed import Client
+
+        with Client(address, timeout="30s") as c:
+            c.wait_for_workers(1, timeout=60)
+        p = cli("--runs", N, "--out", resumed, "--resume", "--scheduler", address, "--no-progress",
+                "--override", f"{UNSTABLE}:loadController.proportionalGain=5")
+        print(p.stdout)
+        assert f"resuming: 3 rows in {resumed / 'runs.csv'}, {N - 3} to run" in p.stdout
+        assert f"on {address} (1 workers)" in p.stdout
+        got = [numbers(r) for r in table(resumed / "runs.csv")]
+        want = [numbers(r) for r in table(out / "runs.csv")]
+        assert got == want
+        # the worker ran from its own copy of the bundle
+        assert any(workdir.rglob("EpsPlant.fmu"))
+    finally:
+        for proc in (worker, scheduler):
+            if proc is not None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+
+
+def test_uniform_draws_belong_to_their_run_and_the_hypercube_fills_its_strata():
+    a = montecarlo.draws(montecarlo.Study(runs=5, seed=3))
+    b = montecarlo.draws(montecarlo.Study(runs=20, seed=3))
+    assert np.array_equal(a, b[:5])  # a row does not depend on how many runs the study has
+    assert not np.array_equal(a, montecarlo.draws(montecarlo.Study(runs=5, seed=4)))
+    n = 50
+    h = montecarlo.draws(montecarlo.Study(runs=n, seed=3, sampling="lhs", vary={"observer.columnPole1": [-12, -6]}))
+    assert h.shape == (n, len(montecarlo.PLANT) + 1)
+    for j in range(h.shape[1]):
+        assert sorted(np.floor(h[:, j] * n).astype(int)) == list(range(n))
+
+
+def test_a_varied_parameter_is_drawn_within_its_range_and_recorded():
+    s = montecarlo.Study(runs=6, vary={"observer.columnPole1": [-12.0, -6.0]}, set={"loadController.integralGain": 3.0})
+    montecarlo.validate(s)
+    tasks = montecarlo.plan(s, montecarlo.nominal_values(s))
+    poles = [t["columns"]["observer.columnPole1"] for t in tasks]
+    assert all(-12.0 <= x <= -6.0 for x in poles) and len(set(poles)) == 6
+    assert all(t["params"]["observer"]["columnPole1"] == t["columns"]["observer.columnPole1"] for t in tasks)
+    assert all(t["params"]["loadController"]["integralGain"] == 3.0 for t in tasks)
+    assert "observer.columnPole1" in s.columns()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--vary", "observer.columnPol=-2:-1"], "observer has no numeric parameter 'columnPol'"),
+    (["--vary", "observr.columnPole1=-12:-6"], "no instance 'observr' in Case 1"),
+    (["--vary", "observer.columnPole1=-6:-12"], "LOW must be below HIGH"),
+    (["--vary", "observer.columnPole1=-12:1"], "'observer.columnPole1' = 1.0: allowed [-10000, -0.001]"),
+    (["--vary", "plant.rackMass=30:40"], "drawn within --spread already"),
+    (["--set", "loadController.proportionalGain=-1"], "allowed [0, 1000]"),
+    (["--override", "9:loadController.proportionalGain=5"], "there are runs 0 to 7"),
+    (["--override", "x:loadController.proportionalGain=5"], "expected RUN:COMPONENT.PARAMETER=VALUE"),
+    (["--spread", "1.5"], "spread 1.5: allowed [0, 1)"),
+    (["--set", "loadController.proportionalGain=fast"], "'fast' is not a number"),
+])
+def test_bad_settings_are_refused_before_any_run(tmp_path, args, message):
+    p = cli("--runs", N, "--out", tmp_path / "x", *args, check=False)
+    assert p.returncode != 0 and message in p.stderr, p.stderr
+    assert not (tmp_path / "x" / "runs.csv").exists()
+
+
+def test_a_finished_study_is_not_overwritten_and_resume_needs_the_same_settings(study, tmp_path):
+    out, _ = study
+    p = cli("--runs", N, "--out", out, check=False)
+    assert p.returncode != 0 and "pass --resume" in p.stderr
+    p = cli("--runs", N, "--out", out, "--resume", "--seed", 2, check=False)
+    assert p.returncode != 0 and "other settings (seed, override" in p.stderr, p.stderr
+    p = cli("--runs", N, "--out", tmp_path / "none", "--resume", check=False)
+    assert p.returncode != 0 and "no study to continue" in p.stderr
+
+
+def test_a_cornering_study(tmp_path):
+    """--case 2: the same rows on Case 2 (systems/cornering.toml), the path columns too;
+    its nominal point is cornering.py's nominal run."""
+    import cornering
+
+    out = tmp_path / "c2"
+    p = cli("--case", 2, "--runs", 2, "--workers", 2, "--out", out, "--no-progress")
+    print(p.stdout)
+    rows = table(out / "runs.csv")
+    assert [r["outcome"] for r in rows] == ["ok", "ok"]
+    for r in rows:
+        assert float(r["trackDistance"]) >= cornering.TRACK_LENGTH - 1.0
+        assert float(r["lateralErrorMax"]) < 1.0
+    r, _ = cornering.run("nominal", 2)
+    e = cornering.errors(r)
+    nominal = table(out / "nominal.csv")[0]
+    for col, key in montecarlo.Study(case=2).metrics().items():
+        assert float(nominal[col]) == e[key], col
+
+
+def test_the_sensitivity_index_sees_a_v_shaped_dependence():
+    """An error that grows with |x| either way (as with the torsion-bar stiffness) has no
+    correlation with x, but x explains most of its variance; an unrelated parameter
+    explains about (bins − 1) / N of it."""
+    rng = np.random.default_rng(5)
+    n = 200
+    x1, x2 = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    rows = [{"a": a, "b": b, "y": abs(a) + 0.05 * rng.standard_normal()} for a, b in zip(x1, x2)]
+    s1, s2 = montecarlo.sensitivities(rows, "y", ["a", "b"])
+    assert abs(np.corrcoef(x1, [r["y"] for r in rows])[0, 1]) < 0.2
+    assert s1 > 0.9 and s2 < 0.12
+    assert math.isnan(montecarlo.sensitivities([{"a": 1.0, "y": 1.0}] * 30, "y", ["a"])[0])
+
+
+def test_a_value_an_fmu_refuses_is_an_error_row_with_the_fmu_message():
+    """What validation lets through and an FMU refuses (here a value written straight into
+    a task) ends as a row: outcome error, the FMU's own message as the reason."""
+    s = montecarlo.Study(runs=1)
+    task = montecarlo.plan(s, montecarlo.nominal_values(s))[0]
+    task["params"]["observer"] = {"columnPole1": 5.0}
+    row = montecarlo.run_row(task)
+    assert row["outcome"] == "error" and not row["diverged"]
+    assert "'columnPole1'" in row["reason"] and "out of range" in row["reason"], row["reason"]
+    assert math.isnan(row["driverTorqueEstimateRms"])
+
+
+def test_ctrl_c_stops_the_study_cleanly_and_resume_completes_it(study, tmp_path):
+    """SIGINT to the whole process group, as Ctrl-C in a terminal, once two rows are
+    written: the study stops with a message and no worker traceback; --resume runs the
+    rest, and the table is the uninterrupted study's."""
+    import signal
+
+    out, _ = study
+    cut = tmp_path / "cut"
+    args = ["--runs", N, "--workers", 2, "--out", cut, "--no-progress",
+            "--override", f"{UNSTABLE}:loadController.proportionalGain=5"]
+    p = subprocess.Popen([PY, str(SCRIPT), *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and p.poll() is None:
+        f = cut / "runs.csv"
+        if f.exists() and len(f.read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.05)
+    os.killpg(p.pid, signal.SIGINT)
+    stdout, stderr = p.communicate(timeout=60)
+    assert p.returncode == 1, (stdout, stderr)
+    assert "interrupted:" in stderr and "--resume continues" in stderr
+    assert "Traceback" not in stderr, stderr
+    written = len(table(cut / "runs.csv"))
+    assert 2 <= written < N
+    q = cli(*args, "--resume")
+    assert f"resuming: {written} rows in {cut / 'runs.csv'}, {N - written} to run" in q.stdout
+    assert [numbers(r) for r in table(cut / "runs.csv")] == [numbers(r) for r in table(out / "runs.csv")]
+
+
+def test_the_scenario_hooks_refuse_what_they_cannot_apply():
+    import cornering
+
+    with pytest.raises(ValueError, match=r"params for \['vehicle'\]: not an instance"):
+        parking.run("nominal", 2, stop=0.01, params={"vehicle": {"mass": 1.0}})
+    with pytest.raises(ValueError, match=r"params for \['hardwareAdapter'\]"):
+        parking.run("nominal", 2, stop=0.01, adapter="none", params={"hardwareAdapter": {}})
+    with pytest.raises(ValueError, match="provided for the in-process adapters"):
+        parking.run("nominal", 2, adapter="udp", limits={"rackPosition": 0.08})
+    with pytest.raises(ValueError, match="limit on 'yaw': not a recorded signal"):
+        cornering.run("nominal", 2, stop=0.01, limits={"yaw": 1.0})
+    with pytest.raises(ValueError, match="params for 'pilot': not a component"):
+        cornering.run("nominal", 2, stop=0.01, params={"pilot": {}})

@@ -1,0 +1,54 @@
+"""Throughput of the Monte Carlo study with 1 and with 2 workers (a benchmark, not a test):
+the same study (same seed, so the same rows) on a LocalCluster of each size, alternated
+round by round because this machine is shared and absolute speeds drift. Prints runs per
+second for each and the ratio, and checks that both sizes wrote the same table.
+
+    python tests/scenarios/montecarlo_scaling.py [--runs N] [--rounds R] [--case 1|2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import montecarlo  # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=40)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--case", type=int, choices=[1, 2], default=1)
+    args = ap.parse_args(argv)
+    rates: dict[int, list[float]] = {1: [], 2: []}
+    tables: dict[int, list] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(args.rounds):
+            for w in (1, 2):
+                out = Path(tmp) / f"w{w}-{k}"
+                with contextlib.redirect_stdout(io.StringIO()):
+                    rows, rate = montecarlo.main(["--case", str(args.case), "--runs", str(args.runs),
+                                                  "--workers", str(w), "--out", str(out), "--no-progress"])
+                rates[w].append(rate)
+                tables.setdefault(w, [{c: v for c, v in r.items() if c != "wallTime"} for r in rows])
+                print(f"round {k + 1}: {w} worker{'s' if w > 1 else ''}: {rate:.3f} runs/s", flush=True)
+    ratios = [b / a for a, b in zip(rates[1], rates[2])]
+    print(f"Case {args.case}, {args.runs} runs per study, {args.rounds} rounds:")
+    print(f"  1 worker : median {statistics.median(rates[1]):.3f} runs/s ({', '.join(f'{x:.3f}' for x in rates[1])})")
+    print(f"  2 workers: median {statistics.median(rates[2]):.3f} runs/s ({', '.join(f'{x:.3f}' for x in rates[2])})")
+    print(f"  ratio 2/1 by round: {', '.join(f'{x:.2f}' for x in ratios)}; median {statistics.median(ratios):.2f}")
+    same = montecarlo.same
+    identical = all(same(a[c], b[c]) for a, b in zip(tables[1], tables[2]) for c in a)
+    print(f"  the two sizes wrote {'the same' if identical else 'DIFFERENT'} rows")
+    return rates, ratios, identical
+
+
+if __name__ == "__main__":
+    main()
