@@ -2,6 +2,7 @@
 //! layer's doStep and getters can then inline a small model's step (EpsPlant's is a
 //! 4 × 7 multiply-add) instead of paying a call, spills and a returned `Result` per step.
 
+use super::assist_controller::AssistController;
 use super::driver::Driver;
 use super::eps_plant::EpsPlant;
 use super::front_assembly::FrontAssembly;
@@ -93,4 +94,5 @@ any_model!(
     Driver,
     HardwareAdapter,
     Vehicle,
+    AssistController,
 );

@@ -12,6 +12,7 @@ use std::path::Path;
 pub use any::AnyModel;
 
 mod any;
+pub mod assist_controller;
 pub mod driver;
 pub mod eps_plant;
 pub mod front_assembly;
@@ -34,6 +35,7 @@ pub static MODEL_TYPES: &[&ModelType] = &[
     &driver::MODEL_TYPE,
     &hardware_adapter::MODEL_TYPE,
     &vehicle::MODEL_TYPE,
+    &assist_controller::MODEL_TYPE,
 ];
 
 /// Looks a model up by its FMI model identifier.
@@ -270,6 +272,18 @@ impl Var {
             VarType::Integer,
             description,
         )
+    }
+
+    /// A boolean input (a switch), discrete.
+    pub const fn bool_input(name: &'static str, start: bool, description: &'static str) -> Var {
+        Var::base(
+            name,
+            Causality::Input,
+            Variability::Discrete,
+            VarType::Boolean,
+            description,
+        )
+        .start(if start { 1.0 } else { 0.0 })
     }
 
     pub const fn input(name: &'static str, start: f64, description: &'static str) -> Var {

@@ -92,3 +92,5 @@ pub static HZ: Unit = unit("Hz", [0, 0, -1, 0, 0, 0, 0, 0], &[]);
 pub static N_PER_M: Unit = unit("N/m", [1, 0, -2, 0, 0, 0, 0, 0], &[]);
 /// Aerodynamic drag coefficient ½ρ·Cd·A: N per (m/s)².
 pub static KG_PER_M: Unit = unit("kg/m", [1, -1, 0, 0, 0, 0, 0, 0], &[]);
+/// Current slew rate.
+pub static A_PER_S: Unit = unit("A/s", [0, 0, -1, 1, 0, 0, 0, 0], &[]);
