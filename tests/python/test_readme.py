@@ -19,7 +19,8 @@ def test_fmpy_snippet_runs(monkeypatch, capsys):
 
 
 def test_signal_tables_match_the_model_descriptions():
-    for model in ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle"]:
+    for model in ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle",
+                  "AssistController"]:
         for row in signal_table(model):
             assert row in README, f"README.md lacks or has a stale row: {row}\n" \
                                   f"(regenerate with: .venv/bin/python tests/python/eps.py {model})"

@@ -10,7 +10,8 @@ from fmpy.validation import validate_fmu
 
 from eps import fmu_path
 
-MODELS = ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle"]
+MODELS = ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle",
+          "AssistController"]
 
 
 @pytest.mark.parametrize("version", [2, 3])

@@ -8,7 +8,8 @@ scripted fmpy master (FMU2Slave/FMU3Slave):
     HardwareAdapter --loadCurrent, assistCurrent--> EpsPlant
     EpsPlant --steeringWheelAngle, steeringWheelSpeed--> Driver
 
-Assist off (ia = 0), as in the paper. Rates: plant, adapter and controller 1 ms, observer
+Assist off (ia = 0), as in the paper; `--assist sensor|estimate` puts the AssistController
+in the loop (tests/scenarios/assisted_parking.py compares them). Rates: plant, adapter and controller 1 ms, observer
 5 ms, driver and front assembly 10 ms. `--adapter simulated` (default) puts the
 HardwareAdapter's in-process rig between the controllers and the plant; `--adapter udp`
 puts the plant and the driver in rig-emulator (the master runs FrontAssembly, Observer,
@@ -21,7 +22,8 @@ then it steps. The driver, the front assembly and the adapter have direct feedth
 they are read after their inputs are set.
 
     python tests/scenarios/parking.py [--variant nominal|uncertain|noise] [--fmi 2|3]
-                                      [--adapter simulated|udp|none] [--ideal] [--out DIR]
+                                      [--adapter simulated|udp|none] [--ideal]
+                                      [--assist off|sensor|estimate] [--out DIR]
 """
 
 from __future__ import annotations
@@ -107,7 +109,7 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         adapter_params: dict | None = None, ideal: bool = False, front: str | None = None,
         emulator_args: list[str] | None = None, ports: tuple[int, int] = (20000, 20001),
         params: dict[str, dict] | None = None, limits: dict[str, float] | None = None,
-        limits_from: float = 0.0, log=None):
+        limits_from: float = 0.0, log=None, assist: dict | None = None):
     """One run of Case 1. `adapter`: "none" (the measured signals straight from the plant),
     "simulated" (the HardwareAdapter's in-process rig between the controllers and the plant)
     or "udp" (the HardwareAdapter over UDP to rig-emulator, which holds plant and driver).
@@ -118,9 +120,12 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     plant outputs, driverTorque, rackForceReference, loadCurrentReference and
     rackForceError (rackForce − rackForceReference), checked every 10 ms from `limits_from`;
     leaving one raises `Diverged` naming the time, the signal and its value. `log`: the
-    FMUs' message handler (eps.Slave)."""
+    FMUs' message handler (eps.Slave). `assist`: None (assist off, as in the paper) or the
+    AssistController's parameters ({} for its defaults): it reads the adapter's torque
+    sensor, angle and speed (or the plant's, without adapter) and the Observer's T̂d, and
+    sets the adapter's assist current reference (or the plant's assist current)."""
     if scheme == "jacobi":
-        if params or limits:
+        if params or limits or assist is not None:
             raise ValueError("params and limits are provided for the Gauss-Seidel schedule")
         return run_jacobi(variant, version, stop, driver or {})
     if adapter not in ("none", "simulated", "udp"):
@@ -128,10 +133,12 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     front = front or ("measured" if adapter == "udp" else "plant")
     params = params or {}
     if adapter == "udp":
-        if params or limits:
+        if params or limits or assist is not None:
             raise ValueError("params and limits are provided for the in-process adapters")
         return run_udp(variant, version, stop, driver or {}, adapter_params or {}, emulator_args or [], ports)
     unknown = set(params) - (set(INSTANCES) - ({"hardwareAdapter"} if adapter == "none" else set()))
+    if assist is not None and "assistController" in params:
+        raise ValueError("give the AssistController's parameters as `assist`")
     if unknown:
         raise ValueError(f"params for {sorted(unknown)}: not an instance of this run")
     plant = Slave("EpsPlant", version, instance_name="plant", log=log)
@@ -140,10 +147,13 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     ctl = Slave("LoadController", version, instance_name="loadController", log=log)
     drv = Slave("Driver", version, instance_name="driver", log=log)
     slaves = [plant, fa, obs, ctl, drv]
-    hw = None
+    hw = asc = None
     if adapter == "simulated":
         hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter", log=log)
         slaves.append(hw)
+    if assist is not None:
+        asc = Slave("AssistController", version, instance_name="assistController", log=log)
+        slaves.append(asc)
     try:
         nominal = dict(zip(UNCERTAIN, [plant.vars[n].start for n in UNCERTAIN]))
         nominal = {k: float(v) for k, v in nominal.items()}
@@ -155,6 +165,8 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         ctl.init(**{"loadForceGain": gain, **params.get("loadController", {})})
         if hw:
             hw.init(**{**adapter_parameters(variant, ideal, adapter_params, seed), **params.get("hardwareAdapter", {})})
+        if asc:
+            asc.init(**assist)
         rng = np.random.default_rng(seed)
         n = round(stop / H)
         rows = []
@@ -194,13 +206,14 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
             if k % OBSERVER_EVERY == 0:
                 est = obs.get(*OBS_OUT)
             il_ref, = ctl.get("loadCurrentReference")
+            ia_ref = asc.get("assistCurrentReference")[0] if asc else 0.0
             if hw:
-                hw.set(loadCurrentReference=il_ref, assistCurrentReference=0.0)
+                hw.set(loadCurrentReference=il_ref, assistCurrentReference=ia_ref)
                 meas = hw.get(*ADAPTER_OUT)
                 il, ia = meas[0], meas[1]
             else:
-                il, ia = il_ref, 0.0
-            rows.append((t, ref, td, fr_ref, il_ref, *y.values(), *est, *meas))
+                il, ia = il_ref, ia_ref
+            rows.append((t, ref, td, fr_ref, il_ref, ia_ref, *y.values(), *est, *meas))
             if k == n:
                 break
             # inputs, then steps
@@ -212,6 +225,15 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
                 obs.step(OBSERVER_EVERY * H)
             ctl.set(rackForceReference=fr_ref, rackForceEstimated=est[5])
             ctl.step(H)
+            if asc:
+                if hw:
+                    sensed = (m["torsionBarTorqueMeasured"], m["steeringWheelAngleMeasured"],
+                              m["steeringWheelSpeedMeasured"])
+                else:
+                    sensed = (y["torsionBarTorque"], y["steeringWheelAngle"], y["steeringWheelSpeed"])
+                asc.set(torsionBarTorqueMeasured=sensed[0], steeringWheelAngleMeasured=sensed[1],
+                        steeringWheelSpeedMeasured=sensed[2], driverTorqueEstimated=est[4])
+                asc.step(H)
             if hw:
                 hw.step(H)
             plant.set(driverTorque=td, assistCurrent=ia, loadCurrent=il)
@@ -221,7 +243,7 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         for s in slaves:
             s.close()
     names = ["time", "steeringWheelAngleReference", "driverTorque", "rackForceReference",
-             "loadCurrentReference", *PLANT_OUT, *OBS_OUT, *ADAPTER_OUT]
+             "loadCurrentReference", "assistCurrentReference", *PLANT_OUT, *OBS_OUT, *ADAPTER_OUT]
     data = np.array(rows, dtype=float)
     return {name: data[:, i] for i, name in enumerate(names)}, wall
 
@@ -494,16 +516,23 @@ def main(argv=None):
                          "UDP to rig-emulator (plant and driver there); none: ideal sensors")
     ap.add_argument("--ideal", action="store_true",
                     help="simulated adapter without quantisation, delay or current-loop lag")
+    ap.add_argument("--assist", choices=["off", "sensor", "estimate"], default="off",
+                    help="the AssistController on the torque sensor or on the driver-torque "
+                         "estimate (default curve); off: assist off, as in the paper")
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "parking")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    r, wall = run(args.variant, args.fmi, args.seed, args.stop, adapter=args.adapter, ideal=args.ideal)
+    assist = {"off": None, "sensor": {}, "estimate": {"torqueSource": 2}}[args.assist]
+    r, wall = run(args.variant, args.fmi, args.seed, args.stop, adapter=args.adapter, ideal=args.ideal,
+                  assist=assist)
     r = {k: v for k, v in r.items() if isinstance(v, np.ndarray)}
     write_csv(r, args.out / f"parking_{args.variant}.csv")
     plot(r, args.out, args.variant)
     e = errors(r)
     sensors = {"none": "ideal sensors", "simulated": "simulated rig" + (" (ideal)" if args.ideal else ""),
                "udp": "rig-emulator over UDP"}[args.adapter]
+    if args.assist != "off":
+        sensors += f", assisted on the {'torque sensor' if args.assist == 'sensor' else 'driver-torque estimate'}"
     print(f"Parking at standstill, {args.variant}, FMI {args.fmi}, {sensors}: {args.stop:g} s simulated "
           f"in {wall:.2f} s (wall/simulated = {wall / args.stop:.3f})")
     print(f"{'quantity (after 0.5 s)':32s} {'value':>12s}")
