@@ -5,9 +5,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ptr::{null, null_mut};
 
+use eps_testbed::fmi::fmi2_types::{fmi2CallbackFunctions, fmi2Type_fmi2CoSimulation};
 use eps_testbed::fmi::{Version, description::token, fmi2::*, fmi3::*};
 use eps_testbed::models::model_type;
-use fmi_sys::fmi2::{fmi2CallbackFunctions, fmi2Type_fmi2CoSimulation};
 use fmi_sys::fmi3::{fmi3InstanceEnvironment, fmi3Status, fmi3String};
 
 struct Counting;

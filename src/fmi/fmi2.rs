@@ -5,7 +5,7 @@
 
 use std::ffi::c_char;
 
-use fmi_sys::fmi2::*;
+use super::fmi2_types::*;
 
 use super::ffi::{self, get_num, null_arg, set_num};
 use super::instance::{Access, Instance};
@@ -638,50 +638,140 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     unsafe { status_query(c, "fmi2GetStringStatus", s, value, |_, _| None) }
 }
 
-// The signatures above must match the standard's headers exactly.
-const _: () = {
-    let _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
-    let _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
-    let _: fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
-    let _: fmi2InstantiateTYPE = Some(fmi2Instantiate);
-    let _: fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
-    let _: fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
-    let _: fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
-    let _: fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
-    let _: fmi2TerminateTYPE = Some(fmi2Terminate);
-    let _: fmi2ResetTYPE = Some(fmi2Reset);
-    let _: fmi2GetRealTYPE = Some(fmi2GetReal);
-    let _: fmi2GetIntegerTYPE = Some(fmi2GetInteger);
-    let _: fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
-    let _: fmi2GetStringTYPE = Some(fmi2GetString);
-    let _: fmi2SetRealTYPE = Some(fmi2SetReal);
-    let _: fmi2SetIntegerTYPE = Some(fmi2SetInteger);
-    let _: fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
-    let _: fmi2SetStringTYPE = Some(fmi2SetString);
-    let _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
-    let _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
-    let _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
-    let _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
-    let _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
-    let _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
-    let _: fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
-    let _: fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
-    let _: fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
-    let _: fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
-    let _: fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
-    let _: fmi2SetTimeTYPE = Some(fmi2SetTime);
-    let _: fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
-    let _: fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
-    let _: fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
-    let _: fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
-    let _: fmi2GetNominalsOfContinuousStatesTYPE = Some(fmi2GetNominalsOfContinuousStates);
-    let _: fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
-    let _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
-    let _: fmi2DoStepTYPE = Some(fmi2DoStep);
-    let _: fmi2CancelStepTYPE = Some(fmi2CancelStep);
-    let _: fmi2GetStatusTYPE = Some(fmi2GetStatus);
-    let _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
-    let _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
-    let _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
-    let _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
-};
+// The signatures above must match the standard's headers exactly: checked against
+// fmi-sys's bindings of them, which the tests build with its fmi2 feature.
+#[cfg(test)]
+mod signatures {
+    use super::*;
+    use fmi_sys::fmi2 as h;
+    use std::mem::{align_of, offset_of, size_of};
+
+    const _: () = {
+        let _: h::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+        let _: h::fmi2GetVersionTYPE = Some(fmi2GetVersion);
+        let _: h::fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
+        let _: h::fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
+        let _: h::fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
+        let _: h::fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
+        let _: h::fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
+        let _: h::fmi2TerminateTYPE = Some(fmi2Terminate);
+        let _: h::fmi2ResetTYPE = Some(fmi2Reset);
+        let _: h::fmi2GetRealTYPE = Some(fmi2GetReal);
+        let _: h::fmi2GetIntegerTYPE = Some(fmi2GetInteger);
+        let _: h::fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
+        let _: h::fmi2GetStringTYPE = Some(fmi2GetString);
+        let _: h::fmi2SetRealTYPE = Some(fmi2SetReal);
+        let _: h::fmi2SetIntegerTYPE = Some(fmi2SetInteger);
+        let _: h::fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
+        let _: h::fmi2SetStringTYPE = Some(fmi2SetString);
+        let _: h::fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
+        let _: h::fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
+        let _: h::fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
+        let _: h::fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
+        let _: h::fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
+        let _: h::fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
+        let _: h::fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+        let _: h::fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+        let _: h::fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+        let _: h::fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
+        let _: h::fmi2SetTimeTYPE = Some(fmi2SetTime);
+        let _: h::fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+        let _: h::fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+        let _: h::fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+        let _: h::fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+        let _: h::fmi2GetNominalsOfContinuousStatesTYPE = Some(fmi2GetNominalsOfContinuousStates);
+        let _: h::fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
+        let _: h::fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
+        let _: h::fmi2DoStepTYPE = Some(fmi2DoStep);
+        let _: h::fmi2CancelStepTYPE = Some(fmi2CancelStep);
+        let _: h::fmi2GetStatusTYPE = Some(fmi2GetStatus);
+        let _: h::fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
+        let _: h::fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
+        let _: h::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
+        let _: h::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+    };
+
+    #[test]
+    fn instantiate_and_the_types_match_the_headers() {
+        // the same signature, but for the nominal type of the callback struct
+        let _: unsafe extern "C" fn(
+            h::fmi2String,
+            h::fmi2Type,
+            h::fmi2String,
+            h::fmi2String,
+            *const fmi2CallbackFunctions,
+            h::fmi2Boolean,
+            h::fmi2Boolean,
+        ) -> h::fmi2Component = fmi2Instantiate;
+        let _: unsafe extern "C" fn(h::fmi2Component, *mut fmi2EventInfo) -> h::fmi2Status =
+            fmi2NewDiscreteStates;
+        assert_eq!(
+            size_of::<fmi2CallbackFunctions>(),
+            size_of::<h::fmi2CallbackFunctions>()
+        );
+        assert_eq!(
+            align_of::<fmi2CallbackFunctions>(),
+            align_of::<h::fmi2CallbackFunctions>()
+        );
+        assert_eq!(
+            offset_of!(fmi2CallbackFunctions, logger),
+            offset_of!(h::fmi2CallbackFunctions, logger)
+        );
+        assert_eq!(
+            offset_of!(fmi2CallbackFunctions, allocateMemory),
+            offset_of!(h::fmi2CallbackFunctions, allocateMemory)
+        );
+        assert_eq!(
+            offset_of!(fmi2CallbackFunctions, freeMemory),
+            offset_of!(h::fmi2CallbackFunctions, freeMemory)
+        );
+        assert_eq!(
+            offset_of!(fmi2CallbackFunctions, stepFinished),
+            offset_of!(h::fmi2CallbackFunctions, stepFinished)
+        );
+        assert_eq!(
+            offset_of!(fmi2CallbackFunctions, componentEnvironment),
+            offset_of!(h::fmi2CallbackFunctions, componentEnvironment)
+        );
+        // the logger's type is the headers' own (a compile-time check)
+        let ours: fmi2CallbackLogger = None;
+        let _: h::fmi2CallbackLogger = ours;
+        assert_eq!(size_of::<fmi2EventInfo>(), size_of::<h::fmi2EventInfo>());
+        assert_eq!(
+            offset_of!(fmi2EventInfo, nextEventTime),
+            offset_of!(h::fmi2EventInfo, nextEventTime)
+        );
+        assert_eq!(
+            offset_of!(fmi2EventInfo, nextEventTimeDefined),
+            offset_of!(h::fmi2EventInfo, nextEventTimeDefined)
+        );
+        for (ours, theirs) in [
+            (fmi2Status_fmi2OK, h::fmi2Status_fmi2OK),
+            (fmi2Status_fmi2Warning, h::fmi2Status_fmi2Warning),
+            (fmi2Status_fmi2Discard, h::fmi2Status_fmi2Discard),
+            (fmi2Status_fmi2Error, h::fmi2Status_fmi2Error),
+            (fmi2Status_fmi2Fatal, h::fmi2Status_fmi2Fatal),
+            (fmi2Status_fmi2Pending, h::fmi2Status_fmi2Pending),
+            (fmi2Type_fmi2ModelExchange, h::fmi2Type_fmi2ModelExchange),
+            (fmi2Type_fmi2CoSimulation, h::fmi2Type_fmi2CoSimulation),
+            (
+                fmi2StatusKind_fmi2DoStepStatus,
+                h::fmi2StatusKind_fmi2DoStepStatus,
+            ),
+            (
+                fmi2StatusKind_fmi2PendingStatus,
+                h::fmi2StatusKind_fmi2PendingStatus,
+            ),
+            (
+                fmi2StatusKind_fmi2LastSuccessfulTime,
+                h::fmi2StatusKind_fmi2LastSuccessfulTime,
+            ),
+            (
+                fmi2StatusKind_fmi2Terminated,
+                h::fmi2StatusKind_fmi2Terminated,
+            ),
+        ] {
+            assert_eq!(ours, theirs);
+        }
+    }
+}

@@ -12,6 +12,7 @@ use std::path::PathBuf;
 pub mod description;
 mod ffi;
 pub mod fmi2;
+pub mod fmi2_types;
 pub mod fmi3;
 pub mod instance;
 pub mod logger;
