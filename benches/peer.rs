@@ -5,7 +5,8 @@
 //!
 //! `cargo bench --bench peer` (after `cargo run --release --bin package`; needs `.venv`
 //! with fmpy for the FMI 2 headers, gcc and unzip). Environment: `PEER_ROUNDS` (default
-//! 5), `PEER_STEPS` (default 200000).
+//! 5), `PEER_STEPS` (default 200000), `PEER_COMPARE` (another build of `EpsPlant.fmu`, run in
+//! the same rounds: e.g. the host-toolchain build against the portable one).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -69,14 +70,15 @@ fn run() -> Result<(), String> {
         .and_then(|v| v.parse().ok())
         .unwrap_or(5);
     let steps = std::env::var("PEER_STEPS").unwrap_or_else(|_| "200000".into());
+    // PEER_COMPARE=path/to/EpsPlant.fmu: another build of ours, in the same rounds
+    let other = std::env::var("PEER_COMPARE").ok();
+    let mut fmus = vec![peer.clone(), ours.to_string_lossy().into_owned()];
+    fmus.extend(other.clone());
     let keys = ["ns_step_chunkmed", "ns_dostep_chunkmed"];
-    let mut best = [[f64::INFINITY; 2]; 2];
-    let mut sums = [String::new(), String::new()];
+    let mut best = vec![[f64::INFINITY; 2]; fmus.len()];
+    let mut sums = vec![String::new(); fmus.len()];
     for _ in 0..rounds {
-        for (i, fmu) in [peer.as_str(), ours.to_str().unwrap_or_default()]
-            .iter()
-            .enumerate()
-        {
+        for (i, fmu) in fmus.iter().enumerate() {
             let r = result(&sh(Command::new(&bench).args(["-r", "3", fmu, &steps]))?)?;
             for (j, k) in keys.iter().enumerate() {
                 best[i][j] = best[i][j].min(figure(&r, k));
@@ -91,22 +93,38 @@ fn run() -> Result<(), String> {
     println!(
         "fmubench, {rounds} interleaved rounds of 3 x {steps} steps, minimum chunk medians [ns]:"
     );
-    println!("| | C peer | EpsPlant.fmu (ours) | ratio |");
-    println!("|---|---|---|---|");
+    let other_head = other
+        .as_ref()
+        .map(|p| format!(" {p} | ratio |"))
+        .unwrap_or_default();
+    println!("| | C peer | EpsPlant.fmu (ours) | ratio |{other_head}");
+    println!(
+        "|---|---|---|---|{}",
+        if other.is_some() { "---|---|" } else { "" }
+    );
     for (j, label) in ["set 3 + doStep + get 6", "doStep alone"]
         .iter()
         .enumerate()
     {
+        let more = if other.is_some() {
+            format!(" {:.1} | {:.2} |", best[2][j], best[2][j] / best[0][j])
+        } else {
+            String::new()
+        };
         println!(
-            "| {label} | {:.1} | {:.1} | {:.2} |",
+            "| {label} | {:.1} | {:.1} | {:.2} |{more}",
             best[0][j],
             best[1][j],
             best[1][j] / best[0][j]
         );
     }
     println!(
-        "checksums: C peer {} (rounded parameters), ours {}",
-        sums[0], sums[1]
+        "checksums: C peer {} (rounded parameters), ours {}{}",
+        sums[0],
+        sums[1],
+        sums.get(2)
+            .map(|s| format!(", other build {s}"))
+            .unwrap_or_default()
     );
     Ok(())
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what a fresh machine lacks for building and testing:
 # - libclang (bindgen in fmi-sys generates the FMI bindings at build time),
-# - a Python venv (.venv) with the pinned packages of requirements.txt.
+# - a Python venv (.venv) with the pinned packages of requirements.txt and the build tools
+#   of requirements-build.txt (cargo-zigbuild and zig: FMU binaries for glibc 2.17).
 # Safe to run repeatedly: it only installs what is missing or changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,10 +17,10 @@ fi
 
 command -v cargo >/dev/null || { echo "setup: cargo not found (install Rust with rustup)" >&2; exit 1; }
 
-want=$(sha256sum requirements.txt | cut -d' ' -f1)
+want=$(cat requirements.txt requirements-build.txt | sha256sum | cut -d' ' -f1)
 if [ ! -x .venv/bin/python ] || [ "$(cat .venv/.requirements.sha 2>/dev/null)" != "$want" ]; then
-  echo "setup: creating .venv with requirements.txt"
+  echo "setup: creating .venv with requirements.txt and requirements-build.txt"
   python3 -m venv .venv
-  .venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt
+  .venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt -r requirements-build.txt
   echo "$want" > .venv/.requirements.sha
 fi

@@ -2,7 +2,12 @@
 //! for every model, plus the generated model descriptions under `modelDescription/`, and
 //! the rigs of `systems/*.toml` as SSP packages and OSP system structures beside them.
 //!
-//! Usage: `cargo run --release --bin package [-- --out DIR] [--debug]`
+//! The library is linked against glibc 2.17 symbol versions with cargo-zigbuild (installed
+//! into `.venv` by `scripts/setup.sh`), so that the FMUs load on the Linux systems still in
+//! use (RHEL 7 and later); without cargo-zigbuild, or with `--host-toolchain`, it is built
+//! by the host toolchain and needs the host's glibc, and says so.
+//!
+//! Usage: `cargo run --release --bin package [-- --out DIR] [--debug] [--host-toolchain]`
 
 use std::fs;
 use std::io::Write;
@@ -15,6 +20,7 @@ use eps_testbed::models::MODEL_TYPES;
 use system::System;
 use zip::write::SimpleFileOptions;
 
+mod elf;
 mod system;
 
 fn main() -> ExitCode {
@@ -31,37 +37,38 @@ fn run() -> Result<(), String> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let mut out = root.join("fmus");
     let mut release = true;
+    // EPS_TOOLCHAIN=host (or --host-toolchain): the host's linker and glibc, not zig's 2.17
+    let mut host_toolchain = std::env::var("EPS_TOOLCHAIN").is_ok_and(|v| v == "host");
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--out" => out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
             "--debug" => release = false,
+            "--host-toolchain" => host_toolchain = true,
             "-h" | "--help" => {
-                println!("usage: package [--out DIR] [--debug]");
+                println!("usage: package [--out DIR] [--debug] [--host-toolchain]");
                 return Ok(());
             }
             other => return Err(format!("unknown argument '{other}'")),
         }
     }
 
-    // Build the cdylib with the same toolchain that runs us.
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(&root).args(["build", "--lib"]);
-    if release {
-        cmd.arg("--release");
-    }
-    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err("cargo build failed".into());
-    }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join("target"));
-    let lib = target
-        .join(if release { "release" } else { "debug" })
-        .join("libeps_testbed.so");
-    let binary = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
+    let built = build_library(&root, release, host_toolchain)?;
+    let binary =
+        fs::read(&built.path).map_err(|e| format!("cannot read {}: {e}", built.path.display()))?;
+    let glibc = elf::newest_glibc(&binary)?;
+    let needs = match glibc {
+        Some((a, b)) => format!("glibc {a}.{b} or later"),
+        None => "no versioned glibc symbol".to_string(),
+    };
+    println!("package: {}; the binaries need {needs}", built.how);
+    let portability = format!(
+        "<h2>Binary</h2>\n<p><code>binaries/linux64</code> (FMI 2) and <code>binaries/x86_64-linux</code> \
+         (FMI 3) hold one shared library, built {}. It needs {needs} (the newest symbol \
+         version it references), and links only libc, libm, libpthread, libdl and the dynamic \
+         loader. It exports the FMI 2 and FMI 3 functions and nothing else.</p>",
+        html_escape(&built.how)
+    );
 
     for m in MODEL_TYPES {
         for (version, dir, platform) in [
@@ -77,7 +84,10 @@ fn run() -> Result<(), String> {
             fs::create_dir_all(&fmu_dir).map_err(|e| e.to_string())?;
             let path = fmu_dir.join(format!("{}.fmu", m.name));
             let so = format!("binaries/{platform}/{}.so", m.name);
-            let doc = documentation_html(m);
+            let doc = documentation_html(m).replace(
+                "<h2>Variables</h2>",
+                &format!("{portability}\n<h2>Variables</h2>"),
+            );
             let resources: Vec<(String, &[u8])> = m
                 .resources
                 .iter()
@@ -172,4 +182,101 @@ fn write_fmu(path: &Path, files: &[(&str, &[u8])]) -> Result<(), String> {
     }
     zip.finish().map_err(|e| e.to_string())?;
     Ok(())
+}
+
+/// The built library and how it was built (for the messages and the documentation).
+struct Built {
+    path: PathBuf,
+    how: String,
+}
+
+/// The glibc the portable build targets.
+const PORTABLE_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+fn build_library(root: &Path, release: bool, host_toolchain: bool) -> Result<Built, String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let target = std::env::var("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root.join("target"));
+    let profile = if release { "release" } else { "debug" };
+    let venv_bin = root.join(".venv").join("bin");
+    let zigbuild = venv_bin.join("cargo-zigbuild");
+    let mut cmd = Command::new(&cargo);
+    cmd.current_dir(root);
+    let (path, how) = if host_toolchain || !zigbuild.exists() {
+        let why = if host_toolchain {
+            "as asked (--host-toolchain or EPS_TOOLCHAIN=host)".to_string()
+        } else {
+            format!(
+                "because {} is missing (scripts/setup.sh installs it)",
+                zigbuild.display()
+            )
+        };
+        eprintln!(
+            "package: building with the host toolchain {why}: the binaries need this machine's glibc"
+        );
+        cmd.args(["build", "--lib"]);
+        (
+            target.join(profile).join("libeps_testbed.so"),
+            format!("with the host toolchain {why}"),
+        )
+    } else {
+        // zig's sysroot has no libc headers for bindgen, which fmi-sys runs on the FMI
+        // headers; the host's do as well for those typedefs
+        let path_var = std::env::var("PATH").unwrap_or_default();
+        cmd.env("PATH", format!("{}:{path_var}", venv_bin.display()))
+            .env(
+                "BINDGEN_EXTRA_CLANG_ARGS_x86_64-unknown-linux-gnu",
+                host_c_includes()?,
+            )
+            .args(["zigbuild", "--lib", "--target", PORTABLE_TARGET]);
+        (
+            target
+                .join("x86_64-unknown-linux-gnu")
+                .join(profile)
+                .join("libeps_testbed.so"),
+            format!("with cargo-zigbuild for {PORTABLE_TARGET}"),
+        )
+    };
+    if release {
+        cmd.arg("--release");
+    }
+    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!("building the library {how} failed"));
+    }
+    Ok(Built { path, how })
+}
+
+/// `-I` options for libclang's builtin headers and the host's C headers.
+fn host_c_includes() -> Result<String, String> {
+    let mut builtin = None;
+    for llvm in fs::read_dir("/usr/lib")
+        .map_err(|e| format!("/usr/lib: {e}"))?
+        .flatten()
+    {
+        let clang = llvm.path().join("lib").join("clang");
+        if !llvm.file_name().to_string_lossy().starts_with("llvm-") {
+            continue;
+        }
+        for version in fs::read_dir(&clang).into_iter().flatten().flatten() {
+            let include = version.path().join("include");
+            if include.join("stddef.h").exists() {
+                builtin = Some(include);
+            }
+        }
+    }
+    let builtin = builtin.ok_or(
+        "no /usr/lib/llvm-*/lib/clang/*/include/stddef.h: install libclang-dev (scripts/setup.sh)",
+    )?;
+    Ok(format!(
+        "-I{} -I/usr/include/x86_64-linux-gnu -I/usr/include",
+        builtin.display()
+    ))
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
