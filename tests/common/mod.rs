@@ -55,9 +55,16 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
             fmu.display()
         )
     });
-    // The FMU must hold the library as built now, not an older one.
+    // The FMU must hold the library as the packaging built it last, not an older one: the
+    // portable build when there is one (a host build that the tests or benchmarks make on
+    // the way is not what the packaging packs).
     let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-    let lib = root.join("target/release/libeps_testbed.so");
+    let portable = root.join("target/x86_64-unknown-linux-gnu/release/libeps_testbed.so");
+    let lib = if portable.exists() {
+        portable
+    } else {
+        root.join("target/release/libeps_testbed.so")
+    };
     if let (Some(l), Some(f)) = (modified(&lib), modified(&fmu)) {
         assert!(
             l <= f,
