@@ -37,7 +37,9 @@ def test_a_slave_hands_the_fmu_messages_to_its_handler(version):
     finally:
         s.close()
     assert got[0][0] == 3
-    assert "'proportionalGain'" in got[0][1] and "allowed [0, 1000]" in got[0][1]
+    # a unitless parameter: no stray spaces where the unit would be
+    setter = "fmi2SetReal" if version == 2 else "fmi3SetFloat64"
+    assert got[0][1] == f"{setter}: -1 is out of range for 'proportionalGain': allowed [0, 1000]", got[0][1]
 
 
 def test_a_handler_does_not_outlive_its_slave_nor_take_the_other_instances_messages(capsys):

@@ -245,8 +245,10 @@ impl Instance {
         let (lo, hi) = var.bounds();
         if value < lo || value > hi {
             let unit = var.unit.map(|u| u.name).unwrap_or("");
+            // a space before the unit only when there is one
+            let sp = if unit.is_empty() { "" } else { " " };
             return Err(self.error(format_args!(
-                "{func}: {value} {unit} is out of range for '{}': allowed [{lo}, {hi}] {unit}",
+                "{func}: {value}{sp}{unit} is out of range for '{}': allowed [{lo}, {hi}]{sp}{unit}",
                 var.name
             )));
         }
