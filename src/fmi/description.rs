@@ -794,7 +794,8 @@ pub fn model_description(m: &ModelType, version: Version) -> String {
     }
 }
 
-fn html_escape(s: &str) -> String {
+/// Text for HTML: `&`, `<` and `>` escaped.
+pub fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

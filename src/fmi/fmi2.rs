@@ -705,46 +705,22 @@ mod signatures {
         ) -> h::fmi2Component = fmi2Instantiate;
         let _: unsafe extern "C" fn(h::fmi2Component, *mut fmi2EventInfo) -> h::fmi2Status =
             fmi2NewDiscreteStates;
-        assert_eq!(
-            size_of::<fmi2CallbackFunctions>(),
-            size_of::<h::fmi2CallbackFunctions>()
-        );
-        assert_eq!(
-            align_of::<fmi2CallbackFunctions>(),
-            align_of::<h::fmi2CallbackFunctions>()
-        );
-        assert_eq!(
-            offset_of!(fmi2CallbackFunctions, logger),
-            offset_of!(h::fmi2CallbackFunctions, logger)
-        );
-        assert_eq!(
-            offset_of!(fmi2CallbackFunctions, allocateMemory),
-            offset_of!(h::fmi2CallbackFunctions, allocateMemory)
-        );
-        assert_eq!(
-            offset_of!(fmi2CallbackFunctions, freeMemory),
-            offset_of!(h::fmi2CallbackFunctions, freeMemory)
-        );
-        assert_eq!(
-            offset_of!(fmi2CallbackFunctions, stepFinished),
-            offset_of!(h::fmi2CallbackFunctions, stepFinished)
-        );
-        assert_eq!(
-            offset_of!(fmi2CallbackFunctions, componentEnvironment),
-            offset_of!(h::fmi2CallbackFunctions, componentEnvironment)
-        );
+        // the same size, alignment and field offsets as the headers' structs
+        macro_rules! same_layout {
+            ($t:ident: $($f:ident),+) => {
+                assert_eq!(size_of::<$t>(), size_of::<h::$t>(), stringify!($t));
+                assert_eq!(align_of::<$t>(), align_of::<h::$t>(), stringify!($t));
+                $(assert_eq!(offset_of!($t, $f), offset_of!(h::$t, $f), stringify!($f));)+
+            };
+        }
+        same_layout!(fmi2CallbackFunctions: logger, allocateMemory, freeMemory, stepFinished,
+            componentEnvironment);
+        same_layout!(fmi2EventInfo: newDiscreteStatesNeeded, terminateSimulation,
+            nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged,
+            nextEventTimeDefined, nextEventTime);
         // the logger's type is the headers' own (a compile-time check)
         let ours: fmi2CallbackLogger = None;
         let _: h::fmi2CallbackLogger = ours;
-        assert_eq!(size_of::<fmi2EventInfo>(), size_of::<h::fmi2EventInfo>());
-        assert_eq!(
-            offset_of!(fmi2EventInfo, nextEventTime),
-            offset_of!(h::fmi2EventInfo, nextEventTime)
-        );
-        assert_eq!(
-            offset_of!(fmi2EventInfo, nextEventTimeDefined),
-            offset_of!(h::fmi2EventInfo, nextEventTimeDefined)
-        );
         for (ours, theirs) in [
             (fmi2Status_fmi2OK, h::fmi2Status_fmi2OK),
             (fmi2Status_fmi2Warning, h::fmi2Status_fmi2Warning),

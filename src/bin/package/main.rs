@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 use eps_testbed::fmi::Version;
-use eps_testbed::fmi::description::{documentation_html, model_description};
+use eps_testbed::fmi::description::{documentation_html, html_escape, model_description};
 use eps_testbed::models::MODEL_TYPES;
 use system::System;
 use zip::write::SimpleFileOptions;
@@ -273,10 +273,4 @@ fn host_c_includes() -> Result<String, String> {
         "-I{} -I/usr/include/x86_64-linux-gnu -I/usr/include",
         builtin.display()
     ))
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }

@@ -283,11 +283,13 @@ impl Model for AssistController {
     }
 
     fn save_state(&self, out: &mut Vec<f64>) {
-        let lead = self.lead.unwrap_or(Lead::new(1.0, 2.0, 1.0));
+        let (u, y, started) = self
+            .lead
+            .map_or((0.0, 0.0, false), |l| (l.u, l.y, l.started));
         out.extend_from_slice(&[
-            lead.u,
-            lead.y,
-            f64::from(u8::from(lead.started)),
+            u,
+            y,
+            f64::from(u8::from(started)),
             self.fade,
             self.input,
             self.output,
