@@ -5,6 +5,7 @@ equations (paper eqs 20 and 24, corrected as in DOMAIN.md §1.1) with scipy."""
 from __future__ import annotations
 
 import atexit
+import itertools
 import math
 import os
 import shutil
@@ -50,7 +51,7 @@ def unzipped(path: Path):
 # the componentEnvironment the FMU hands back, and prints as fmpy does for any other
 # instance (fmpy's default callbacks end here too once the proxy points to it).
 _FMI2_HANDLERS: dict[int, object] = {}
-_FMI2_NEXT = [1]
+_FMI2_KEYS = itertools.count(1)
 
 
 def _fmi2_dispatch(env, name, status, category, text):
@@ -78,8 +79,7 @@ def _fmi2_callbacks(log):
 
     if _FMI2_DISPATCHER is None:
         _FMI2_DISPATCHER = fmi2CallbackLoggerTYPE(_fmi2_dispatch)
-    key = _FMI2_NEXT[0]
-    _FMI2_NEXT[0] += 1
+    key = next(_FMI2_KEYS)
     _FMI2_HANDLERS[key] = log
     cb = fmi2CallbackFunctions()
     cb.logger = _FMI2_DISPATCHER
@@ -88,6 +88,23 @@ def _fmi2_callbacks(log):
     cb.componentEnvironment = key
     addLoggerProxy(byref(cb))
     return cb, key
+
+
+def start_values(model: str, version: int = 2) -> dict:
+    """The declared start values of a model's variables, from its FMU's description:
+    numbers as floats (booleans as 0/1), strings as they are."""
+    md, _ = unzipped(fmu_path(model, version))
+    out = {}
+    for v in md.modelVariables:
+        if v.start is None:
+            continue
+        if v.type == "String":
+            out[v.name] = v.start
+        elif v.type == "Boolean":
+            out[v.name] = float(str(v.start).lower() in ("true", "1"))
+        else:
+            out[v.name] = float(v.start)
+    return out
 
 
 class Slave:

@@ -3,6 +3,7 @@ glibc symbol version newer than 2.17, links only the C runtime's libraries, and 
 the FMI 2 and FMI 3 functions and nothing else (read with objdump, against the function
 list of the standard's headers that fmpy ships)."""
 
+import functools
 import re
 import subprocess
 import zipfile
@@ -18,7 +19,8 @@ ALLOWED_NEEDED = {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "libdl.so.2", "libp
 BINARY_DIR = {2: "binaries/linux64", 3: "binaries/x86_64-linux"}
 
 
-def fmi_functions() -> set[str]:
+@functools.cache
+def fmi_functions() -> frozenset[str]:
     """Every function of both interfaces, from the `...TYPE` typedefs of the standard's
     fmi2FunctionTypes.h and fmi3FunctionTypes.h (as fmpy ships them)."""
     import fmpy
@@ -27,7 +29,7 @@ def fmi_functions() -> set[str]:
     names = set()
     for h in ("fmi2FunctionTypes.h", "fmi3FunctionTypes.h"):
         names |= set(re.findall(r"\b(fmi[23][A-Za-z0-9]+)TYPE\b", (headers / h).read_text()))
-    return names
+    return frozenset(names)
 
 
 def objdump(*args: str) -> str:

@@ -69,8 +69,7 @@ def test_every_row_is_present_with_its_draw(study):
         assert col in rows[0], col
     assert len({r["seed"] for r in rows}) == N
     # the draws: within ±20 % of the EpsPlant FMU's defaults, read from its description
-    md, _ = eps.unzipped(eps.fmu_path("EpsPlant", 2))
-    start = {v.name: float(v.start) for v in md.modelVariables if v.start is not None}
+    start = eps.start_values("EpsPlant")
     dev = np.array([[float(r[n]) / start[n] - 1.0 for n in montecarlo.PLANT] for r in rows])
     assert np.all(np.abs(dev) <= 0.2)
     assert np.all(np.ptp(dev, axis=0) > 0.1)  # and spread over the range, each parameter

@@ -115,21 +115,6 @@ def hands_free(filter: bool, version: int = 2, stop: float = 2.0, twist: float =
     return {"time": d[:, 0], "torsionBarTorque": d[:, 1], "steeringWheelSpeed": d[:, 2], "assistCurrent": d[:, 3]}
 
 
-def plant_defaults() -> dict:
-    import eps
-
-    md, _ = eps.unzipped(eps.fmu_path("EpsPlant", 2))
-    start = {v.name: float(v.start) for v in md.modelVariables if v.start is not None}
-    return {k: start[k] for k in eps.PARAMETERS}
-
-
-def controller_defaults() -> dict:
-    import eps
-
-    md, _ = eps.unzipped(eps.fmu_path("AssistController", 2))
-    return {v.name: v.start for v in md.modelVariables if v.start is not None}
-
-
 def linear_loop(gain: float, filter: bool, damping: float | None = None, h: float = H) -> list[complex]:
     """Closed-loop eigenvalues per sample of the hands-free loop linearised at a local boost
     slope `gain` (assist torque per input torque), without the rigid-body eigenvalue 1
@@ -140,8 +125,9 @@ def linear_loop(gain: float, filter: bool, damping: float | None = None, h: floa
     import eps
     from scipy.linalg import expm
 
-    p = plant_defaults()
-    c = controller_defaults()
+    plant = eps.start_values("EpsPlant")
+    p = {k: plant[k] for k in eps.PARAMETERS}
+    c = eps.start_values("AssistController")
     m = eps.matrices(p)
     a, b = m["As"], m["Bs"][:, 1]
     big = np.zeros((5, 5))
@@ -152,12 +138,12 @@ def linear_loop(gain: float, filter: bool, damping: float | None = None, h: floa
     per_amp = p["assistGearRatio"] * p["assistMotorTorqueConstant"]
     sensor = np.array([0.0, kc, 0.0, -kc / rp])   # Tcc = Kc(θc − ur/rp), eq (16)
     speed = np.array([1.0, 0.0, 0.0, 0.0])
-    kd = float(c["dampingGain"]) if damping is None else damping
-    hw = controller_adapter_bandwidth()
-    alpha = 1.0 - math.exp(-2.0 * math.pi * hw * h)
+    kd = c["dampingGain"] if damping is None else damping
+    fc = eps.start_values("HardwareAdapter")["currentLoopBandwidth"]
+    alpha = 1.0 - math.exp(-2.0 * math.pi * fc * h)
     if filter:
         s = 2.0 / h
-        wz, wp = 2 * math.pi * float(c["leadZeroFrequency"]), 2 * math.pi * float(c["leadPoleFrequency"])
+        wz, wp = 2 * math.pi * c["leadZeroFrequency"], 2 * math.pi * c["leadPoleFrequency"]
         d = 1.0 + s / wp
         b0, b1, a1 = (1.0 + s / wz) / d, (1.0 - s / wz) / d, (1.0 - s / wp) / d
     else:
@@ -175,13 +161,6 @@ def linear_loop(gain: float, filter: bool, damping: float | None = None, h: floa
     ev = np.linalg.eigvals(S)
     k = int(np.argmin(np.abs(ev - 1.0)))
     return [z for i, z in enumerate(ev) if i != k]
-
-
-def controller_adapter_bandwidth() -> float:
-    import eps
-
-    md, _ = eps.unzipped(eps.fmu_path("HardwareAdapter", 2))
-    return float(next(v.start for v in md.modelVariables if v.name == "currentLoopBandwidth"))
 
 
 def spectral_radius(gain: float, filter: bool) -> tuple[float, float]:

@@ -37,6 +37,7 @@ rack load: the steering feel without the load motor.
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 import time
 from pathlib import Path
@@ -112,7 +113,7 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
             return jacobi(sys_, slaves, stop, RECORD, sample)
         if scheme != "gauss-seidel":
             raise ValueError(f"scheme '{scheme}': expected gauss-seidel or jacobi")
-        steps = iter(range(1 << 62))
+        steps = itertools.count()
         first = round(limits_from / sys_.base_step)
 
         def until(v):

@@ -213,6 +213,9 @@ def plan(study: Study, nominal: dict[str, float]) -> list[dict]:
 
 def run_row(task: dict) -> dict:
     """One closed-loop run to its summary row; never raises (a worker's result is a row)."""
+    # imported here, not through the module's globals: this function travels by value, and
+    # a global module would make the scheduler import it to read the task graph (the
+    # scenario scripts reach only the workers, through the plugin)
     from parking import Diverged
 
     warnings: list[str] = []

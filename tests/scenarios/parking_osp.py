@@ -20,12 +20,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
 import osp_run  # noqa: E402
+from parking import INSTANCES  # noqa: E402
 from eps import fmu_path  # noqa: E402
 from system import Component, Connection, System  # noqa: E402
 
 STEPS = {"plant": 1e-3, "loadController": 1e-3, "observer": 5e-3, "driver": 1e-2, "frontAssembly": 1e-2}
-MODELS = {"plant": "EpsPlant", "loadController": "LoadController", "observer": "Observer",
-          "driver": "Driver", "frontAssembly": "FrontAssembly"}
+MODELS = {name: model for name, model in INSTANCES.items() if name in STEPS}
 CONNECTIONS = [
     ("driver", "driverTorque", "plant", "driverTorque"),
     ("plant", "steeringWheelAngle", "driver", "steeringWheelAngle"),
