@@ -425,6 +425,9 @@ fn run() -> Result<(), String> {
         }
         let (n, from) = match socket.recv_from(&mut buf) {
             Ok(x) => x,
+            // a signal (a stop and continue, a profiler attaching) interrupts the wait; that
+            // is not the adapter's fault and not an end of the run
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
             Err(e)
                 if matches!(
                     e.kind(),
@@ -563,9 +566,7 @@ fn run() -> Result<(), String> {
                         let mut rtr = good;
                         rtr.id |= CAN_RTR_FLAG;
                         let m = cannelloni::encode(seq, &[rtr], &mut out[n..]);
-                        socket
-                            .send_to(&out[n..n + m], o.adapter)
-                            .map_err(|e| e.to_string())?;
+                        send_to(&socket, &out[n..n + m], o.adapter).map_err(|e| e.to_string())?;
                         n
                     }
                     Inject::Truncated => cannelloni::encode(seq, &[bad], &mut out) - 3,
@@ -586,20 +587,15 @@ fn run() -> Result<(), String> {
                     }
                     Inject::Source => {
                         let n = cannelloni::encode(seq, &answer, &mut out);
-                        other
-                            .send_to(&out[..n], o.adapter)
-                            .map_err(|e| e.to_string())?;
+                        send_to(&other, &out[..n], o.adapter).map_err(|e| e.to_string())?;
                         continue;
                     }
                 };
-                socket
-                    .send_to(&out[..len], o.adapter)
-                    .map_err(|e| e.to_string())?;
+                send_to(&socket, &out[..len], o.adapter).map_err(|e| e.to_string())?;
             }
             if o.fuzz > 0 {
                 fuzz(&mut fuzzer, &rig.codec, &answer, cmd.counter, o.fuzz, |d| {
-                    socket
-                        .send_to(d, o.adapter)
+                    send_to(&socket, d, o.adapter)
                         .map(|_| ())
                         .map_err(|e| e.to_string())
                 })?;
@@ -607,12 +603,20 @@ fn run() -> Result<(), String> {
             let mut out = [0u8; 64];
             let len = cannelloni::encode(seq, &answer, &mut out);
             seq = seq.wrapping_add(1);
-            socket
-                .send_to(&out[..len], o.adapter)
-                .map_err(|e| format!("send: {e}"))?;
+            send_to(&socket, &out[..len], o.adapter).map_err(|e| format!("send: {e}"))?;
         }
     }
     Ok(())
+}
+
+/// `UdpSocket::send_to`, again when a signal interrupts it.
+fn send_to(socket: &UdpSocket, data: &[u8], to: SocketAddr) -> std::io::Result<usize> {
+    loop {
+        match socket.send_to(data, to) {
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            r => return r,
+        }
+    }
 }
 
 struct Fuzzer {

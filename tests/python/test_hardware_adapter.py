@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import random
 import re
+import signal
 import socket
 import subprocess
 import threading
@@ -232,6 +233,8 @@ def test_every_recorded_frame_decodes_with_the_dbc(udp_run):
 
 # ---- watchdog -------------------------------------------------------------------------------
 
+WATCHDOG = 0.1
+
 @pytest.mark.parametrize("version", [2, 3])
 def test_watchdog_stops_the_rig(tmp_path, version, capfd):
     ports = free_ports()
@@ -239,7 +242,10 @@ def test_watchdog_stops_the_rig(tmp_path, version, capfd):
     emu = parking.start_emulator(["--record", str(record), "--stop-after", "2.0"], ports)
     hw = Slave("HardwareAdapter", version, instance_name="adapter")
     try:
-        hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}")
+        # 100 ms rather than the 20 ms default: on a loaded machine the emulator process
+        # can miss 20 ms before it stops answering on purpose, and the test would trip early
+        hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}",
+                watchdogTimeout=WATCHDOG)
         t, h, failed_at, duration = 0.0, parking.H, None, None
         for k in range(3000):
             hw.set(loadCurrentReference=0.5 * np.sin(k * 1e-3))
@@ -255,10 +261,10 @@ def test_watchdog_stops_the_rig(tmp_path, version, capfd):
         assert failed_at is not None, "the watchdog never fired"
         # the last answer came for the period ending at 2.0 s; Error no later than
         # watchdogTimeout plus one period after it
-        assert 2.0 < failed_at <= 2.0 + 0.020 + 1e-3 + 1e-9, failed_at
-        # the doStep that fails waits the 20 ms watchdog after its send, and not more
-        # than a period beyond (plus a few ms for a loaded machine's scheduler)
-        assert 0.020 <= duration < 0.020 + 1e-3 + 0.010, duration
+        assert 2.0 < failed_at <= 2.0 + WATCHDOG + 1e-3 + 1e-9, failed_at
+        # the doStep that fails waits the watchdog after its send, and not more than a
+        # period beyond (plus some ms for a loaded machine's scheduler)
+        assert WATCHDOG <= duration < WATCHDOG + 1e-3 + 0.020, duration
         # later steps are refused, naming the watchdog
         with pytest.raises(Exception):
             hw.fmu.doStep(currentCommunicationPoint=hw.time, communicationStepSize=h)
@@ -406,6 +412,48 @@ emu.kill()
         assert out.count(text) == 1, (kind, out[-3000:])
 
 
+def test_a_late_emulator_changes_nothing(udp_run, monkeypatch):
+    """The emulator stopped (SIGSTOP) for 60 ms, three times in a 3 s run, longer than the
+    20 ms a real rig gets: against the emulator's 1 s watchdog the adapter waits, and the
+    run is the uninterrupted one, row for row."""
+    clean, _ = udp_run
+    started = []
+    start = parking.start_emulator
+
+    def keep(args, ports):
+        started.append(start(args, ports))
+        return started[-1]
+
+    monkeypatch.setattr(parking, "start_emulator", keep)
+    paused = []
+    done = threading.Event()
+
+    def pause():
+        while not started and not done.is_set():
+            time.sleep(0.001)
+        for _ in range(3):
+            if done.wait(0.15):
+                return
+            emu = started[0]
+            emu.send_signal(signal.SIGSTOP)
+            time.sleep(0.06)
+            emu.send_signal(signal.SIGCONT)
+            paused.append(time.perf_counter())
+
+    th = threading.Thread(target=pause)
+    th.start()
+    try:
+        r, _ = parking.run("nominal", 2, adapter="udp", ports=free_ports(), stop=3.0)
+    finally:
+        done.set()
+        th.join()
+    assert len(paused) == 3, "the run ended before the emulator was paused three times"
+    n = len(r["time"])
+    for name in ["steeringWheelAngleMeasured", "rackPositionMeasured", "torsionBarTorqueMeasured",
+                 "rackForceEstimated", "loadCurrentReference", "rackForce"]:
+        assert np.array_equal(r[name], clean[name][:n]), name
+
+
 def test_fuzz_does_not_change_the_run(udp_run):
     clean, _ = udp_run
     ports = free_ports()
@@ -447,7 +495,7 @@ def test_real_time_pacing_holds_the_wall_clock():
     n = 300
     try:
         hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}",
-                realTimePacing=True)
+                realTimePacing=True, watchdogTimeout=parking.EMULATOR_WATCHDOG)
         t0 = time.perf_counter()
         for _ in range(n):
             hw.step(parking.H)

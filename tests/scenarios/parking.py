@@ -43,6 +43,10 @@ from eps import Slave  # noqa: E402
 
 STOP = 24.0            # two periods of the 12 s reference
 H = 1e-3               # base tick: plant and controller
+# the HardwareAdapter's watchdogTimeout against rig-emulator. The 20 ms default guards a
+# real rig; the emulator is a process on a shared machine that now and then answers tens of
+# ms late, and in lockstep the run's numbers do not depend on when the answer comes.
+EMULATOR_WATCHDOG = 1.0
 OBSERVER_EVERY = 5     # 5 ms
 SLOW_EVERY = 10        # 10 ms: driver and front assembly
 # the instances of Case 1 and their models
@@ -300,8 +304,9 @@ def run_udp(variant: str, version: int, stop: float, driver: dict, adapter_param
         for s in (fa, obs):
             s.init()
         ctl.init(loadForceGain=gain)
-        hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}",
-                **adapter_params)
+        hw.init(**{"backend": 2, "udpRemote": f"127.0.0.1:{ports[0]}",
+                   "udpLocal": f"127.0.0.1:{ports[1]}", "watchdogTimeout": EMULATOR_WATCHDOG,
+                   **adapter_params})
         n = round(stop / H)
         rows = []
         fr_ref = 0.0
