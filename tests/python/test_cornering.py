@@ -2,6 +2,7 @@
 path-following Driver in the loop, the rack loaded by the load motor on the observer's
 estimate (the paper's set-up, systems/cornering.toml)."""
 
+import functools
 import os
 
 import numpy as np
@@ -10,9 +11,14 @@ import pytest
 import cornering
 
 
+@functools.cache
+def unassisted(variant):
+    return cornering.run(variant, 2)
+
+
 @pytest.fixture(scope="module", params=["nominal", "uncertain"])
 def case2(request):
-    r, wall = cornering.run(request.param, 2)
+    r, wall = unassisted(request.param)
     return request.param, r, cornering.errors(r), wall
 
 
@@ -92,3 +98,56 @@ def test_the_direct_rack_load_variant():
     assert e["track distance [m]"] >= cornering.TRACK_LENGTH - 1.0
     assert e["lateral error max [m]"] <= 0.6
     assert np.array_equal(r["rackForce"], r["rackForceReference"])
+
+
+def late_rms(r, name, after=2.0):
+    return float(np.sqrt(np.mean(r[name][r["time"] >= after] ** 2)))
+
+
+def test_assisted_cornering_with_an_adapted_driver(tmp_path):
+    """A linear boost of G = 1 on the torque sensor, and the driver's gains divided by
+    1 + G: the car takes the track as unassisted, and the driver's torque is the
+    unassisted one over 1 + G (the quasi-static torque balance at the pinion:
+    Td + G·Tcc = the unassisted Td, Tcc ≈ Td), the assist torque G times the sensor's."""
+    gain = 1.0
+    assist, driver = cornering.linear_assist(gain, tmp_path)
+    r, _ = quiet_run(assist=assist, driver=driver, limits={"lateralError": 1.5})
+    e = cornering.errors(r)
+    off, _ = unassisted("nominal")
+    off_e = cornering.errors(off)
+    print(f"assisted G = {gain:g}: {e}")
+    assert e["track distance [m]"] >= cornering.TRACK_LENGTH - 1.0
+    assert e["lateral error max [m]"] <= 0.6 and e["lateral error rms [m]"] <= 0.3
+    assert abs(e["lateral error rms [m]"] - off_e["lateral error rms [m]"]) <= 0.02
+    ratio = late_rms(r, "driverTorque") * (1.0 + gain) / late_rms(off, "driverTorque")
+    assert abs(ratio - 1.0) <= 0.03, ratio
+    share = late_rms(r, "assistTorque") / late_rms(r, "torsionBarTorque")
+    print(f"Td rms x (1 + G) / unassisted {ratio:.4f}; assist torque / sensor torque (rms) {share:.4f}")
+    assert abs(share - gain) <= 0.02 * gain, share
+    # the observer, told the assist current, still estimates the driver's torque
+    assert e["Td estimate rms [N.m]"] <= 0.25
+    assert e["Fr tracking rms / peak [-]"] <= 0.05
+
+
+def test_an_unadapted_driver_loses_the_car_under_a_mild_boost(tmp_path):
+    """The same driver gains as unassisted, with a boost of only 0.3: the weave of the
+    driver-vehicle loop (lightly damped at about 0.6 Hz unassisted) grows until the car
+    leaves the track. The assist law and the driver have to be designed together."""
+    assist, driver = cornering.linear_assist(0.3, tmp_path, adapted=False)
+    assert driver == {}
+    with pytest.raises(cornering.Diverged, match="lateralError") as lost:
+        quiet_run(stop=40.0, assist=assist, limits={"lateralError": 1.0})
+    print(f"unadapted driver, boost 0.3: {lost.value}")
+
+
+def test_linear_assist_refuses_a_bad_gain(tmp_path):
+    for bad in (-0.1, float("nan"), 11.0):
+        with pytest.raises(ValueError, match="assist gain"):
+            cornering.linear_assist(bad, tmp_path)
+
+
+def test_a_variant_refuses_a_second_component_of_a_name():
+    from system import Component
+
+    with pytest.raises(ValueError, match="a component 'driver' is there already"):
+        cornering.SYSTEM.variant(components=[Component("driver", "Driver", 0.01)])

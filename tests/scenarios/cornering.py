@@ -32,6 +32,15 @@ What the set-up adds to the paper's (all in systems/cornering.toml):
 
 `--load direct` replaces the load loop by FrontAssembly's reference as EpsPlant's external
 rack load: the steering feel without the load motor.
+
+`--assist linear --assist-gain G` puts the AssistController in the loop (not the paper's
+rig): a boost of G times the input torque at every speed, on the torque sensor (or
+`--torque-source estimate`), with the controller's default filter and damping. The
+driver's gains Ka, Kc and KD are divided by 1 + G (a driver used to the lighter steering)
+unless `--unadapted-driver`. `--assist curve` uses the shipped speed-dependent curve
+instead, with the driver unchanged. The unassisted driver-vehicle loop is lightly damped
+(it weaves at about 0.6 Hz); the driver's gains fit one steering gain, and the boost
+multiplies it by 1 + G.
 """
 
 from __future__ import annotations
@@ -47,9 +56,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-from parking import (ADAPTER_OUT, OBS_OUT, PLANT_OUT, check_limits, estimation_errors,  # noqa: E402
-                     observer_instants, rms, write_csv)
-from system import System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
+from parking import (ADAPTER_OUT, OBS_OUT, PLANT_OUT, Diverged, check_limits,  # noqa: E402
+                     estimation_errors, observer_instants, rms, write_csv)
+from system import Component, System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -68,23 +77,56 @@ RECORD = {"driver": DRV_OUT, "vehicle": VEH_OUT, "frontAssembly": ["rackForceRef
 # the rack load without the load loop: FrontAssembly's reference itself on the rack
 DIRECT = {"add": ["frontAssembly.rackForceReference -> plant.rackForceExternal"],
           "values": {"plant.rackLoad": 2}}
+# the AssistController between the adapter's sensors and its assist current reference,
+# sampled with the plant (the adapter's assistCurrent already feeds plant and observer)
+ASSIST = {"components": [Component("assistController", "AssistController", 0.001)],
+          "add": ["hardwareAdapter.torsionBarTorqueMeasured -> assistController.torsionBarTorqueMeasured",
+                  "hardwareAdapter.steeringWheelSpeedMeasured -> assistController.steeringWheelSpeedMeasured",
+                  "hardwareAdapter.steeringWheelAngleMeasured -> assistController.steeringWheelAngleMeasured",
+                  "observer.driverTorqueEstimated -> assistController.driverTorqueEstimated",
+                  "vehicle.longitudinalSpeed -> assistController.longitudinalSpeed",
+                  "assistController.assistCurrentReference -> hardwareAdapter.assistCurrentReference"]}
+ASSIST_OUT = ["assistCurrentReference", "assistTorque"]
+# the driver's torque gains, which a driver used to a boost of G divides by 1 + G
+DRIVER_GAINS = ("farGain", "nearGain", "kinestheticGain")
 
 
-def system(load: str = "motor") -> System:
+def system(load: str = "motor", assisted: bool = False) -> System:
     """The rig of systems/cornering.toml (`motor`, the paper's), or with the rack load
-    straight from FrontAssembly (`direct`)."""
+    straight from FrontAssembly (`direct`); `assisted` adds the AssistController."""
     if load == "motor":
-        return SYSTEM
-    if load == "direct":
-        return SYSTEM.variant(**DIRECT)
-    raise ValueError(f"load '{load}': expected motor or direct")
+        s = SYSTEM
+    elif load == "direct":
+        s = SYSTEM.variant(**DIRECT)
+    else:
+        raise ValueError(f"load '{load}': expected motor or direct")
+    return s.variant(**ASSIST) if assisted else s
+
+
+def linear_assist(gain: float, folder: Path, adapted: bool = True) -> tuple[dict, dict]:
+    """A boost of `gain` times the input torque at every speed, as a boost table written
+    into `folder`, and the driver's gains for it: ({AssistController parameters},
+    {Driver parameters}). With `adapted`, Ka, Kc and KD are the defaults divided by
+    1 + gain, so that the driver's torque times the steering's gain is as unassisted."""
+    from eps import start_values
+
+    if not (np.isfinite(gain) and 0.0 <= gain <= 10.0):
+        raise ValueError(f"assist gain {gain}: expected a number in [0, 10]")
+    table = Path(folder) / f"linear_boost_{gain:g}.csv"
+    table.write_text("# a linear boost: assist = gain x input torque at every speed\n"
+                     "torque \\ speed [m/s], 0, 100\n0, 0, 0\n"
+                     f"100, {100 * gain!r}, {100 * gain!r}\n")
+    defaults = start_values("Driver")
+    driver = {g: defaults[g] / (1.0 + gain) for g in DRIVER_GAINS} if adapted else {}
+    return {"boostTable": str(table)}, driver
 
 
 def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: str = "motor",
         driver: dict | None = None, vehicle: dict | None = None, controller: dict | None = None,
         front: dict | None = None, scheme: str = "gauss-seidel", sample: int = 1,
         observer: dict | None = None, params: dict[str, dict] | None = None,
-        limits: dict[str, float] | None = None, limits_from: float = 2.0, log=None):
+        limits: dict[str, float] | None = None, limits_from: float = 2.0, log=None,
+        assist: dict | None = None):
     """`variant` is a parameter set of the system (nominal, uncertain); `load`: "motor"
     (the described rig: the load motor tracks FrontAssembly's reference through the
     observer and the PI, as in the paper) or "direct" (EpsPlant's external rack load is
@@ -94,23 +136,28 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
     `params`: start values by component, on top of the others. `limits`: bounds on |signal|
     of recorded outputs (by name) and rackForceError (rackForce − rackForceReference),
     checked at every base step from `limits_from` (Gauss-Seidel only); leaving one raises
-    parking.Diverged. `log`: the FMUs' message handler (eps.Slave)."""
-    sys_ = system(load)
+    parking.Diverged. `log`: the FMUs' message handler (eps.Slave). `assist`: None (assist
+    off, as in the paper) or the AssistController's parameters (see `linear_assist`)."""
+    sys_ = system(load, assisted=assist is not None)
     extra = {"driver": driver or {}, "vehicle": vehicle or {}, "loadController": controller or {},
              "frontAssembly": front or {}, "observer": observer or {}}
+    record = RECORD
+    if assist is not None:
+        extra["assistController"] = dict(assist)
+        record = {**RECORD, "assistController": ASSIST_OUT}
     for comp, values in (params or {}).items():
         if comp not in sys_.components:
             raise ValueError(f"params for '{comp}': not a component of {sys_.name} "
                              f"({', '.join(sys_.components)})")
         extra[comp] = {**extra.get(comp, {}), **values}
-    watch = _limit_signals(limits or {})
+    watch = _limit_signals(limits or {}, record)
     slaves = open_slaves(sys_, version, log)
     try:
         initialise(sys_, slaves, variant, extra)
         if scheme == "jacobi":
             if limits:
                 raise ValueError("limits are checked in the Gauss-Seidel schedule")
-            return jacobi(sys_, slaves, stop, RECORD, sample)
+            return jacobi(sys_, slaves, stop, record, sample)
         if scheme != "gauss-seidel":
             raise ValueError(f"scheme '{scheme}': expected gauss-seidel or jacobi")
         steps = itertools.count()
@@ -122,14 +169,14 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
                 check_limits(k * sys_.base_step, {name: f(v) for name, f in watch.items()}, limits)
             return v[("driver", "trackDistance")] >= TRACK_LENGTH - 1.0
 
-        return gauss_seidel(sys_, slaves, stop, RECORD, until=until)
+        return gauss_seidel(sys_, slaves, stop, record, until=until)
     finally:
         close(slaves)
 
 
-def _limit_signals(limits: dict[str, float]) -> dict:
+def _limit_signals(limits: dict[str, float], record: dict[str, list[str]]) -> dict:
     """How to read each bounded signal from the master's {(component, output): value}."""
-    where = {name: (comp, name) for comp, names in RECORD.items() for name in names}
+    where = {name: (comp, name) for comp, names in record.items() for name in names}
     watch = {}
     for name in limits:
         if name == "rackForceError":
@@ -160,6 +207,8 @@ def errors(r, after=2.0, load: str = "motor"):
         **estimation_errors(r, observer_instants(r, after)),
         **({"Fr tracking rms / peak [-]": rms(track) / peak} if load == "motor" else {}),
         "Fr reference peak [N]": peak,
+        **({"assist current max [A]": float(np.max(np.abs(r["assistCurrentReference"])))}
+           if "assistCurrentReference" in r else {}),
     }
 
 
@@ -214,12 +263,38 @@ def main(argv=None):
     ap.add_argument("--load", choices=["motor", "direct"], default="motor",
                     help="motor (default, the paper's): the load motor tracks FrontAssembly's "
                          "reference through the observer; direct: the plant's rack load is the reference")
+    ap.add_argument("--assist", choices=["off", "linear", "curve"], default="off",
+                    help="off (default, the paper's); linear: a boost of --assist-gain times the "
+                         "input torque, the driver adapted to it; curve: the shipped boost curve")
+    ap.add_argument("--assist-gain", type=float, default=0.3, help="the linear boost's gain G (default 0.3)")
+    ap.add_argument("--unadapted-driver", action="store_true",
+                    help="with --assist linear: keep the driver's gains (they fit the unassisted steering)")
+    ap.add_argument("--torque-source", choices=["sensor", "estimate"], default="sensor",
+                    help="what the assist acts on: the torque sensor (default) or the observer's estimate")
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "cornering")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    r, wall = run(args.variant, args.fmi, args.stop, args.load)
-    write_csv(r, args.out / f"cornering_{args.variant}.csv")
-    plot(r, args.out, args.variant)
+    assist, driver, limits, label = None, {}, None, args.variant
+    if args.assist != "off":
+        if args.assist == "linear":
+            assist, driver = linear_assist(args.assist_gain, args.out, not args.unadapted_driver)
+            how = f"linear boost {args.assist_gain:g}, driver {'unadapted' if args.unadapted_driver else 'adapted'}"
+        else:
+            assist, how = {}, "the shipped boost curve"
+        assist["torqueSource"] = 1 if args.torque_source == "sensor" else 2
+        # an assisted run that loses the car ends with the time and the signal, not with an
+        # FMU's range error some seconds later
+        limits = {"lateralError": 1.5}
+        label = f"{args.variant}_assist_{args.assist}"
+        print(f"assist on the {args.torque_source}: {how}")
+    try:
+        r, wall = run(args.variant, args.fmi, args.stop, args.load, driver=driver, assist=assist,
+                      limits=limits)
+    except Diverged as d:
+        print(f"diverged: {d}")
+        return None, None, None
+    write_csv(r, args.out / f"cornering_{label}.csv")
+    plot(r, args.out, label)
     e = errors(r, load=args.load)
     sim = float(r["time"][-1])
     print(f"Cornering on the synthetic track, {args.variant}, FMI {args.fmi}, simulated rig, {args.load} rack load: {sim:.1f} s "

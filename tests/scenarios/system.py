@@ -98,9 +98,16 @@ class System:
                              f"whole multiple of the base step {self.base_step} s")
         return k
 
-    def variant(self, remove=(), add=(), values: dict | None = None, parameter_set: str = "nominal") -> "System":
-        """A copy with connections removed or added ("a.x -> b.y") and parameter values
-        changed in one set: for a scenario's option that is not the described rig."""
+    def variant(self, remove=(), add=(), values: dict | None = None, parameter_set: str = "nominal",
+                components=()) -> "System":
+        """A copy with components added (Component), connections removed or added
+        ("a.x -> b.y") and parameter values changed in one set: for a scenario's option that
+        is not the described rig."""
+        comps = dict(self.components)
+        for c in components:
+            if c.name in comps:
+                raise ValueError(f"{self.name}: a component '{c.name}' is there already")
+            comps[c.name] = c
         gone = {Connection.parse(c) for c in remove}
         missing = gone - set(self.connections)
         if missing:
@@ -110,7 +117,7 @@ class System:
         if values:
             sets[parameter_set] = {**sets[parameter_set],
                                    "values": {**sets[parameter_set].get("values", {}), **values}}
-        v = replace(self, connections=conns, parameter_sets=sets)
+        v = replace(self, components=comps, connections=conns, parameter_sets=sets)
         v.check()
         return v
 
