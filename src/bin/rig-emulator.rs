@@ -43,7 +43,7 @@ use eps_testbed::models::hardware_adapter::sim::{self, Drive, Sample};
 use eps_testbed::models::{self, Config, Log, Model, ModelType, Severity};
 use eps_testbed::rig::cannelloni;
 use eps_testbed::rig::codec::{Command, RIG_DBC, RigCodec};
-use eps_testbed::rig::{CAN_RTR_FLAG, CanFrame};
+use eps_testbed::rig::{CAN_RTR_FLAG, CanFrame, retry_interrupted};
 
 struct Quiet;
 impl Log for Quiet {
@@ -611,12 +611,7 @@ fn run() -> Result<(), String> {
 
 /// `UdpSocket::send_to`, again when a signal interrupts it.
 fn send_to(socket: &UdpSocket, data: &[u8], to: SocketAddr) -> std::io::Result<usize> {
-    loop {
-        match socket.send_to(data, to) {
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            r => return r,
-        }
-    }
+    retry_interrupted(|| socket.send_to(data, to))
 }
 
 struct Fuzzer {

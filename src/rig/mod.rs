@@ -17,6 +17,17 @@ pub mod session;
 pub mod socketcan;
 pub mod udp;
 
+/// `io` once more while a signal interrupts it (EINTR: a profiler, a debugger, a stop and
+/// continue of the process), which is no failure of the transport.
+pub fn retry_interrupted<T>(mut io: impl FnMut() -> io::Result<T>) -> io::Result<T> {
+    loop {
+        match io() {
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+            r => return r,
+        }
+    }
+}
+
 /// One classic CAN frame. `id` is as in `<linux/can.h>`: the 11- or 29-bit identifier, with
 /// bit 31 set for an extended id (and bit 30 for a remote-transmission request).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -122,4 +133,30 @@ pub trait Link: Send {
 
     /// A short description for messages ("udp 127.0.0.1:20001 -> 127.0.0.1:20000").
     fn describe(&self) -> &str;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_interrupted_call_is_made_again_and_other_errors_pass_through() {
+        let mut calls = 0;
+        let r = retry_interrupted(|| {
+            calls += 1;
+            if calls < 3 {
+                Err(io::Error::from(io::ErrorKind::Interrupted))
+            } else {
+                Ok(calls)
+            }
+        });
+        assert_eq!(r.unwrap(), 3);
+        let mut calls = 0;
+        let r: io::Result<()> = retry_interrupted(|| {
+            calls += 1;
+            Err(io::Error::from(io::ErrorKind::TimedOut))
+        });
+        assert_eq!(r.unwrap_err().kind(), io::ErrorKind::TimedOut);
+        assert_eq!(calls, 1);
+    }
 }

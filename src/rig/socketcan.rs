@@ -75,13 +75,7 @@ impl Link for SocketCanLink {
                 format!("CAN id {:#x} fits no frame format", frame.id),
             )
         })?;
-        // a signal in the host (a profiler, a debugger) can interrupt a blocked write
-        loop {
-            match self.socket.write_frame(&f) {
-                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-                r => return r,
-            }
-        }
+        super::retry_interrupted(|| self.socket.write_frame(&f))
     }
 
     fn receive(&mut self, deadline: Instant, sink: &mut dyn FnMut(Received)) -> io::Result<bool> {

@@ -56,13 +56,7 @@ impl Link for UdpLink {
         let mut buf = [0u8; cannelloni::HEADER + cannelloni::MAX_FRAME];
         let n = cannelloni::encode(self.seq, std::slice::from_ref(frame), &mut buf);
         self.seq = self.seq.wrapping_add(1);
-        // a signal in the host (a profiler, a debugger) can interrupt a blocked send
-        loop {
-            match self.socket.send_to(&buf[..n], self.remote) {
-                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-                r => return r.map(|_| ()),
-            }
-        }
+        super::retry_interrupted(|| self.socket.send_to(&buf[..n], self.remote)).map(|_| ())
     }
 
     fn receive(&mut self, deadline: Instant, sink: &mut dyn FnMut(Received)) -> io::Result<bool> {

@@ -101,7 +101,7 @@ def test_the_direct_rack_load_variant():
 
 
 def late_rms(r, name, after=2.0):
-    return float(np.sqrt(np.mean(r[name][r["time"] >= after] ** 2)))
+    return cornering.rms(r[name][r["time"] >= after])
 
 
 def test_assisted_cornering_with_an_adapted_driver(tmp_path):

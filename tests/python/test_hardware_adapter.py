@@ -235,6 +235,7 @@ def test_every_recorded_frame_decodes_with_the_dbc(udp_run):
 
 WATCHDOG = 0.1
 
+
 @pytest.mark.parametrize("version", [2, 3])
 def test_watchdog_stops_the_rig(tmp_path, version, capfd):
     ports = free_ports()
@@ -412,6 +413,11 @@ emu.kill()
         assert out.count(text) == 1, (kind, out[-3000:])
 
 
+# what a disturbed UDP run must leave exactly as the clean run has it
+UNCHANGED = ["steeringWheelAngleMeasured", "rackPositionMeasured", "torsionBarTorqueMeasured",
+             "rackForceEstimated", "loadCurrentReference", "rackForce"]
+
+
 def test_a_late_emulator_changes_nothing(udp_run, monkeypatch):
     """The emulator stopped (SIGSTOP) for 60 ms, three times in a 3 s run, longer than the
     20 ms a real rig gets: against the emulator's 1 s watchdog the adapter waits, and the
@@ -449,8 +455,7 @@ def test_a_late_emulator_changes_nothing(udp_run, monkeypatch):
         th.join()
     assert len(paused) == 3, "the run ended before the emulator was paused three times"
     n = len(r["time"])
-    for name in ["steeringWheelAngleMeasured", "rackPositionMeasured", "torsionBarTorqueMeasured",
-                 "rackForceEstimated", "loadCurrentReference", "rackForce"]:
+    for name in UNCHANGED:
         assert np.array_equal(r[name], clean[name][:n]), name
 
 
@@ -478,8 +483,7 @@ def test_fuzz_does_not_change_the_run(udp_run):
     finally:
         stop_sending.set()
         th.join()
-    for name in ["steeringWheelAngleMeasured", "rackPositionMeasured", "torsionBarTorqueMeasured",
-                 "rackForceEstimated", "loadCurrentReference", "rackForce"]:
+    for name in UNCHANGED:
         assert np.array_equal(r[name], clean[name]), name
     # the emulator sends 10 000 bad datagrams but drops the few that would be valid
     # answers; some of the rest carry exact copies of a true frame beside a bad one
