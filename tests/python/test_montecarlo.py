@@ -211,6 +211,9 @@ def test_a_varied_parameter_is_drawn_within_its_range_and_recorded():
     (["--override", "x:loadController.proportionalGain=5"], "expected RUN:COMPONENT.PARAMETER=VALUE"),
     (["--spread", "1.5"], "spread 1.5: allowed [0, 1)"),
     (["--set", "loadController.proportionalGain=fast"], "'fast' is not a number"),
+    (["--case", "weave"], "'weave': allowed 1, 2, 3, parking, cornering, on-centre"),
+    (["--case", "on-centre", "--set", "loadControler.proportionalGain=1"],
+     "no instance 'loadControler' in the on-centre weave test"),
 ])
 def test_bad_settings_are_refused_before_any_run(tmp_path, args, message):
     p = cli("--runs", N, "--out", tmp_path / "x", *args, check=False)
@@ -253,6 +256,32 @@ def test_a_cornering_study(tmp_path):
     nominal = table(out / "nominal.csv")[0]
     for col, key in montecarlo.Study(case=2).metrics().items():
         assert float(nominal[col]) == e[key], col
+
+
+def test_an_on_centre_study(tmp_path):
+    """--case on-centre: the weave test's figures as the rows' outcomes, here for the shipped
+    curve (--set assistController.boostScale=1 puts it in). Each run searches its own
+    amplitude for 2 m/s²; a row rerun alone is the table's, and the nominal point is
+    on_centre.measure with the same values."""
+    import on_centre
+
+    out = tmp_path / "oc"
+    p = cli("--case", "on-centre", "--runs", 2, "--workers", 2, "--out", out, "--no-progress",
+            "--set", "assistController.boostScale=1")
+    print(p.stdout)
+    assert "The on-centre weave test, 2 runs" in p.stdout
+    rows = table(out / "runs.csv")
+    assert [r["outcome"] for r in rows] == ["ok", "ok"], rows
+    for r in rows:
+        assert float(r["lateralAccelerationPeak"]) == pytest.approx(2.0, abs=0.04)
+        # the plant's draws move the feel, not the car: the sensitivity stays within 10 %
+        assert 0.2 < float(r["steeringSensitivity"]) < 0.27
+    _, f, _, _ = on_centre.measure(2, params={"assistController": {"boostScale": 1.0}})
+    nominal = table(out / "nominal.csv")[0]
+    for col in on_centre.FIGURES:
+        assert float(nominal[col]) == f[col], col
+    q = cli("--rerun", 1, "--out", out)
+    assert "identical to row 1" in q.stdout
 
 
 def test_the_sensitivity_index_sees_a_v_shaped_dependence():

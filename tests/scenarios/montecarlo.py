@@ -1,4 +1,5 @@
-"""Monte Carlo robustness study of the paper's Case 1 (parking) or Case 2 (cornering) on a
+"""Monte Carlo robustness study of the paper's Case 1 (parking) or Case 2 (cornering), or of
+the on-centre weave test's steering-feel figures (`--case on-centre`, on_centre.py), on a
 Dask cluster: N closed-loop runs over a set of plant parameters drawn about their
 defaults, one summary row per run.
 
@@ -21,7 +22,7 @@ worker process unzips each FMU once. Rows are appended to DIR/runs.csv as they c
 leaves its bounds (`LIMITS`) is a row with outcome `diverged` and the reason; one that
 fails (an FMU refusing a drawn value, a lost worker) is a row with outcome `error`.
 
-    python tests/scenarios/montecarlo.py [--case 1|2] [--runs N] [--workers W] [--spread S]
+    python tests/scenarios/montecarlo.py [--case 1|2|on-centre] [--runs N] [--workers W] [--spread S]
         [--sampling uniform|lhs] [--seed K] [--noise on|off] [--vary C.P=LO:HI ...]
         [--set C.P=V ...] [--override R:C.P=V ...] [--fmi 2|3] [--scheduler ADDRESS]
         [--resume] [--out DIR] [--rerun R]
@@ -59,6 +60,9 @@ PLANT = parking.UNCERTAIN
 LIMITS = {1: {"rackPosition": 0.08, "rackForceError": 4000.0},
           2: {"rackPosition": 0.08, "rackForceError": 2000.0, "lateralError": 1.5}}
 LIMITS_FROM = {1: 0.5, 2: 2.0}
+# the on-centre weave test (on_centre.py) is case 3; its bounds are its own (on_centre.LIMITS)
+CASES = {"1": 1, "2": 2, "3": 3, "parking": 1, "cornering": 2, "on-centre": 3}
+CASE_NAMES = {1: "Case 1 (parking)", 2: "Case 2 (cornering)", 3: "the on-centre weave test"}
 # summary columns: the parking and cornering summaries' quantities under column names
 METRICS = {
     "driverTorqueEstimateRms": "Td estimate rms [N.m]",
@@ -73,7 +77,13 @@ METRICS_1 = {"steeringWheelAngleEstimateMax": "angle estimate max [rad]",
              "steeringWheelAngleTrackingMax": "angle tracking max [rad]"}
 METRICS_2 = {"lateralErrorMax": "lateral error max [m]", "lateralErrorRms": "lateral error rms [m]",
              "trackDistance": "track distance [m]", "driverTorqueMax": "Td max [N.m]"}
-SHOWN = ["driverTorqueEstimateRms", "rackForceEstimateRms", "rackForceTrackingRms"]
+SHOWN = {1: ["driverTorqueEstimateRms", "rackForceEstimateRms", "rackForceTrackingRms"],
+         3: ["torqueGradientAtOne", "torqueAtZero", "angleHysteresis"]}
+SHOWN[2] = SHOWN[1]
+LABELS = {"driverTorqueEstimateRms": "rms(T̂d − Td) [N·m]", "rackForceEstimateRms": "rms(F̂r − Fr) [N]",
+          "rackForceTrackingRms": "rms(Fr − Fr,ref) / peak [%]",
+          "torqueGradientAtOne": "torque gradient at 1 m/s² [N·m/(m/s²)]", "torqueAtZero": "torque at 0 [N·m]",
+          "angleHysteresis": "angle hysteresis [deg]"}
 SETTINGS = ["case", "fmi", "runs", "seed", "spread", "sampling", "noise", "vary", "set", "override"]
 
 
@@ -93,6 +103,10 @@ class Study:
     fmus: str = ""                                 # digest of the FMU files used
 
     def metrics(self) -> dict[str, str]:
+        if self.case == 3:
+            import on_centre
+
+            return {k: k for k in on_centre.FIGURES}
         return {**METRICS, **(METRICS_1 if self.case == 1 else METRICS_2)}
 
     def columns(self) -> list[str]:
@@ -103,6 +117,10 @@ class Study:
 def instances(case: int) -> dict[str, str]:
     if case == 1:
         return parking.INSTANCES
+    if case == 3:
+        import on_centre
+
+        return {c.name: c.model for c in on_centre.system(assisted=True).components.values()}
     import cornering
 
     # the rig with the AssistController, which --set assistController.P=V puts in the loop
@@ -131,7 +149,7 @@ def check_parameter(study: Study, decl: dict, key: str, values) -> None:
     its declared range, naming what is allowed."""
     comp, _, name = key.partition(".")
     if comp not in decl:
-        raise ValueError(f"'{key}': no instance '{comp}' in Case {study.case} (allowed {', '.join(decl)})")
+        raise ValueError(f"'{key}': no instance '{comp}' in {CASE_NAMES[study.case]} (allowed {', '.join(decl)})")
     v = decl[comp].get(name)
     if v is None or v.causality != "parameter" or v.type not in ("Real", "Float64", "Integer", "Int32"):
         raise ValueError(f"'{key}': {comp} has no numeric parameter '{name}'")
@@ -143,8 +161,8 @@ def check_parameter(study: Study, decl: dict, key: str, values) -> None:
 
 
 def validate(study: Study) -> None:
-    if study.case not in (1, 2):
-        raise ValueError(f"case {study.case}: allowed 1 (parking) or 2 (cornering)")
+    if study.case not in CASE_NAMES:
+        raise ValueError(f"case {study.case}: allowed 1 (parking), 2 (cornering) or 3 (on-centre)")
     if study.runs < 1:
         raise ValueError(f"runs {study.runs}: at least 1")
     if not 0.0 <= study.spread < 1.0:
@@ -240,6 +258,11 @@ def run_row(task: dict) -> dict:
             r, _ = parking.run("nominal", task["fmi"], params=task["params"], limits=LIMITS[1],
                                limits_from=LIMITS_FROM[1], log=log)
             e = parking.errors(r, after=LIMITS_FROM[1])
+        elif case == 3:
+            import on_centre
+
+            # the amplitude is searched for 2 m/s² in each run, as the test asks
+            _, e, _, _ = on_centre.measure(task["fmi"], params=task["params"], log=log)
         else:
             import cornering
 
@@ -424,7 +447,7 @@ def sort_table(path: Path) -> list[dict]:
 
 def summary(study: Study, rows: list[dict], nominal_row: dict | None = None) -> str:
     ok = [r for r in rows if r["outcome"] == "ok"]
-    lines = [f"Case {study.case}, {len(rows)} runs, ±{100 * study.spread:g} % {study.sampling}, "
+    lines = [f"{title(study.case)}, {len(rows)} runs, ±{100 * study.spread:g} % {study.sampling}, "
              f"noise {study.noise}, seed {study.seed}: {len(ok)} ok, "
              f"{sum(r['outcome'] == 'diverged' for r in rows)} diverged, "
              f"{sum(r['outcome'] == 'error' for r in rows)} errors"]
@@ -442,7 +465,7 @@ def summary(study: Study, rows: list[dict], nominal_row: dict | None = None) -> 
                          "(first-order sensitivity index, ok runs):")
             names = [*PLANT, *study.vary]
             lines.append(f"{'':26s} " + " ".join(f"{short(n):>8s}" for n in names))
-            for col in SHOWN:
+            for col in SHOWN[study.case]:
                 c = sensitivities(ok, col, names)
                 lines.append(f"{col:26s} " + " ".join(f"{v:8.2f}" for v in c))
     for r in rows:
@@ -484,12 +507,12 @@ def plot(study: Study, rows: list[dict], nominal: dict[str, float], out: Path, n
     import matplotlib.pyplot as plt
 
     ok = [r for r in rows if r["outcome"] == "ok"]
-    labels = {"driverTorqueEstimateRms": "rms(T̂d − Td) [N·m]", "rackForceEstimateRms": "rms(F̂r − Fr) [N]",
-              "rackForceTrackingRms": "rms(Fr − Fr,ref) / peak [%]"}
+    shown = SHOWN[study.case]
+    labels = LABELS
     scale = {"rackForceTrackingRms": 100.0}
-    tag = f"Case {study.case}, {len(rows)} runs, ±{100 * study.spread:g} % ({study.sampling}), noise {study.noise}"
+    tag = f"{title(study.case)}, {len(rows)} runs, ±{100 * study.spread:g} % ({study.sampling}), noise {study.noise}"
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
-    for a, col in zip(ax, SHOWN):
+    for a, col in zip(ax, shown):
         x = scale.get(col, 1.0) * np.array([r[col] for r in ok])
         a.hist(x, bins=max(5, min(40, len(ok) // 5)), color="tab:blue", alpha=0.8)
         if nominal_row:
@@ -497,13 +520,13 @@ def plot(study: Study, rows: list[dict], nominal: dict[str, float], out: Path, n
             a.legend(fontsize=8)
         a.set(xlabel=labels[col], ylabel="runs")
         a.grid(True, alpha=0.3)
-    fig.suptitle(f"Estimation and tracking errors: {tag}")
+    fig.suptitle(f"{'Steering-feel figures' if study.case == 3 else 'Estimation and tracking errors'}: {tag}")
     fig.tight_layout()
     fig.savefig(out / "histograms.png", dpi=100)
     plt.close(fig)
 
     names = [*PLANT, *study.vary]
-    fig, ax = plt.subplots(len(SHOWN), len(names), figsize=(2.1 * len(names) + 1, 7), sharey="row",
+    fig, ax = plt.subplots(len(shown), len(names), figsize=(2.1 * len(names) + 1, 7), sharey="row",
                            squeeze=False)
     for j, n in enumerate(names):
         if n in PLANT:  # drawn about the default; --vary dimensions on their own scale
@@ -512,7 +535,7 @@ def plot(study: Study, rows: list[dict], nominal: dict[str, float], out: Path, n
         else:
             dev = lambda r: r[n]  # noqa: E731
             xl = n
-        for i, col in enumerate(SHOWN):
+        for i, col in enumerate(shown):
             a = ax[i, j]
             a.scatter([dev(r) for r in ok], [scale.get(col, 1.0) * r[col] for r in ok], s=6)
             bad = [r for r in rows if r["outcome"] == "diverged"]
@@ -527,7 +550,7 @@ def plot(study: Study, rows: list[dict], nominal: dict[str, float], out: Path, n
             a.grid(True, alpha=0.3)
             if j == 0:
                 a.set_ylabel(labels[col], fontsize=8)
-            if i == len(SHOWN) - 1:
+            if i == len(shown) - 1:
                 a.set_xlabel(xl, fontsize=8)
     fig.suptitle(f"Which parameter matters: each error against each parameter's deviation ({tag})")
     fig.tight_layout()
@@ -548,6 +571,17 @@ def plot(study: Study, rows: list[dict], nominal: dict[str, float], out: Path, n
 
 
 # ---- command line ------------------------------------------------------------------------
+
+def title(case: int) -> str:
+    name = CASE_NAMES[case]
+    return name[0].upper() + name[1:]
+
+
+def case_number(text: str) -> int:
+    if text not in CASES:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed {', '.join(CASES)}")
+    return CASES[text]
+
 
 def parse_assignment(text: str, option: str) -> tuple[str, str]:
     key, sep, value = text.partition("=")
@@ -646,7 +680,8 @@ def same(a, b) -> bool:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--case", type=int, choices=[1, 2], default=1, help="1: parking (default), 2: cornering")
+    ap.add_argument("--case", type=case_number, default=1, metavar="CASE",
+                    help="1 or parking (default), 2 or cornering, on-centre (or 3): the weave test's figures")
     ap.add_argument("--runs", type=int, default=200, help="number of runs N (default 200)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                     help="worker processes of the LocalCluster (default: one per core)")
@@ -733,7 +768,7 @@ def main(argv=None):
     try:
         n_workers = len(client.scheduler_info()["workers"])
         where = args.scheduler or f"a LocalCluster of {args.workers} worker processes"
-        print(f"Case {study.case}: {len(tasks)} runs on {where} ({n_workers} workers)")
+        print(f"{title(study.case)}: {len(tasks)} runs on {where} ({n_workers} workers)")
         try:
             wall = execute(study, tasks, client, out, progress=not args.no_progress)
         except KeyboardInterrupt:
