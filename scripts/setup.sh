@@ -1,19 +1,28 @@
 #!/usr/bin/env bash
 # Installs what a fresh machine lacks for building and testing:
 # - libclang (bindgen in fmi-sys generates the FMI bindings at build time),
+# - libtbb12 (ecospy's engine) and, where ../shared/peers/OMSimulator is, libicu72 (its ICU),
 # - a Python venv (.venv) with the pinned packages of requirements.txt and the build tools
 #   of requirements-build.txt (cargo-zigbuild and zig: FMU binaries for glibc 2.17).
 # Safe to run repeatedly: it only installs what is missing or changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! ldconfig -p 2>/dev/null | grep -qE 'libclang(-[0-9.]+)?\.so'; then
-  echo "setup: installing libclang-dev"
-  sudo_cmd=""
+# apt_install PACKAGE: installs a Debian package (as root, or through sudo)
+apt_install() {
+  echo "setup: installing $1"
+  local sudo_cmd=""
   if [ "$(id -u)" -ne 0 ]; then sudo_cmd="sudo"; fi
-  $sudo_cmd apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq libclang-dev >/dev/null
-fi
+  if [ -z "${apt_updated:-}" ]; then $sudo_cmd apt-get update -qq; apt_updated=1; fi
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "$1" >/dev/null
+}
+has_library() { ldconfig -p 2>/dev/null | grep -E "$1" >/dev/null; }
+
+has_library 'libclang(-[0-9.]+)?\.so' || apt_install libclang-dev
+# ecos (ecospy, the SSP importer the tests run) links Intel TBB
+has_library 'libtbb\.so\.12' || apt_install libtbb12
+# the OMSimulator build beside the checkout (../shared/peers) links ICU 72
+if [ -x ../shared/peers/OMSimulator ] && ! has_library 'libicuuc\.so\.72'; then apt_install libicu72; fi
 
 command -v cargo >/dev/null || { echo "setup: cargo not found (install Rust with rustup)" >&2; exit 1; }
 

@@ -32,7 +32,7 @@ def test_fmus_readme_lists_every_packaged_fmu():
 
     text = (ROOT / "fmus" / "README.md").read_text()
     built = sorted(p.relative_to(ROOT / "fmus").as_posix()
-                   for pattern in ("fmi*/*.fmu", "*.ssp", "osp/*/*.xml") for p in (ROOT / "fmus").glob(pattern))
+                   for pattern in ("fmi*/*.fmu", "*.ssp", "osp/*.ssp", "osp/*/*.xml") for p in (ROOT / "fmus").glob(pattern))
     assert built, "no FMUs: run the packaging first"
     for name in built:
         assert f"`{name}`" in text, f"fmus/README.md does not list {name}"

@@ -23,7 +23,10 @@ SCENARIOS = HERE.parent / "scenarios"
 SSP = ROOT / "fmus" / "Cornering.ssp"
 OSP = ROOT / "fmus" / "osp" / "cornering"
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+      "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
 
 
 def schema(name):
@@ -33,13 +36,22 @@ def schema(name):
     return etree.XMLSchema(etree.parse(str(Path(fmpy.ssp.ssd.__file__).parent / "schema" / name)))
 
 
-def test_the_ssp_files_validate_against_the_ssp_1_0_schema():
+def packages(name: str) -> dict[str, Path]:
+    """A rig's SSP packages by importer family: the standard one (OMSimulator, fmpy) and
+    the OSP family's (ecos, libcosim)."""
+    stem = System.load(name).name
+    return {"standard": ROOT / "fmus" / f"{stem}.ssp", "osp": ROOT / "fmus" / "osp" / f"{stem}.ssp"}
+
+
+@pytest.mark.parametrize("rig", ["cornering", "parking"])
+@pytest.mark.parametrize("family", ["standard", "osp"])
+def test_the_ssp_files_validate_against_the_ssp_1_0_schema(rig, family):
     from lxml import etree
 
-    z = zipfile.ZipFile(SSP)
-    files = {"SystemStructure.ssd": "SystemStructureDescription.xsd",
-             "resources/nominal.ssv": "SystemStructureParameterValues.xsd",
-             "resources/uncertain.ssv": "SystemStructureParameterValues.xsd"}
+    z = zipfile.ZipFile(packages(rig)[family])
+    files = {"SystemStructure.ssd": "SystemStructureDescription.xsd"}
+    files.update({n: "SystemStructureParameterValues.xsd" for n in z.namelist() if n.endswith(".ssv")})
+    assert len(files) > 2
     for name, xsd in files.items():
         s = schema(xsd)
         doc = etree.fromstring(z.read(name))
@@ -49,35 +61,53 @@ def test_the_ssp_files_validate_against_the_ssp_1_0_schema():
     assert not schema("SystemStructureDescription.xsd").validate(etree.fromstring(bad))
 
 
-def test_the_ssd_is_the_description():
-    """Every component, FMU, connection and step of systems/cornering.toml, and nothing else."""
+@pytest.mark.parametrize("rig", ["cornering", "parking"])
+def test_the_ssd_is_the_description(rig):
+    """Every component, FMU, connection, step and parameter set of systems/<rig>.toml, and
+    nothing else, in both packages: the standard one with nothing inside a component but
+    its connectors (OMSimulator refuses more) and the base step for OMSimulator; the OSP
+    family's with each component's step and its share of every set."""
     from lxml import etree
 
-    system = System.load("cornering")
-    z = zipfile.ZipFile(SSP)
-    ssd = etree.fromstring(z.read("SystemStructure.ssd"))
-    comps = ssd.findall("ssd:System/ssd:Elements/ssd:Component", NS)
-    assert {c.get("name"): c.get("source") for c in comps} == \
-        {c.name: f"resources/{c.model}.fmu" for c in system.components.values()}
-    for c in comps:
-        assert c.get("source") in z.namelist()
-        step = c.find(".//{urn:eps-testbed:co-simulation}CoSimulation").get("stepSize")
-        assert float(step) == system.components[c.get("name")].step
-    conns = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
-             for c in ssd.findall("ssd:System/ssd:Connections/ssd:Connection", NS)}
-    assert conns == {(c.source, c.output, c.target, c.input) for c in system.connections}
-    binding = ssd.find("ssd:System/ssd:ParameterBindings/ssd:ParameterBinding", NS)
-    assert binding.get("source") == "resources/nominal.ssv"
+    system = System.load(rig)
+    for family, path in packages(rig).items():
+        z = zipfile.ZipFile(path)
+        ssd = etree.fromstring(z.read("SystemStructure.ssd"))
+        comps = ssd.findall("ssd:System/ssd:Elements/ssd:Component", NS)
+        assert {c.get("name"): c.get("source") for c in comps} == \
+            {c.name: f"resources/{c.model}.fmu" for c in system.components.values()}
+        for c in comps:
+            assert c.get("source") in z.namelist()
+            children = [etree.QName(x).localname for x in c]
+            if family == "standard":
+                assert children == ["Connectors"], (path.name, c.get("name"), children)
+            else:
+                hint = c.find("ssd:Annotations/ssc:Annotation/osp:StepSizeHint", NS)
+                assert float(hint.get("value")) == system.components[c.get("name")].step
+                for b in c.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+                    part = etree.fromstring(z.read(b.get("source")))
+                    assert part.get("name") in system.parameter_sets
+        conns = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+                 for c in ssd.findall("ssd:System/ssd:Connections/ssd:Connection", NS)}
+        assert conns == {(c.source, c.output, c.target, c.input) for c in system.connections}
+        binding = ssd.find("ssd:System/ssd:ParameterBindings/ssd:ParameterBinding", NS)
+        assert binding.get("source") == "resources/nominal.ssv"
+        if family == "standard":
+            master = ssd.find("ssd:System/ssd:Annotations/ssc:Annotation/oms:Annotations/"
+                              "oms:SimulationInformation/oms:FixedStepMaster", NS)
+            assert float(master.get("stepSize")) == system.base_step
 
 
-@pytest.mark.parametrize("set_name", ["nominal", "uncertain"])
-def test_the_parameter_files_hold_the_sets(set_name):
-    """The .ssv files and the OSP initial values hold each set of the description, with
-    the scaled parameters computed from the FMUs' own defaults; the load PI's gain is the
-    plant's own loadForceGain under that set."""
+@pytest.mark.parametrize("rig, set_name", [("cornering", "nominal"), ("cornering", "uncertain"),
+                                           ("parking", "nominal"), ("parking", "uncertain"), ("parking", "noise")])
+def test_the_parameter_files_hold_the_sets(rig, set_name):
+    """The .ssv files (the system's, and in the OSP family's package each component's share)
+    and the OSP initial values hold each set of the description, with the scaled parameters
+    computed from the FMUs' own defaults; the load PI's gains are the plant's own
+    loadForceGain (and, in cornering, load-side mass and damping) under that set."""
     from lxml import etree
 
-    system = System.load("cornering")
+    system = System.load(rig)
     plant = Slave("EpsPlant", 2)
     try:
         starts = {"plant": {n: float(v.start) for n, v in plant.vars.items() if v.start is not None}}
@@ -88,12 +118,28 @@ def test_the_parameter_files_hold_the_sets(set_name):
     finally:
         plant.close()
     assert expected["loadController.loadForceGain"] == gain
-    assert expected["loadController.inertiaCompensation"] == mass
-    assert expected["loadController.dampingCompensation"] == damping
-    ssv = etree.fromstring(zipfile.ZipFile(SSP).read(f"resources/{set_name}.ssv"))
-    got = {e.get("name"): float(e[0].get("value")) for e in ssv.findall("ssv:Parameters/ssv:Parameter", NS)}
-    assert got == pytest.approx(expected, rel=0, abs=0)
-    osp_file = OSP / ("OspSystemStructure.xml" if set_name == "nominal" else f"OspSystemStructure.{set_name}.xml")
+    if rig == "cornering":
+        assert expected["loadController.inertiaCompensation"] == mass
+        assert expected["loadController.dampingCompensation"] == damping
+
+    def values(ssv, prefix=""):
+        return {prefix + e.get("name"): float(e[0].get("value")) for e in ssv.findall("ssv:Parameters/ssv:Parameter", NS)}
+
+    for family, path in packages(rig).items():
+        z = zipfile.ZipFile(path)
+        got = values(etree.fromstring(z.read(f"resources/{set_name}.ssv")))
+        assert got == pytest.approx(expected, rel=0, abs=0), family
+    z = zipfile.ZipFile(packages(rig)["osp"])
+    parts = {}
+    for c in system.components:
+        name = f"resources/{c}.{set_name}.ssv"
+        if name in z.namelist():
+            ssv = etree.fromstring(z.read(name))
+            assert ssv.get("name") == set_name
+            parts.update(values(ssv, f"{c}."))
+    assert parts == expected
+    osp_dir = ROOT / "fmus" / "osp" / rig
+    osp_file = osp_dir / ("OspSystemStructure.xml" if set_name == "nominal" else f"OspSystemStructure.{set_name}.xml")
     osp = etree.parse(str(osp_file)).getroot()
     ns = {"o": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
     init = {f"{s.get('name')}.{i.get('variable')}": float(i[0].get("value"))

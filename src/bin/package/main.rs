@@ -17,7 +17,7 @@ use std::process::{Command, ExitCode};
 use eps_testbed::fmi::Version;
 use eps_testbed::fmi::description::{documentation_html, html_escape, model_description};
 use eps_testbed::models::MODEL_TYPES;
-use system::System;
+use system::{Importers, System};
 use zip::write::SimpleFileOptions;
 
 mod elf;
@@ -106,8 +106,9 @@ fn run() -> Result<(), String> {
     write_systems(&root.join("systems"), &out)
 }
 
-/// Every `systems/<name>.toml` as `<Name>.ssp` (SSP 1.0, with the FMI 2 FMUs just written)
-/// and as `osp/<name>/OspSystemStructure.xml` (the first parameter set) with
+/// Every `systems/<name>.toml` as `<Name>.ssp` (SSP 1.0, with the FMI 2 FMUs just written,
+/// for OMSimulator and fmpy), as `osp/<Name>.ssp` (the same with the OSP annotations, for
+/// ecos and libcosim) and as `osp/<name>/OspSystemStructure.xml` (the first parameter set) with
 /// `OspSystemStructure.<set>.xml` for the others.
 fn write_systems(systems: &Path, out: &Path) -> Result<(), String> {
     let mut files: Vec<PathBuf> = fs::read_dir(systems)
@@ -124,33 +125,49 @@ fn write_systems(systems: &Path, out: &Path) -> Result<(), String> {
             .and_then(|s| s.to_str())
             .unwrap_or("system");
 
-        let ssd = system.ssd();
-        let mut entries: Vec<(String, Vec<u8>)> =
-            vec![("SystemStructure.ssd".into(), ssd.into_bytes())];
+        let mut fmus: Vec<(String, Vec<u8>)> = Vec::new();
         for m in system.components.iter().map(|c| c.model.name) {
-            if entries
-                .iter()
-                .any(|(n, _)| n == &format!("resources/{m}.fmu"))
-            {
+            let name = format!("resources/{m}.fmu");
+            if fmus.iter().any(|(n, _)| n == &name) {
                 continue;
             }
             let fmu = out.join("fmi2").join(format!("{m}.fmu"));
             let data = fs::read(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
-            entries.push((format!("resources/{m}.fmu"), data));
+            fmus.push((name, data));
         }
-        for set in &system.parameter_sets {
-            entries.push((
-                format!("resources/{}.ssv", set.name),
-                system.ssv(set).into_bytes(),
-            ));
+        for importers in [Importers::Standard, Importers::Osp] {
+            let mut entries: Vec<(String, Vec<u8>)> = vec![(
+                "SystemStructure.ssd".into(),
+                system.ssd(importers).into_bytes(),
+            )];
+            entries.extend(fmus.iter().cloned());
+            for set in &system.parameter_sets {
+                entries.push((
+                    format!("resources/{}.ssv", set.name),
+                    system.ssv(set).into_bytes(),
+                ));
+                if importers == Importers::Osp {
+                    for (i, c) in system.components.iter().enumerate() {
+                        if let Some(text) = system.component_ssv(i, set) {
+                            entries.push((System::component_ssv_path(c, set), text.into_bytes()));
+                        }
+                    }
+                }
+            }
+            let ssp = match importers {
+                Importers::Standard => out.join(format!("{}.ssp", system.name)),
+                Importers::Osp => out.join("osp").join(format!("{}.ssp", system.name)),
+            };
+            if let Some(dir) = ssp.parent() {
+                fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            }
+            let refs: Vec<(&str, &[u8])> = entries
+                .iter()
+                .map(|(n, d)| (n.as_str(), d.as_slice()))
+                .collect();
+            write_fmu(&ssp, &refs)?;
+            println!("wrote {}", ssp.display());
         }
-        let ssp = out.join(format!("{}.ssp", system.name));
-        let refs: Vec<(&str, &[u8])> = entries
-            .iter()
-            .map(|(n, d)| (n.as_str(), d.as_slice()))
-            .collect();
-        write_fmu(&ssp, &refs)?;
-        println!("wrote {}", ssp.display());
 
         let dir = out.join("osp").join(stem);
         fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;

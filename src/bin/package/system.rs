@@ -81,6 +81,17 @@ pub struct ParameterSet {
     pub values: Vec<(usize, &'static Var, Value)>,
 }
 
+/// The families of SSP importers, which disagree on what may stand inside a component:
+/// OMSimulator refuses anything but connectors, geometry and parameter bindings there,
+/// while ecos and libcosim read a component's step and parameter sets only from there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Importers {
+    /// OMSimulator, fmpy: `<Name>.ssp`
+    Standard,
+    /// ecos, libcosim (the OSP annotations): `osp/<Name>.ssp`
+    Osp,
+}
+
 pub struct System {
     pub name: String,
     pub description: String,
@@ -209,15 +220,26 @@ impl System {
         })
     }
 
-    /// `SystemStructure.ssd`: the components (FMUs under `resources/`), their connected
-    /// variables as connectors, the connections, the first parameter set bound by default,
-    /// and each component's step size as an annotation.
-    pub fn ssd(&self) -> String {
+    /// `SystemStructure.ssd` for one family of importers. Both have the components (FMUs
+    /// under `resources/`), their connected variables as connectors, the connections and
+    /// the first parameter set bound at the system level (names "component.parameter").
+    /// [`Importers::Standard`] adds nothing inside a component (OMSimulator refuses any
+    /// other tag there) and gives the base step in OMSimulator's system annotation;
+    /// [`Importers::Osp`] binds every set to each component (names relative to it, as ecos
+    /// and libcosim read them, chosen by the set's name) and gives each component its
+    /// step as an `osp:StepSizeHint`.
+    pub fn ssd(&self, importers: Importers) -> String {
+        let osp = importers == Importers::Osp;
         let mut x = String::new();
         x.push_str(r#"<?xml version="1.0" encoding="UTF-8"?>"#);
         let _ = write!(
             x,
-            "\n<ssd:SystemStructureDescription xmlns:ssc=\"{SSC}\" xmlns:ssd=\"{SSD}\" version=\"1.0\" name=\"{}\">",
+            "\n<ssd:SystemStructureDescription xmlns:ssc=\"{SSC}\" xmlns:ssd=\"{SSD}\" {} version=\"1.0\" name=\"{}\">",
+            if osp {
+                format!("xmlns:osp=\"{OSP_SSP}\"")
+            } else {
+                format!("xmlns:oms=\"{OMS}\"")
+            },
             esc(&self.name)
         );
         let _ = write!(
@@ -253,11 +275,31 @@ impl System {
                     v.name
                 );
             }
-            let _ = write!(
-                x,
-                "\n        </ssd:Connectors>\n        <ssd:Annotations>\n          <ssc:Annotation type=\"{ANNOTATION}\"><CoSimulation xmlns=\"{ANNOTATION_NS}\" stepSize=\"{}\"/></ssc:Annotation>\n        </ssd:Annotations>\n      </ssd:Component>",
-                num(c.step)
-            );
+            x.push_str("\n        </ssd:Connectors>");
+            if osp {
+                let bound: Vec<&ParameterSet> = self
+                    .parameter_sets
+                    .iter()
+                    .filter(|s| s.values.iter().any(|(k, _, _)| *k == i))
+                    .collect();
+                if !bound.is_empty() {
+                    x.push_str("\n        <ssd:ParameterBindings>");
+                    for set in bound {
+                        let _ = write!(
+                            x,
+                            "\n          <ssd:ParameterBinding source=\"{}\"/>",
+                            esc(&Self::component_ssv_path(c, set))
+                        );
+                    }
+                    x.push_str("\n        </ssd:ParameterBindings>");
+                }
+                let _ = write!(
+                    x,
+                    "\n        <ssd:Annotations>\n          <ssc:Annotation type=\"{OSP_TYPE}\"><osp:StepSizeHint value=\"{}\"/></ssc:Annotation>\n        </ssd:Annotations>",
+                    num(c.step)
+                );
+            }
+            x.push_str("\n      </ssd:Component>");
         }
         x.push_str("\n    </ssd:Elements>\n    <ssd:Connections>");
         for c in &self.connections {
@@ -270,13 +312,74 @@ impl System {
                 c.input.name
             );
         }
+        x.push_str("\n    </ssd:Connections>");
+        if !osp {
+            // OMSimulator takes the system's kind (weakly coupled: a fixed-step master) and
+            // its step from here; it has no rate per component
+            let _ = write!(
+                x,
+                "\n    <ssd:Annotations>\n      <ssc:Annotation type=\"{OMS_TYPE}\">\n        <oms:Annotations>\n          <oms:SimulationInformation>\n            <oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{}\" relativeTolerance=\"0.0001\"/>\n          </oms:SimulationInformation>\n        </oms:Annotations>\n      </ssc:Annotation>\n    </ssd:Annotations>",
+                num(self.base_step)
+            );
+        }
+        x.push_str("\n  </ssd:System>");
         let _ = write!(
             x,
-            "\n    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{}\">\n    <ssd:Annotations>\n      <ssc:Annotation type=\"{ANNOTATION}\"><CoSimulation xmlns=\"{ANNOTATION_NS}\" stepSize=\"{}\"/></ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n</ssd:SystemStructureDescription>\n",
-            num(self.stop_time),
-            num(self.base_step)
+            "\n  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{}\"",
+            num(self.stop_time)
         );
+        if osp {
+            // libcosim takes its base step from here
+            let _ = write!(
+                x,
+                ">\n    <ssd:Annotations>\n      <ssc:Annotation type=\"{OSP_TYPE}\"><osp:Algorithm><osp:FixedStepAlgorithm baseStepSize=\"{}\"/></osp:Algorithm></ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>",
+                num(self.base_step)
+            );
+        } else {
+            // without an annotation here OMSimulator warns of "wrong/deprecated content";
+            // its own names the result file a run writes when not told otherwise
+            let _ = write!(
+                x,
+                ">\n    <ssd:Annotations>\n      <ssc:Annotation type=\"{OMS_TYPE}\">\n        <oms:Annotations>\n          <oms:SimulationInformation resultFile=\"{}_res.csv\" loggingInterval=\"0\" bufferSize=\"10\"/>\n        </oms:Annotations>\n      </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>",
+                esc(&self.name)
+            );
+        }
+        x.push_str("\n</ssd:SystemStructureDescription>\n");
         x
+    }
+
+    /// Where a component's share of a parameter set goes in the OSP family's package.
+    pub fn component_ssv_path(c: &Component, set: &ParameterSet) -> String {
+        format!("resources/{}.{}.ssv", c.name, set.name)
+    }
+
+    /// A component's share of a parameter set, names relative to the component (the OSP
+    /// family's binding); None when the set has no value for it.
+    pub fn component_ssv(&self, i: usize, set: &ParameterSet) -> Option<String> {
+        let values: Vec<_> = set.values.iter().filter(|(k, _, _)| *k == i).collect();
+        if values.is_empty() {
+            return None;
+        }
+        let mut x = String::new();
+        let _ = write!(
+            x,
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"{SSV}\" version=\"1.0\" name=\"{}\" description=\"{}\">\n  <ssv:Parameters>",
+            esc(&set.name),
+            esc(&format!(
+                "{} ({})",
+                set.description, self.components[i].name
+            ))
+        );
+        for (_, v, value) in values {
+            let _ = write!(
+                x,
+                "\n    <ssv:Parameter name=\"{}\">{}</ssv:Parameter>",
+                v.name,
+                value.element("ssv:")
+            );
+        }
+        x.push_str("\n  </ssv:Parameters>\n</ssv:ParameterSet>\n");
+        Some(x)
     }
 
     /// The variables of a component that appear in connections, in declaration order.
@@ -373,8 +476,11 @@ const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 const OSP: &str = "http://opensimulationplatform.com/MSMI/OSPSystemStructure";
-const ANNOTATION: &str = "org.eps-testbed.co-simulation";
-const ANNOTATION_NS: &str = "urn:eps-testbed:co-simulation";
+const OSP_SSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+const OSP_TYPE: &str = "com.opensimulationplatform";
+const OMS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+const OMS_TYPE: &str = "org.openmodelica";
 
 fn model_names() -> String {
     let names: Vec<&str> = eps_testbed::models::MODEL_TYPES
@@ -546,6 +652,47 @@ mod tests {
                 None => assert_eq!(*x, Value::Real(1.2 * v.start), "{}", v.name),
             }
         }
+    }
+
+    /// OMSimulator refuses any tag in a component but connectors, geometry and parameter
+    /// bindings; ecos reads a component's step and sets only from there.
+    #[test]
+    fn each_importer_family_gets_what_it_reads() {
+        let s = System::parse(&cornering()).unwrap();
+        let standard = s.ssd(Importers::Standard);
+        let osp = s.ssd(Importers::Osp);
+        for c in &s.components {
+            let open = format!("<ssd:Component name=\"{}\"", c.name);
+            let body = |x: &str| {
+                let from = x.find(&open).unwrap();
+                let to = from + x[from..].find("</ssd:Component>").unwrap();
+                x[from..to].to_string()
+            };
+            let part = body(&standard);
+            assert!(
+                !part.contains("Annotations") && !part.contains("ParameterBindings"),
+                "{part}"
+            );
+            let part = body(&osp);
+            assert!(
+                part.contains(&format!("<osp:StepSizeHint value=\"{}\"/>", num(c.step))),
+                "{part}"
+            );
+        }
+        assert!(
+            standard.contains("<oms:FixedStepMaster description=\"oms-ma\" stepSize=\"0.001\"")
+        );
+        assert!(osp.contains("<osp:FixedStepAlgorithm baseStepSize=\"0.001\"/>"));
+        // the plant has values only in the uncertain set: only that one is bound to it
+        let plant = s.components.iter().position(|c| c.name == "plant").unwrap();
+        assert!(s.component_ssv(plant, &s.parameter_sets[0]).is_none());
+        let part = s.component_ssv(plant, &s.parameter_sets[1]).unwrap();
+        assert!(
+            part.contains("name=\"uncertain\"")
+                && part.contains("<ssv:Parameter name=\"rackMass\">")
+        );
+        assert!(osp.contains("source=\"resources/plant.uncertain.ssv\""));
+        assert!(!osp.contains("source=\"resources/plant.nominal.ssv\""));
     }
 
     /// Each mistake is refused with a message naming the entry and what is allowed.

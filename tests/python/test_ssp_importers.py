@@ -1,0 +1,177 @@
+"""The rigs' SSP packages in the SSP importers users have, each run as shipped, with no
+option but the stop time:
+
+* OMSimulator (the OpenModelica co-simulation tool; the build at ../shared/peers, skipped
+  where it is absent) on fmus/<Name>.ssp: no error or warning line, the nominal set
+  applied (the car follows the track), one step for every FMU (it has no rates);
+* ecos (ecospy, pinned in requirements.txt) on fmus/osp/<Name>.ssp: the set chosen by
+  name, every FMU at its own rate;
+* fmpy's simulate_ssp on fmus/Parking.ssp with either parameter set (test_systems.py does
+  Cornering.ssp).
+"""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cornering
+import parking
+from eps import ROOT
+from system import System
+
+HERE = Path(__file__).parent
+SCENARIOS = HERE.parent / "scenarios"
+OMSIMULATOR = ROOT.parent / "shared" / "peers" / "OMSimulator"
+needs_omsimulator = pytest.mark.skipif(not OMSIMULATOR.exists(),
+                                       reason=f"OMSimulator is not at {OMSIMULATOR} (a clone without ../shared)")
+
+
+def package(rig: str, family: str = "standard") -> Path:
+    name = System.load(rig).name
+    return ROOT / "fmus" / (f"{name}.ssp" if family == "standard" else f"osp/{name}.ssp")
+
+
+def omsimulator(ssp: Path, stop: float, tmp_path: Path) -> dict:
+    """Runs OMSimulator on the package; returns its result file's columns by
+    component.variable (each time once: OMSimulator writes some instants twice)."""
+    result = tmp_path / "result.csv"
+    p = subprocess.run([str(OMSIMULATOR), f"--stopTime={stop:g}", f"--resultFile={result}", str(ssp)],
+                       capture_output=True, text=True, timeout=900, cwd=tmp_path)
+    out = p.stdout + p.stderr
+    complaints = [line for line in out.splitlines() if line.startswith(("error", "warning"))]
+    assert p.returncode == 0 and not complaints, out[-3000:]
+    with open(result, newline="") as f:
+        rows = list(csv.reader(f))
+    prefix = f"{ssp.stem}.{ssp.stem}."
+    names = [n[len(prefix):] if n.startswith(prefix) else n for n in rows[0]]
+    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    _, last = np.unique(data[::-1, 0], return_index=True)
+    data = data[len(data) - 1 - last]
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+def ecos(ssp: Path, stop: float, tmp_path: Path, parameter_set="nominal", record=(), every=1) -> dict:
+    out = tmp_path / f"ecos_{parameter_set}.json"
+    p = subprocess.run([sys.executable, str(SCENARIOS / "ecos_run.py"), str(ssp), str(out), str(stop),
+                        "--parameter-set", parameter_set, "--every", str(every), "--record", *record],
+                       capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, (p.stdout + p.stderr)[-3000:]
+    print(p.stdout.strip())
+    d = json.loads(out.read_text())
+    return {k: np.array(v) if isinstance(v, list) else v for k, v in d.items()}
+
+
+@needs_omsimulator
+def test_omsimulator_runs_cornering_as_shipped(tmp_path):
+    r = omsimulator(package("cornering"), 20.0, tmp_path)
+    assert r["time"][-1] == pytest.approx(20.0)
+    # the nominal set is applied: the driver follows the track (pathFollowing), the car
+    # started at the track's 25 m/s; unapplied, the car stays at the origin
+    ours, _ = cornering.run("nominal", 2, stop=20.0)
+    print(f"OMSimulator X, Y at 20 s: {r['vehicle.positionX'][-1]:.3f}, {r['vehicle.positionY'][-1]:.3f} m; "
+          f"fmpy Gauss-Seidel at the FMUs' rates: {ours['positionX'][-1]:.3f}, {ours['positionY'][-1]:.3f} m")
+    assert r["vehicle.positionX"][-1] == pytest.approx(313.0, abs=1.0)
+    assert r["vehicle.positionX"][-1] == pytest.approx(ours["positionX"][-1], abs=0.05)
+    assert r["vehicle.positionY"][-1] == pytest.approx(ours["positionY"][-1], abs=0.05)
+    assert r["vehicle.longitudinalSpeed"][0] == pytest.approx(25.0)
+
+
+@needs_omsimulator
+def test_omsimulator_sweeps_the_wheel_as_case_1_does(tmp_path):
+    r = omsimulator(package("parking"), parking.STOP, tmp_path)
+    ours, _ = parking.run("nominal", 2)
+    theta = r["plant.steeringWheelAngle"]
+    # ±1.5 turns less the arm's give, as in Case 1
+    assert 9.0 < np.max(theta) < 9.6 and -9.6 < np.min(theta) < -9.0
+    assert np.max(theta) == pytest.approx(np.max(ours["steeringWheelAngle"]), rel=2e-3)
+    # the load motor follows the reference force through the observer and the PI
+    late = r["time"] >= 0.5
+    fr, ref = r["plant.rackForce"][late], r["loadController.rackForceReference"][late]
+    tracking = np.sqrt(np.mean((fr - ref) ** 2)) / np.max(np.abs(ref))
+    print(f"OMSimulator Case 1: wheel {np.min(theta):.3f} to {np.max(theta):.3f} rad, Fr tracking {100 * tracking:.2f} % "
+          f"(fmpy: {100 * parking.errors(ours)['Fr tracking rms / peak [-]']:.2f} %)")
+    assert tracking < 0.05
+
+
+def changes(x: np.ndarray) -> np.ndarray:
+    return np.flatnonzero(np.diff(x) != 0) + 1
+
+
+@pytest.mark.parametrize("rig", ["parking", "cornering"])
+def test_ecos_steps_each_fmu_at_its_rate(rig, tmp_path):
+    """Outputs without direct feedthrough change only when their FMU steps: the Driver's
+    every 10 ms and the Observer's estimate every 5 ms (1 ms base step);
+    the plant's rack every 1 ms."""
+    # the driver's own signal: its angle reference when it tracks one, else its distance along the track
+    driver = "steeringWheelAngleReference" if rig == "parking" else "trackDistance"
+    watched = [("driver", driver), ("observer", "rackForceEstimated"), ("plant", "rackPosition")]
+    r = ecos(package(rig, "osp"), 0.5, tmp_path, record=[f"{c}::{n}" for c, n in watched])
+    system = System.load(rig)
+    for comp, name in watched:
+        k = changes(r[f"{comp}::{name}"])
+        every = system.every(comp)
+        assert len(k) >= 0.9 * 500 / every, (comp, len(k))
+        assert len(set(k % every)) == 1, (comp, sorted(set(k % every)))
+
+
+def test_ecos_runs_the_whole_track_with_the_nominal_set(tmp_path):
+    r = ecos(package("cornering", "osp"), cornering.JACOBI_STOP, tmp_path,
+             record=["driver::trackDistance", "driver::lateralError", "vehicle::positionX"], every=100)
+    print(f"ecos: track distance {r['driver::trackDistance'][-1]:.1f} m in {r['wall']:.2f} s of wall time")
+    assert r["driver::trackDistance"][-1] >= cornering.TRACK_LENGTH - 1.0
+    assert np.max(np.abs(r["driver::lateralError"][r["time"] >= 2.0])) < 0.6
+    k = np.searchsorted(r["time"], 20.0)
+    assert r["vehicle::positionX"][k] == pytest.approx(313.0, abs=1.0)
+
+
+def test_ecos_runs_case_1_with_each_set(tmp_path):
+    record = ["plant::steeringWheelAngle", "plant::rackPosition", "plant::rackForce",
+              "frontAssembly::rackForceReference", "hardwareAdapter::steeringWheelAngleMeasured"]
+    runs = {s: ecos(package("parking", "osp"), parking.STOP, tmp_path, s, record, every=1)
+            for s in ("nominal", "uncertain", "noise")}
+    nominal, _ = parking.run("nominal", 2)
+    for s, r in runs.items():
+        theta = r["plant::steeringWheelAngle"]
+        assert 9.0 < np.max(theta) < 9.6, s
+        late = r["time"] >= 0.5
+        fr, ref = r["plant::rackForce"][late], r["frontAssembly::rackForceReference"][late]
+        tracking = np.sqrt(np.mean((fr - ref) ** 2)) / np.max(np.abs(ref))
+        # the load loop as the fmpy master runs the same variant (3.7 % nominal, 14 % with
+        # the +20 % plant); ecos's schedule is not the Gauss-Seidel one
+        fmpy = parking.errors(parking.run(s, 2)[0])["Fr tracking rms / peak [-]"]
+        print(f"ecos Case 1, {s}: Fr tracking {100 * tracking:.2f} % (fmpy {100 * fmpy:.2f} %)")
+        assert tracking == pytest.approx(fmpy, rel=0.5), s
+        assert tracking < 0.2, s
+    # the sets are other plants and other sensors
+    assert np.max(np.abs(runs["uncertain"]["plant::rackPosition"] - runs["nominal"]["plant::rackPosition"])) > 1e-5
+    err = {s: r["hardwareAdapter::steeringWheelAngleMeasured"] - r["plant::steeringWheelAngle"] for s, r in runs.items()}
+    # the encoder's half count without noise; with the noise set, more
+    assert np.max(np.abs(err["nominal"])) <= np.pi / 4096 * (1 + 1e-9)
+    assert np.max(np.abs(err["noise"])) > 2 * np.pi / 4096
+    assert np.max(theta) == pytest.approx(np.max(nominal["steeringWheelAngle"]), rel=2e-3)
+
+
+def test_fmpy_runs_parking_with_either_set(tmp_path):
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssv
+
+    ssp = package("parking")
+    runs = {}
+    for set_name in ("nominal", "uncertain"):
+        path = tmp_path / f"{set_name}.ssv"
+        path.write_bytes(zipfile.ZipFile(ssp).read(f"resources/{set_name}.ssv"))
+        runs[set_name] = r = simulate_ssp(str(ssp), stop_time=6.0, step_size=1e-3,
+                                          parameter_set=read_ssv(str(path)))
+        theta = r["plant.steeringWheelAngle"]
+        # the wheel reaches its +1.5 turns at 3 s and comes back
+        assert 9.0 < np.max(theta) < 9.6, set_name
+        assert abs(theta[-1]) < 1.0, set_name
+    # the uncertain set is another plant
+    assert np.max(np.abs(runs["uncertain"]["plant.rackPosition"] - runs["nominal"]["plant.rackPosition"])) > 1e-5
