@@ -111,3 +111,42 @@ def test_libcosim_agrees_with_the_same_schedule_in_fmpy(tmp_path):
     track = col["rackForce"] - col["rackForceReference"]
     assert np.sqrt(np.mean(track**2)) / peak < 0.05
     assert "OspSystemStructure" in (tmp_path / "OspSystemStructure.xml").read_text()
+
+
+@pytest.mark.parametrize("variant", ["nominal", "uncertain", "noise"])
+def test_the_described_rig_in_the_generic_master_gives_the_same_run(variant):
+    """systems/parking.toml in system.py's Gauss-Seidel master, with the description's own
+    set: every recorded signal equals parking.run's (the simulated adapter) bit for bit,
+    but the rack force. EpsPlant's rackForce has direct feedthrough from the currents: the
+    generic master reads it after it has set this instant's currents, parking.run before.
+    The difference is then the rack force's sensitivity to the load current times the
+    current's change, one constant over the whole run (assist off: ia = 0), which the
+    plant's masses give."""
+    import system
+
+    old, _ = parking.run(variant, 2)
+    s = parking.SYSTEM
+    record = {"driver": ["steeringWheelAngleReference", "driverTorque"], "frontAssembly": ["rackForceReference"],
+              "loadController": ["loadCurrentReference"], "plant": parking.PLANT_OUT,
+              "observer": parking.OBS_OUT, "hardwareAdapter": parking.ADAPTER_OUT}
+    slaves = system.open_slaves(s, 2)
+    try:
+        system.initialise(s, slaves, variant)
+        new, _ = system.gauss_seidel(s, slaves, s.stop_time, record)
+        gain, rack_mass, load_mass = slaves["plant"].get("loadForceGain", "rackEquivalentMass", "loadSideMass")
+    finally:
+        system.close(slaves)
+    assert set(new) <= set(old)
+    for name in new:
+        if name != "rackForce":
+            assert np.array_equal(new[name], old[name]), name
+    assert not np.array_equal(new["rackForce"], old["rackForce"])
+    dil = np.diff(new["loadCurrent"])
+    dfr = (new["rackForce"] - old["rackForce"])[1:]
+    moved = np.abs(dil) > 1e-3
+    c = np.median(dfr[moved] / dil[moved])
+    print(f"{variant}: rack force per load-current step {c:.2f} N/A over {np.count_nonzero(moved)} steps")
+    assert np.max(np.abs(dfr - c * dil)) <= 1e-9 * np.max(np.abs(new["rackForce"]))
+    # the screw side of eq (22), Fr = ml·ür + bl·u̇r + G·il, with the rack's acceleration
+    # shared by the rack side's mass M and the load side's ml: dFr/dil = G·M / (M + ml)
+    assert c == pytest.approx(gain * rack_mass / (rack_mass + load_mass), rel=1e-6)

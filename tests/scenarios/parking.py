@@ -39,24 +39,36 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-from eps import Slave  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-STOP = 24.0            # two periods of the 12 s reference
-H = 1e-3               # base tick: plant and controller
+from eps import Slave  # noqa: E402
+from system import System  # noqa: E402
+
+# the rig: systems/parking.toml (its FMUs, rates, connections and sets)
+SYSTEM = System.load("parking")
+STOP = SYSTEM.stop_time        # two periods of the 12 s reference
+H = SYSTEM.base_step           # base tick: plant, adapter and controller
 # the HardwareAdapter's watchdogTimeout against rig-emulator. The 20 ms default guards a
 # real rig; the emulator is a process on a shared machine that now and then answers tens of
 # ms late, and in lockstep the run's numbers do not depend on when the answer comes.
 EMULATOR_WATCHDOG = 1.0
-OBSERVER_EVERY = 5     # 5 ms
-SLOW_EVERY = 10        # 10 ms: driver and front assembly
+OBSERVER_EVERY = SYSTEM.every("observer")      # 5 ms
+SLOW_EVERY = SYSTEM.every("driver")            # 10 ms: driver and front assembly
+if SYSTEM.every("frontAssembly") != SLOW_EVERY or any(
+        SYSTEM.every(c) != 1 for c in ("plant", "loadController", "hardwareAdapter")):
+    raise ValueError("systems/parking.toml: this master steps the driver and the front assembly together, "
+                     "and the plant, the adapter and the load PI at the base step")
 # the instances of Case 1 and their models
-INSTANCES = {"plant": "EpsPlant", "frontAssembly": "FrontAssembly", "observer": "Observer",
-             "loadController": "LoadController", "driver": "Driver", "hardwareAdapter": "HardwareAdapter"}
+INSTANCES = {c.name: c.model for c in SYSTEM.components.values()}
 # DOMAIN.md §6.4: +20 % on these plant parameters while the observer keeps the nominal
-UNCERTAIN = ["columnInertia", "columnDamping", "torsionBarStiffness", "rackMass",
-             "rackDamping", "assistMotorInertia", "assistMotorDamping"]
-# 12-bit encoder angle noise and a fine rack sensor (DOMAIN.md §6.4)
-NOISE = {"angle": 4.4e-4, "rack": 1e-6}
+# (the description's uncertain set)
+UNCERTAIN = [k.split(".", 1)[1] for k in SYSTEM.parameter_sets["uncertain"]["scaled"]]
+if (SYSTEM.parameter_sets["uncertain"]["scale"] != 1.2
+        or any(not k.startswith("plant.") for k in SYSTEM.parameter_sets["uncertain"]["scaled"])):
+    raise ValueError("systems/parking.toml: the uncertain set is the plant's parameters times 1.2 here")
+# 12-bit encoder angle noise (the description's noise set) and a fine rack sensor for the
+# ideal sensors (DOMAIN.md §6.4)
+NOISE = {"angle": SYSTEM.parameter_sets["noise"]["values"]["hardwareAdapter.angleNoise"], "rack": 1e-6}
 PLANT_OUT = ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
              "torsionBarTorque", "rackForce"]
 OBS_OUT = ["steeringWheelSpeedEstimated", "steeringWheelAngleEstimated", "rackSpeedEstimated",
