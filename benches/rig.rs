@@ -1,31 +1,41 @@
-//! The whole rig through the C ABI: paper Case 1 (parking) with the six FMUs of
-//! `tests/scenarios/parking.py` (EpsPlant, HardwareAdapter with its simulated rig,
-//! Observer, LoadController, FrontAssembly, Driver), loaded from the packaged `.so` files
-//! like a native master (libcosim, Simulink, a real-time target) loads them, stepped at
-//! the paper's rates (plant, adapter, controller 1 ms; observer 5 ms; driver and front
-//! assembly 10 ms) with the Gauss-Seidel schedule of `parking.run`, and timed.
+//! The whole rig through the C ABI: paper Case 1 (parking) as `systems/parking.toml`
+//! describes it (EpsPlant, HardwareAdapter with its simulated rig, Observer,
+//! LoadController, FrontAssembly, Driver), loaded from the packaged `.so` files like a
+//! native master (libcosim, Simulink, a real-time target) loads them, stepped at the
+//! description's rates (plant, adapter, controller 1 ms; observer 5 ms; driver and front
+//! assembly 10 ms) with the Gauss-Seidel schedule of `tests/scenarios/system.py` (so of
+//! `parking.run`), built from the description and the models' declared feedthrough, and
+//! timed. `--adapter none` runs `parking.run`'s ideal sensors instead (five FMUs, the
+//! measured signals straight from the plant), in that master's hand-ordered loop.
 //!
 //! ```text
 //! cargo bench --bench rig [-- --fmi 2|3] [--adapter simulated|none] [--stop S] [--csv FILE]
-//!                          [--repeats N]
+//!                          [--repeats N] [--set NAME]
 //! ```
 //!
 //! It prints the simulated-to-wall-time ratio (the best of `--repeats` runs, default 5).
 //! `--csv` writes every recorded signal of the (last) run with full precision; the Python
-//! test `test_native_rig.py` compares it with the fmpy run, value for value.
+//! test `test_native_rig.py` compares it with the fmpy run, value for value. `--set` is
+//! the description's parameter set (default `nominal`).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+// the packaging's reader of systems/*.toml: the bench checks and runs the same description
+#[allow(dead_code)]
+#[path = "../src/bin/package/system.rs"]
+mod system;
 
 use std::io::Write;
 use std::ptr::{null, null_mut};
 use std::time::Instant;
 
 use common::{Unpacked, cstr, file_uri, fmi2, fmi3};
-use eps_testbed::models::model_type;
+use eps_testbed::models::{Causality, model_type};
 use fmi_sys::fmi2::{Fmi2Binding, fmi2Component, fmi2Type_fmi2CoSimulation};
 use fmi_sys::fmi3::{Fmi3Binding, fmi3Instance};
+use system::{System, Value};
 
+// the ideal-sensor loop's rates (parking.run's, from the same description)
 const H: f64 = 1e-3;
 const OBSERVER_EVERY: usize = 5;
 const SLOW_EVERY: usize = 10;
@@ -252,13 +262,250 @@ fn names() -> Vec<&'static str> {
 
 type Make = fn(&str, &str, &[(u32, f64)]) -> Box<dyn Fmu>;
 
-/// Case 1, nominal, simulated adapter: the schedule of `parking.run` call for call.
-/// Returns the rows (when `record`) and the wall time of the loop.
+/// The columns the simulated-adapter run records, by component, in `parking.run`'s order
+/// (`names()`).
+const RECORD: [(&str, &[&str]); 6] = [
+    ("driver", &["steeringWheelAngleReference", "driverTorque"]),
+    ("frontAssembly", &["rackForceReference"]),
+    ("loadController", &["loadCurrentReference"]),
+    ("plant", &PLANT_OUT_6),
+    ("observer", &OBS_OUT),
+    ("hardwareAdapter", &common::ADAPTER_OUT),
+];
+const PLANT_OUT_6: [&str; 6] = [
+    "steeringWheelAngle",
+    "steeringWheelSpeed",
+    "rackPosition",
+    "rackSpeed",
+    "torsionBarTorque",
+    "rackForce",
+];
+
+/// One visit of the Gauss-Seidel schedule: set these inputs of a component (from these
+/// sources), then read these of its outputs.
+struct Visit {
+    comp: usize,
+    inputs: Vec<u32>,
+    from: Vec<usize>,
+    outputs: Vec<u32>,
+    into: Vec<usize>,
+}
+
+/// A description in the Gauss-Seidel master of `tests/scenarios/system.py`, built the
+/// same way: at each base step every output is read after the inputs it depends on (the
+/// models' declared feedthrough) are set from their sources, in that dependency order, one
+/// visit per run of consecutive outputs of a component; then each component that is due
+/// has its other inputs set and steps. A component's inputs are set and its outputs read
+/// only at its own communication points. Returns the recorded rows and the loop's wall time.
+fn described(make: Make, sys: &System, set: &str, stop: f64, record: bool) -> (Vec<Vec<f64>>, f64) {
+    let n = sys.components.len();
+    let set = sys
+        .parameter_sets
+        .iter()
+        .find(|p| p.name == set)
+        .unwrap_or_else(|| panic!("no parameter set '{set}' in {}", sys.name));
+    let mut fmus: Vec<Box<dyn Fmu>> = Vec::with_capacity(n);
+    for (i, c) in sys.components.iter().enumerate() {
+        let params: Vec<(u32, f64)> = set
+            .values
+            .iter()
+            .filter(|(k, _, _)| *k == i)
+            .map(|(_, v, x)| {
+                let vr = c.model.var_index(v.name).unwrap() as u32;
+                match x {
+                    Value::Real(r) => (vr, *r),
+                    Value::Integer(_) => panic!(
+                        "{}.{}: this master sets Real start values only",
+                        c.name, v.name
+                    ),
+                }
+            })
+            .collect();
+        fmus.push(make(c.model.name, &c.name, &params));
+    }
+    let every: Vec<usize> = sys
+        .components
+        .iter()
+        .map(|c| (c.step / sys.base_step).round() as usize)
+        .collect();
+    // a value slot per (component, output) read
+    let mut slots: Vec<(usize, &'static str)> = Vec::new();
+    let slot = |slots: &mut Vec<(usize, &'static str)>, c: usize, x: &'static str| {
+        slots.iter().position(|s| *s == (c, x)).unwrap_or_else(|| {
+            slots.push((c, x));
+            slots.len() - 1
+        })
+    };
+    let source = |c: usize, input: &str| {
+        sys.connections
+            .iter()
+            .find(|k| k.target == c && k.input.name == input)
+            .map(|k| (k.source, k.output.name))
+    };
+    let mut needed: Vec<Vec<&'static str>> = vec![Vec::new(); n];
+    for k in &sys.connections {
+        if !needed[k.source].contains(&k.output.name) {
+            needed[k.source].push(k.output.name);
+        }
+    }
+    for (comp, names) in RECORD {
+        let c = sys.components.iter().position(|x| x.name == comp).unwrap();
+        for x in names {
+            if !needed[c].contains(x) {
+                needed[c].push(x);
+            }
+        }
+    }
+    let deps = |c: usize, x: &str| -> Vec<&'static str> {
+        let m = sys.components[c].model;
+        let v = &m.variables[m.var_index(x).unwrap()];
+        assert_eq!(v.causality, Causality::Output);
+        v.depends_on
+            .iter()
+            .copied()
+            .filter(|i| source(c, i).is_some())
+            .collect()
+    };
+    // the visits, as system.py builds them: each reads the outputs of one component that
+    // can be read (the inputs they depend on have sources read already), after setting
+    // every input whose source has been read; a component is visited when all its
+    // outputs can be read, if one can, else the first with a readable output
+    let mut done: Vec<(usize, &'static str)> = Vec::new();
+    let mut pending = needed.clone();
+    let mut set_early: Vec<Vec<&'static str>> = vec![Vec::new(); n];
+    let mut plan: Vec<(usize, Vec<&'static str>, Vec<&'static str>)> = Vec::new();
+    while pending.iter().any(|p| !p.is_empty()) {
+        let readable = |done: &Vec<(usize, &'static str)>, c: usize, x: &str| {
+            deps(c, x)
+                .iter()
+                .all(|i| done.contains(&source(c, i).unwrap()))
+        };
+        let full = (0..n)
+            .find(|&c| !pending[c].is_empty() && pending[c].iter().all(|x| readable(&done, c, x)));
+        let some = (0..n).find(|&c| pending[c].iter().any(|x| readable(&done, c, x)));
+        let c = full
+            .or(some)
+            .unwrap_or_else(|| panic!("{}: an algebraic loop", sys.name));
+        let outs: Vec<&'static str> = pending[c]
+            .iter()
+            .copied()
+            .filter(|x| readable(&done, c, x))
+            .collect();
+        let new: Vec<&'static str> = sys
+            .connections
+            .iter()
+            .filter(|k| {
+                k.target == c
+                    && !set_early[c].contains(&k.input.name)
+                    && done.contains(&(k.source, k.output.name))
+            })
+            .map(|k| k.input.name)
+            .collect();
+        set_early[c].extend(new.iter().copied());
+        done.extend(outs.iter().map(|x| (c, *x)));
+        pending[c].retain(|x| !outs.contains(x));
+        plan.push((c, new, outs));
+    }
+    let vr = |c: usize, x: &str| sys.components[c].model.var_index(x).unwrap() as u32;
+    let mut visits = Vec::new();
+    for (c, ins, outs) in plan {
+        let from = ins
+            .iter()
+            .map(|i| {
+                let (sc, sx) = source(c, i).unwrap();
+                slot(&mut slots, sc, sx)
+            })
+            .collect();
+        let into = outs.iter().map(|x| slot(&mut slots, c, x)).collect();
+        visits.push(Visit {
+            comp: c,
+            inputs: ins.iter().map(|i| vr(c, i)).collect(),
+            from,
+            outputs: outs.iter().map(|x| vr(c, x)).collect(),
+            into,
+        });
+    }
+    // the inputs no output depends on: set just before the component steps
+    let late: Vec<(Vec<u32>, Vec<usize>)> = (0..n)
+        .map(|c| {
+            let inputs: Vec<&'static str> = sys
+                .connections
+                .iter()
+                .filter(|k| k.target == c && !set_early[c].contains(&k.input.name))
+                .map(|k| k.input.name)
+                .collect();
+            let from = inputs
+                .iter()
+                .map(|i| {
+                    let (sc, sx) = source(c, i).unwrap();
+                    slot(&mut slots, sc, sx)
+                })
+                .collect();
+            (inputs.iter().map(|i| vr(c, i)).collect(), from)
+        })
+        .collect();
+    let columns: Vec<usize> = RECORD
+        .iter()
+        .flat_map(|(comp, names)| {
+            let c = sys.components.iter().position(|x| x.name == *comp).unwrap();
+            names.iter().map(move |x| (c, *x))
+        })
+        .map(|(c, x)| slots.iter().position(|s| *s == (c, x)).unwrap())
+        .collect();
+    let mut value = vec![0.0; slots.len()];
+    let mut buf = vec![0.0; 64];
+    let steps = (stop / sys.base_step).round() as usize;
+    let mut rows = Vec::with_capacity(if record { steps + 1 } else { 0 });
+    let wall = Instant::now();
+    for k in 0..=steps {
+        for v in &visits {
+            if k % every[v.comp] != 0 {
+                continue;
+            }
+            if !v.inputs.is_empty() {
+                for (j, s) in v.from.iter().enumerate() {
+                    buf[j] = value[*s];
+                }
+                fmus[v.comp].set(&v.inputs, &buf[..v.inputs.len()]);
+            }
+            fmus[v.comp].get(&v.outputs, &mut buf[..v.outputs.len()]);
+            for (j, s) in v.into.iter().enumerate() {
+                value[*s] = buf[j];
+            }
+        }
+        if record {
+            let mut row = Vec::with_capacity(columns.len() + 1);
+            row.push(k as f64 * sys.base_step);
+            row.extend(columns.iter().map(|s| value[*s]));
+            rows.push(row);
+        }
+        if k == steps {
+            break;
+        }
+        for c in 0..n {
+            if k % every[c] != 0 {
+                continue;
+            }
+            let (inputs, from) = &late[c];
+            if !inputs.is_empty() {
+                for (j, s) in from.iter().enumerate() {
+                    buf[j] = value[*s];
+                }
+                fmus[c].set(inputs, &buf[..inputs.len()]);
+            }
+            fmus[c].step(every[c] as f64 * sys.base_step);
+        }
+    }
+    (rows, wall.elapsed().as_secs_f64())
+}
+
 /// `parking.py`'s ideal rack sensor on the load motor (screwLead / beltRatio / 2π), the
 /// same expression so that the same double results.
 const RACK_PER_RADIAN: f64 = 0.005 / 3.0 / (2.0 * std::f64::consts::PI);
 
-fn case1(make: Make, stop: f64, record: bool, adapter: bool) -> (Vec<Vec<f64>>, f64) {
+/// Case 1 with ideal sensors (`parking.run(adapter="none")`): the schedule of that
+/// hand-ordered loop call for call, the rack force read after the currents are set.
+fn ideal_sensors(make: Make, stop: f64, record: bool) -> (Vec<Vec<f64>>, f64) {
     let mut plant = make("EpsPlant", "plant", &[]);
     let mut gain = [0.0];
     plant.get(&vrs("EpsPlant", &["loadForceGain"]), &mut gain);
@@ -270,23 +517,13 @@ fn case1(make: Make, stop: f64, record: bool, adapter: bool) -> (Vec<Vec<f64>>, 
         &[(vrs("LoadController", &["loadForceGain"])[0], gain[0])],
     );
     let mut drv = make("Driver", "driver", &[]);
-    // `--adapter none`: the measured signals straight from the plant, as `parking.run`
-    let mut hw = adapter.then(|| make("HardwareAdapter", "hardwareAdapter", &[]));
 
     let plant_out = vrs("EpsPlant", &PLANT_OUT);
     let plant_in = vrs(
         "EpsPlant",
         &["driverTorque", "assistCurrent", "loadCurrent"],
     );
-    let hw_sensors = vrs(
-        "HardwareAdapter",
-        &["steeringWheelAngle", "loadMotorAngle", "torsionBarTorque"],
-    );
-    let hw_refs = vrs(
-        "HardwareAdapter",
-        &["loadCurrentReference", "assistCurrentReference"],
-    );
-    let hw_out = vrs("HardwareAdapter", &common::ADAPTER_OUT);
+    let rack_force = vrs("EpsPlant", &["rackForce"]);
     let drv_in = vrs("Driver", &["steeringWheelAngle", "steeringWheelSpeed"]);
     let drv_out = vrs("Driver", &["driverTorque", "steeringWheelAngleReference"]);
     let fa_in = vrs("FrontAssembly", &["rackPosition", "rackSpeed"]);
@@ -308,20 +545,14 @@ fn case1(make: Make, stop: f64, record: bool, adapter: bool) -> (Vec<Vec<f64>>, 
 
     let n = (stop / H).round() as usize;
     let mut rows = Vec::with_capacity(if record { n + 1 } else { 0 });
-    let (mut y, mut m) = ([0.0; 7], [0.0; 9]);
-    let (mut d, mut fr_ref, mut est, mut il_ref) = ([0.0; 2], [0.0], [0.0; 6], [0.0]);
+    let mut y = [0.0; 7];
+    let m = [0.0; 9];
+    let (mut d, mut fr_ref, mut est, mut il) = ([0.0; 2], [0.0], [0.0; 6], [0.0]);
     obs.get(&obs_out, &mut est);
     let wall = Instant::now();
     for k in 0..=n {
         plant.get(&plant_out, &mut y);
-        let (theta_m, rack_m) = match hw.as_mut() {
-            Some(hw) => {
-                hw.set(&hw_sensors, &[y[0], y[6], y[4]]);
-                hw.get(&hw_out, &mut m);
-                (m[2], m[4])
-            }
-            None => (y[0], y[6] * RACK_PER_RADIAN),
-        };
+        let (theta_m, rack_m) = (y[0], y[6] * RACK_PER_RADIAN);
         if k % SLOW_EVERY == 0 {
             drv.set(&drv_in, &[y[0], y[1]]);
             drv.get(&drv_out, &mut d);
@@ -331,17 +562,11 @@ fn case1(make: Make, stop: f64, record: bool, adapter: bool) -> (Vec<Vec<f64>>, 
         if k % OBSERVER_EVERY == 0 {
             obs.get(&obs_out, &mut est);
         }
-        ctl.get(&ctl_out, &mut il_ref);
-        let (il, ia) = match hw.as_mut() {
-            Some(hw) => {
-                hw.set(&hw_refs, &[il_ref[0], 0.0]);
-                hw.get(&hw_out, &mut m);
-                (m[0], m[1])
-            }
-            None => (il_ref[0], 0.0),
-        };
+        ctl.get(&ctl_out, &mut il);
+        plant.set(&plant_in, &[d[0], 0.0, il[0]]);
+        plant.get(&rack_force, &mut y[5..6]);
         if record {
-            let mut row = vec![k as f64 * H, d[1], d[0], fr_ref[0], il_ref[0]];
+            let mut row = vec![k as f64 * H, d[1], d[0], fr_ref[0], il[0]];
             row.extend_from_slice(&y[..6]);
             row.extend_from_slice(&est);
             row.extend_from_slice(&m);
@@ -355,15 +580,11 @@ fn case1(make: Make, stop: f64, record: bool, adapter: bool) -> (Vec<Vec<f64>>, 
             fa.step(SLOW_EVERY as f64 * H);
         }
         if k % OBSERVER_EVERY == 0 {
-            obs.set(&obs_in, &[theta_m, rack_m, ia]);
+            obs.set(&obs_in, &[theta_m, rack_m, 0.0]);
             obs.step(OBSERVER_EVERY as f64 * H);
         }
         ctl.set(&ctl_in, &[fr_ref[0], est[5]]);
         ctl.step(H);
-        if let Some(hw) = hw.as_mut() {
-            hw.step(H);
-        }
-        plant.set(&plant_in, &[d[0], ia, il]);
         plant.step(H);
     }
     (rows, wall.elapsed().as_secs_f64())
@@ -375,6 +596,7 @@ fn main() {
     let mut csv: Option<String> = None;
     let mut repeats = 5;
     let mut adapter = true;
+    let mut set = "nominal".to_string();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -394,6 +616,7 @@ fn main() {
                     other => panic!("--adapter {other:?}: allowed simulated, none"),
                 }
             }
+            "--set" => set = args.next().expect("--set NAME"),
             "--bench" => {} // cargo bench passes it
             other => panic!("unknown argument {other}"),
         }
@@ -403,11 +626,18 @@ fn main() {
     } else {
         |m, n, p| Box::new(Fmu3::new(m, n, p))
     };
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/systems/parking.toml");
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let sys = System::parse(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
     let mut best = f64::INFINITY;
     let mut rows = Vec::new();
     for i in 0..repeats.max(1) {
         let last = i + 1 == repeats.max(1);
-        let (r, wall) = case1(make, stop, last && csv.is_some(), adapter);
+        let (r, wall) = if adapter {
+            described(make, &sys, &set, stop, last && csv.is_some())
+        } else {
+            ideal_sensors(make, stop, last && csv.is_some())
+        };
         best = best.min(wall);
         if last {
             rows = r;

@@ -16,7 +16,8 @@
 //!   `--adapter` (default 127.0.0.1:20001) its `udpLocal`: answers go there, and datagrams
 //!   from elsewhere are ignored.
 //! * `--record` writes every frame received (one CSV row each, decoded with the DBC);
-//!   `--trace` writes the plant's state each period (the truth behind the measurements).
+//!   `--trace` writes the plant's state each period (the truth behind the measurements),
+//!   after the period, and the rack force at its start with its currents (`rackForceAtStart`).
 //! * `--stop-after T`: no answer to commands of periods at or after T (watchdog tests);
 //!   `--fault-at T`: the Fault bit from T on; `--corrupt-from T` / `--stale-from T`: every
 //!   answer from T on has a wrong checksum / the previous counter.
@@ -247,6 +248,8 @@ struct Rig {
     t_driver: f64,
     torque: f64,
     reference: f64,
+    /// The plant's rack force at the start of the last period, with its currents.
+    force_at_start: f64,
 }
 
 const PLANT_TRACE: [&str; 7] = [
@@ -300,6 +303,10 @@ impl Rig {
         self.pv[idx(p, "driverTorque")] = self.torque;
         self.pv[idx(p, "loadCurrent")] = il;
         self.pv[idx(p, "assistCurrent")] = ia;
+        // the rack force with the period's currents, at its start (it has direct
+        // feedthrough from them): what a master reads after setting the currents
+        self.plant.update_outputs(&mut self.pv);
+        self.force_at_start = self.pv[idx(p, "rackForce")];
         self.plant
             .step(&mut self.pv, self.t_plant, self.step, &mut log)
             .map_err(|e| format!("plant step: {e:?}"))?;
@@ -366,6 +373,7 @@ fn run() -> Result<(), String> {
         t_driver: 0.0,
         torque: 0.0,
         reference: 0.0,
+        force_at_start: 0.0,
     };
 
     let socket = UdpSocket::bind(o.listen).map_err(|e| format!("--listen {}: {e}", o.listen))?;
@@ -391,7 +399,7 @@ fn run() -> Result<(), String> {
             let mut w = BufWriter::new(File::create(f).map_err(|e| format!("--trace {f}: {e}"))?);
             writeln!(
                 w,
-                "period,time,counter,driverTorque,steeringWheelAngleReference,{},loadCurrent,assistCurrent",
+                "period,time,counter,driverTorque,steeringWheelAngleReference,{},loadCurrent,assistCurrent,rackForceAtStart",
                 PLANT_TRACE.join(",")
             )
             .map_err(|e| e.to_string())?;
@@ -497,13 +505,14 @@ fn run() -> Result<(), String> {
                     .collect();
                 writeln!(
                     w,
-                    "{},{},{},{},{},{},{il},{ia}",
+                    "{},{},{},{},{},{},{il},{ia},{}",
                     rig.n - 1,
                     t + rig.step,
                     cmd.counter,
                     rig.torque,
                     rig.reference,
-                    vals.join(",")
+                    vals.join(","),
+                    rig.force_at_start
                 )
                 .and_then(|_| w.flush())
                 .map_err(|e| format!("--trace: {e}"))?;

@@ -81,72 +81,64 @@ def test_noise_is_seeded():
     assert not np.array_equal(a["rackForceEstimated"], c["rackForceEstimated"])
 
 
-# libcosim's fixed-step algorithm is a Jacobi schedule (an output is seen one step of its
-# source later), which puts a 10 ms delay into the driver's arm loop; the stiff default
-# arm (K = 300 N.m/rad) is unstable with it, so the comparison uses a softer arm.
-SOFT_ARM = {"armStiffness": 50.0, "armDamping": 1.0}
-
-
 def test_libcosim_agrees_with_the_same_schedule_in_fmpy(tmp_path):
+    """The packaged OSP file of systems/parking.toml (its softArm set: libcosim's Jacobi
+    schedule puts 10 ms more into the driver's arm loop, and the stiff default arm is
+    unstable with it) in libcosim, against the fmpy Jacobi master on the same description
+    and set."""
+    import parking_osp
+
     stop = 24.0
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), str(HERE.parent / "scenarios")]))
     proc = subprocess.run([sys.executable, str(HERE.parent / "scenarios" / "parking_osp.py"),
-                           str(tmp_path), str(stop), json.dumps(SOFT_ARM)],
+                           str(tmp_path), str(stop)],
                           capture_output=True, text=True, env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     d = json.loads((tmp_path / "parking_osp.json").read_text())
     cosim = np.array(d["rows"])
-    ours, _ = parking.run("nominal", 2, stop=stop, scheme="jacobi", driver=SOFT_ARM)
+    ours, _ = parking.run("nominal", 2, stop=stop, scheme="jacobi")
     for i, name in enumerate(d["names"]):
         ref = cosim[:, i]
         err = np.max(np.abs(ours[name] - ref)) / max(np.max(np.abs(ref)), 1e-300)
-        assert err <= 1e-6, (name, err)
+        assert err <= 1e-12, (name, err)
         print(f"{name}: libcosim vs fmpy (same schedule) max rel. difference {err:.1e}")
     # the system really ran, and stayed bounded: the wheel turned, the load force
-    # followed the reference
+    # followed the reference, the adapter was in the loop
     col = {n: cosim[:, i] for i, n in enumerate(d["names"])}
     assert 7.0 < np.max(np.abs(col["steeringWheelAngle"])) < 10.0
     peak = np.max(np.abs(col["rackForceReference"]))
     assert peak > 3000.0
     track = col["rackForce"] - col["rackForceReference"]
     assert np.sqrt(np.mean(track**2)) / peak < 0.05
-    assert "OspSystemStructure" in (tmp_path / "OspSystemStructure.xml").read_text()
+    # the observer saw the rig's 12-bit encoder: whole counts of 2π/4096
+    counts = col["steeringWheelAngleMeasured"] / (2 * np.pi / 4096)
+    assert np.max(np.abs(counts - np.round(counts))) < 1e-6 and np.ptp(counts) > 1000
+    assert parking_osp.osp_file().name == "OspSystemStructure.softArm.xml"
 
 
 @pytest.mark.parametrize("variant", ["nominal", "uncertain", "noise"])
-def test_the_described_rig_in_the_generic_master_gives_the_same_run(variant):
-    """systems/parking.toml in system.py's Gauss-Seidel master, with the description's own
-    set: every recorded signal equals parking.run's (the simulated adapter) bit for bit,
-    but the rack force. EpsPlant's rackForce has direct feedthrough from the currents: the
-    generic master reads it after it has set this instant's currents, parking.run before.
-    The difference is then the rack force's sensitivity to the load current times the
-    current's change, one constant over the whole run (assist off: ia = 0), which the
-    plant's masses give."""
+def test_parking_runs_the_description_in_the_generic_master(variant):
+    """parking.run (the simulated adapter) is systems/parking.toml in system.py's
+    Gauss-Seidel master with the description's set of the variant's name, bit for bit. The
+    recorded rack force is the plant's at that instant with that instant's load current
+    (EpsPlant's rackForce has direct feedthrough from the currents): the screw side of
+    eq (22), Fr = ml·ür + bl·u̇r + G·il, holds at every row with the adapter's current."""
     import system
 
-    old, _ = parking.run(variant, 2)
+    ours, _ = parking.run(variant, 2)
     s = parking.SYSTEM
-    record = {"driver": ["steeringWheelAngleReference", "driverTorque"], "frontAssembly": ["rackForceReference"],
-              "loadController": ["loadCurrentReference"], "plant": parking.PLANT_OUT,
-              "observer": parking.OBS_OUT, "hardwareAdapter": parking.ADAPTER_OUT}
+    record = {c: n for c, n in parking.RECORD.items() if c in s.components}
+    record["plant"] = record["plant"] + ["rackAcceleration"]
     slaves = system.open_slaves(s, 2)
     try:
         system.initialise(s, slaves, variant)
         new, _ = system.gauss_seidel(s, slaves, s.stop_time, record)
-        gain, rack_mass, load_mass = slaves["plant"].get("loadForceGain", "rackEquivalentMass", "loadSideMass")
+        gain, load_mass, load_damping = slaves["plant"].get("loadForceGain", "loadSideMass", "loadSideDamping")
     finally:
         system.close(slaves)
-    assert set(new) <= set(old)
-    for name in new:
-        if name != "rackForce":
-            assert np.array_equal(new[name], old[name]), name
-    assert not np.array_equal(new["rackForce"], old["rackForce"])
-    dil = np.diff(new["loadCurrent"])
-    dfr = (new["rackForce"] - old["rackForce"])[1:]
-    moved = np.abs(dil) > 1e-3
-    c = np.median(dfr[moved] / dil[moved])
-    print(f"{variant}: rack force per load-current step {c:.2f} N/A over {np.count_nonzero(moved)} steps")
-    assert np.max(np.abs(dfr - c * dil)) <= 1e-9 * np.max(np.abs(new["rackForce"]))
-    # the screw side of eq (22), Fr = ml·ür + bl·u̇r + G·il, with the rack's acceleration
-    # shared by the rack side's mass M and the load side's ml: dFr/dil = G·M / (M + ml)
-    assert c == pytest.approx(gain * rack_mass / (rack_mass + load_mass), rel=1e-6)
+    for name in ours:
+        if name != "assistCurrentReference":
+            assert np.array_equal(new[name], ours[name]), name
+    assert not np.any(ours["assistCurrentReference"])
+    screw = load_mass * new["rackAcceleration"] + load_damping * new["rackSpeed"] + gain * new["loadCurrent"]
+    assert np.max(np.abs(new["rackForce"] - screw)) <= 1e-9 * np.max(np.abs(new["rackForce"]))

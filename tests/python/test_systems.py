@@ -99,7 +99,8 @@ def test_the_ssd_is_the_description(rig):
 
 
 @pytest.mark.parametrize("rig, set_name", [("cornering", "nominal"), ("cornering", "uncertain"),
-                                           ("parking", "nominal"), ("parking", "uncertain"), ("parking", "noise")])
+                                           ("parking", "nominal"), ("parking", "uncertain"), ("parking", "noise"),
+                                           ("parking", "softArm")])
 def test_the_parameter_files_hold_the_sets(rig, set_name):
     """The .ssv files (the system's, and in the OSP family's package each component's share)
     and the OSP initial values hold each set of the description, with the scaled parameters

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import math
 import sys
 import time
@@ -42,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from eps import Slave  # noqa: E402
-from system import System  # noqa: E402
+from system import Component, System  # noqa: E402
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -157,16 +158,28 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         raise ValueError("give the AssistController's parameters as `assist`")
     if unknown:
         raise ValueError(f"params for {sorted(unknown)}: not an instance of this run")
+    if adapter == "simulated":
+        return run_described(variant, version, seed, stop, driver or {}, adapter_params, ideal, front,
+                             params, limits, limits_from, log, assist)
+    return run_ideal(variant, version, seed, stop, driver or {}, params, limits, limits_from, log, assist)
+
+
+def run_ideal(variant, version, seed, stop, driver, params, limits, limits_from, log, assist):
+    """Case 1 with ideal sensors (`adapter="none"`): no HardwareAdapter, the measured
+    signals straight from the plant and the rack through the load-motor angle as the rig
+    measures it, the currents straight to the plant. A hand-ordered Gauss-Seidel loop in
+    the schedule of system.py (the variants as the description's sets say, plus a seeded
+    rack noise): an FMU's outputs are read after the inputs they depend on are set, so the
+    plant's rack force after this instant's currents."""
+    if variant not in ("nominal", "uncertain", "noise"):
+        raise ValueError(f"variant {variant!r}: allowed nominal, uncertain, noise")
     plant = Slave("EpsPlant", version, instance_name="plant", log=log)
     fa = Slave("FrontAssembly", version, instance_name="frontAssembly", log=log)
     obs = Slave("Observer", version, instance_name="observer", log=log)
     ctl = Slave("LoadController", version, instance_name="loadController", log=log)
     drv = Slave("Driver", version, instance_name="driver", log=log)
     slaves = [plant, fa, obs, ctl, drv]
-    hw = asc = None
-    if adapter == "simulated":
-        hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter", log=log)
-        slaves.append(hw)
+    asc = None
     if assist is not None:
         asc = Slave("AssistController", version, instance_name="assistController", log=log)
         slaves.append(asc)
@@ -177,10 +190,8 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         gain, = plant.get("loadForceGain")
         fa.init(**params.get("frontAssembly", {}))
         obs.init(**params.get("observer", {}))
-        drv.init(**{**(driver or {}), **params.get("driver", {})})
+        drv.init(**{**driver, **params.get("driver", {})})
         ctl.init(**{"loadForceGain": gain, **params.get("loadController", {})})
-        if hw:
-            hw.init(**{**adapter_parameters(variant, ideal, adapter_params, seed), **params.get("hardwareAdapter", {})})
         if asc:
             asc.init(**assist)
         rng = np.random.default_rng(seed)
@@ -192,50 +203,35 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         est = obs.get(*OBS_OUT)
         # the virtual torque sensor, read only for the assist (Case 1's columns stay)
         tcc_est = obs.get("torsionBarTorqueEstimated")[0] if asc else 0.0
-        il = ia = 0.0
         meas = [0.0] * len(ADAPTER_OUT)
         wall = time.perf_counter()
         for k in range(n + 1):
             t = k * H
             y = dict(zip(PLANT_OUT, plant.get(*PLANT_OUT)))
-            if hw:
-                theta_l, = plant.get("loadMotorAngle")
-                hw.set(steeringWheelAngle=y["steeringWheelAngle"], loadMotorAngle=theta_l,
-                       torsionBarTorque=y["torsionBarTorque"])
-                m = dict(zip(ADAPTER_OUT, hw.get(*ADAPTER_OUT)))
-                theta_m, rack_m = m["steeringWheelAngleMeasured"], m["rackPositionMeasured"]
-            else:
-                # an ideal rack sensor on the rig's load motor, as the adapter converts it
-                theta_l, = plant.get("loadMotorAngle")
-                theta_m, rack_m = y["steeringWheelAngle"], theta_l * RACK_PER_RADIAN
-                if variant == "noise":
-                    theta_m += NOISE["angle"] * rng.standard_normal()
-                    rack_m += NOISE["rack"] * rng.standard_normal()
+            # an ideal rack sensor on the rig's load motor, as the adapter converts it
+            theta_l, = plant.get("loadMotorAngle")
+            theta_m, rack_m = y["steeringWheelAngle"], theta_l * RACK_PER_RADIAN
+            if variant == "noise":
+                theta_m += NOISE["angle"] * rng.standard_normal()
+                rack_m += NOISE["rack"] * rng.standard_normal()
             if k % SLOW_EVERY == 0:
                 drv.set(steeringWheelAngle=y["steeringWheelAngle"], steeringWheelSpeed=y["steeringWheelSpeed"])
                 td, ref = drv.get("driverTorque", "steeringWheelAngleReference")
-                if front == "measured":
-                    fa.set(rackPosition=m["rackPositionMeasured"], rackSpeed=m["rackSpeedMeasured"])
-                else:
-                    fa.set(rackPosition=y["rackPosition"], rackSpeed=y["rackSpeed"])
+                fa.set(rackPosition=y["rackPosition"], rackSpeed=y["rackSpeed"])
                 fr_ref, = fa.get("rackForceReference")
-                if limits and t >= limits_from:
-                    check_limits(t, {**y, "driverTorque": td, "rackForceReference": fr_ref,
-                                     "rackForceError": y["rackForce"] - fr_ref,
-                                     "loadCurrentReference": ctl.get("loadCurrentReference")[0]}, limits)
             if k % obs_every == 0:
                 est = obs.get(*OBS_OUT)
                 if asc:
                     tcc_est, = obs.get("torsionBarTorqueEstimated")
-            il_ref, = ctl.get("loadCurrentReference")
-            ia_ref = asc.get("assistCurrentReference")[0] if asc else 0.0
-            if hw:
-                hw.set(loadCurrentReference=il_ref, assistCurrentReference=ia_ref)
-                meas = hw.get(*ADAPTER_OUT)
-                il, ia = meas[0], meas[1]
-            else:
-                il, ia = il_ref, ia_ref
-            rows.append((t, ref, td, fr_ref, il_ref, ia_ref, *y.values(), *est, *meas))
+            il, = ctl.get("loadCurrentReference")
+            ia = asc.get("assistCurrentReference")[0] if asc else 0.0
+            # the rack force depends on the currents: read after they are set
+            plant.set(driverTorque=td, assistCurrent=ia, loadCurrent=il)
+            y["rackForce"], = plant.get("rackForce")
+            if limits and k % SLOW_EVERY == 0 and t >= limits_from:
+                check_limits(t, {**y, "driverTorque": td, "rackForceReference": fr_ref,
+                                 "rackForceError": y["rackForce"] - fr_ref, "loadCurrentReference": il}, limits)
+            rows.append((t, ref, td, fr_ref, il, ia, *y.values(), *est, *meas))
             if k == n:
                 break
             # inputs, then steps
@@ -248,18 +244,10 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
             ctl.set(rackForceReference=fr_ref, rackForceEstimated=est[5])
             ctl.step(H)
             if asc:
-                if hw:
-                    sensed = (m["torsionBarTorqueMeasured"], m["steeringWheelAngleMeasured"],
-                              m["steeringWheelSpeedMeasured"])
-                else:
-                    sensed = (y["torsionBarTorque"], y["steeringWheelAngle"], y["steeringWheelSpeed"])
-                asc.set(torsionBarTorqueMeasured=sensed[0], steeringWheelAngleMeasured=sensed[1],
-                        steeringWheelSpeedMeasured=sensed[2], driverTorqueEstimated=est[4],
+                asc.set(torsionBarTorqueMeasured=y["torsionBarTorque"], steeringWheelAngleMeasured=y["steeringWheelAngle"],
+                        steeringWheelSpeedMeasured=y["steeringWheelSpeed"], driverTorqueEstimated=est[4],
                         torsionBarTorqueEstimated=tcc_est)
                 asc.step(H)
-            if hw:
-                hw.step(H)
-            plant.set(driverTorque=td, assistCurrent=ia, loadCurrent=il)
             plant.step(H)
         wall = time.perf_counter() - wall
     finally:
@@ -269,6 +257,94 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
              "loadCurrentReference", "assistCurrentReference", *PLANT_OUT, *OBS_OUT, *ADAPTER_OUT]
     data = np.array(rows, dtype=float)
     return {name: data[:, i] for i, name in enumerate(names)}, wall
+
+
+# the AssistController between the adapter's sensors and its assist current reference,
+# sampled with the plant (the adapter's assistCurrent already feeds plant and observer)
+ASSIST = {"components": [Component("assistController", "AssistController", H)],
+          "add": ["hardwareAdapter.torsionBarTorqueMeasured -> assistController.torsionBarTorqueMeasured",
+                  "hardwareAdapter.steeringWheelSpeedMeasured -> assistController.steeringWheelSpeedMeasured",
+                  "hardwareAdapter.steeringWheelAngleMeasured -> assistController.steeringWheelAngleMeasured",
+                  "observer.driverTorqueEstimated -> assistController.driverTorqueEstimated",
+                  "observer.torsionBarTorqueEstimated -> assistController.torsionBarTorqueEstimated",
+                  "assistController.assistCurrentReference -> hardwareAdapter.assistCurrentReference"]}
+# FrontAssembly on the rack as the rig measures it (as it must be over UDP)
+MEASURED_RACK = {"remove": ["plant.rackPosition -> frontAssembly.rackPosition",
+                            "plant.rackSpeed -> frontAssembly.rackSpeed"],
+                 "add": ["hardwareAdapter.rackPositionMeasured -> frontAssembly.rackPosition",
+                         "hardwareAdapter.rackSpeedMeasured -> frontAssembly.rackSpeed"]}
+# the recorded columns, by component, in the order of the returned table
+RECORD = {"driver": ["steeringWheelAngleReference", "driverTorque"], "frontAssembly": ["rackForceReference"],
+          "loadController": ["loadCurrentReference"], "assistController": ["assistCurrentReference"],
+          "plant": PLANT_OUT, "observer": OBS_OUT, "hardwareAdapter": ADAPTER_OUT}
+# the signals `limits` may bound (rackForceError: rackForce − rackForceReference)
+LIMITED = {**{n: ("plant", n) for n in PLANT_OUT}, "driverTorque": ("driver", "driverTorque"),
+           "rackForceReference": ("frontAssembly", "rackForceReference"),
+           "loadCurrentReference": ("loadController", "loadCurrentReference")}
+
+
+def described(front: str = "plant", assisted: bool = False, observer_step: float | None = None) -> System:
+    """systems/parking.toml, with FrontAssembly on the measured rack (`front`), the
+    AssistController (`assisted`) or the Observer at another rate."""
+    s = SYSTEM
+    if front == "measured":
+        s = s.variant(**MEASURED_RACK)
+    elif front != "plant":
+        raise ValueError(f"front {front!r}: allowed plant, measured")
+    if assisted:
+        s = s.variant(**ASSIST)
+    if observer_step is not None:
+        s = s.variant(steps={"observer": observer_step})
+    return s
+
+
+def run_described(variant, version, seed, stop, driver, adapter_params, ideal, front, params, limits,
+                  limits_from, log, assist):
+    """Case 1 with the simulated adapter: systems/parking.toml in the Gauss-Seidel master of
+    system.py, the variant being the description's parameter set of that name."""
+    import system
+
+    if variant not in SYSTEM.parameter_sets:
+        raise ValueError(f"variant {variant!r}: allowed {', '.join(SYSTEM.parameter_sets)}")
+    sys_ = described(front, assist is not None, params.get("observer", {}).get("observerStep"))
+    extra = {c: dict(v) for c, v in params.items()}
+    extra["driver"] = {**driver, **extra.get("driver", {})}
+    extra["hardwareAdapter"] = {**adapter_parameters(variant, ideal, adapter_params, seed),
+                                **extra.get("hardwareAdapter", {})}
+    if assist is not None:
+        extra["assistController"] = dict(assist)
+    record = {c: names for c, names in RECORD.items() if c in sys_.components}
+    for name in limits or {}:
+        if name not in LIMITED and name != "rackForceError":
+            raise ValueError(f"limit on '{name}': allowed {', '.join([*LIMITED, 'rackForceError'])}")
+    first = round(limits_from / H)
+    steps = itertools.count()
+
+    def until(v):
+        k = next(steps)
+        if limits and k % SLOW_EVERY == 0 and k >= first:
+            values = {n: v[key] for n, key in LIMITED.items()}
+            values["rackForceError"] = values["rackForce"] - values["rackForceReference"]
+            check_limits(k * H, values, limits)
+        return False
+
+    slaves = system.open_slaves(sys_, version, log)
+    try:
+        start = sys_.parameters(variant, lambda c, n: float(slaves[c].vars[n].start))
+        # the load PI's feed-forward gain is the plant's own, under the plant's parameters
+        slaves["plant"].init(**{**start["plant"], **extra.get("plant", {})})
+        gain, = slaves["plant"].get("loadForceGain")
+        extra["loadController"] = {"loadForceGain": gain, **extra.get("loadController", {})}
+        for name, s in slaves.items():
+            if name != "plant":
+                s.init(**{**start[name], **extra.get(name, {})})
+        r, wall = system.gauss_seidel(sys_, slaves, stop, record, until=until)
+    finally:
+        system.close(slaves)
+    if "assistCurrentReference" not in r:
+        r["assistCurrentReference"] = np.zeros_like(r["time"])
+    order = ["time", *[n for names in RECORD.values() for n in names]]
+    return {n: r[n] for n in order}, wall
 
 
 def start_emulator(args: list[str], ports: tuple[int, int]):
@@ -373,6 +449,10 @@ def run_udp(variant: str, version: int, stop: float, driver: dict, adapter_param
         col = tr[name][: n + 1]
         if name in ("driverTorque", "steeringWheelAngleReference"):
             r[name] = np.concatenate([col, col[-1:]])[: n + 1]
+        elif name == "rackForce":
+            # with the currents of period k, as the simulated master reads it (the rack
+            # force has direct feedthrough from them)
+            r[name] = np.concatenate([tr["rackForceAtStart"][: n + 1], [np.nan]])[: n + 1]
         else:
             r[name] = np.concatenate([[0.0], col[:n]])
     # the last row's driver torque is that of a period the emulator never ran: drop the row
@@ -383,19 +463,20 @@ def run_udp(variant: str, version: int, stop: float, driver: dict, adapter_param
 
 
 def run_jacobi(variant: str, version: int, stop: float, driver: dict):
-    """The schedule of OSP libcosim's fixed-step algorithm (`system.jacobi`) on the system of
-    parking_osp.py: at each 1 ms base step every simulator that is due steps from the inputs
-    it has; then each simulator that just completed a step has its outputs transferred to
-    the inputs it feeds. So an output is seen one step of its source later than in the
-    Gauss-Seidel schedule of `run`."""
+    """The schedule of OSP libcosim's fixed-step algorithm (`system.jacobi`) on
+    systems/parking.toml with the description's `softArm` set (parking_osp.py runs its
+    packaged OSP file in libcosim): at each 1 ms base step every FMU that is due steps from
+    the inputs it has; then each FMU that just completed a step has its outputs transferred
+    to the inputs it feeds. So an output is seen one step of its source later than in the
+    Gauss-Seidel schedule of `run`, and the stiff default arm is unstable with it."""
     import system
-    from parking_osp import RECORD, SYSTEM
+    from parking_osp import JACOBI_SET, RECORD
 
     if variant != "nominal":
-        raise ValueError("the Jacobi schedule is provided for the nominal variant")
+        raise ValueError("the Jacobi schedule is provided for the nominal plant (its softArm set)")
     slaves = system.open_slaves(SYSTEM, version)
     try:
-        system.initialise(SYSTEM, slaves, "nominal", {"driver": driver})
+        system.initialise(SYSTEM, slaves, JACOBI_SET, {"driver": driver})
         return system.jacobi(SYSTEM, slaves, stop, RECORD)
     finally:
         system.close(slaves)

@@ -1,18 +1,23 @@
-"""The parking manoeuvre in a second master: OSP libcosim (libcosimpy, FMI 2 FMUs), with
-the connections and the per-simulator step sizes (plant and controller 1 ms, observer
-5 ms, driver and front assembly 10 ms) in an OspSystemStructure.xml.
+"""The parking manoeuvre in a second master: OSP libcosim (libcosimpy, FMI 2 FMUs) on the
+system structure the packaging writes from systems/parking.toml
+(fmus/osp/parking/OspSystemStructure.<set>.xml: the six FMUs, their connections, a step
+size per simulator, a parameter set as initial values).
+
+libcosim's fixed-step algorithm is a Jacobi schedule: an output reaches its target one
+step of its source later, which puts 10 ms more into the driver's arm loop, and the stiff
+default arm is unstable with it. So the set run here by default is the description's
+`softArm` (K = 50 N·m/rad, B = 1 N·m·s/rad); `parking.run(scheme="jacobi")` runs the same
+set in the fmpy Jacobi master of system.py.
 
 libcosim ends its own process on some failures: run this script as a child process. It
-writes `OspSystemStructure.xml` and `parking_osp.json` (one row per 1 ms base step, the
-values after that step) into the output folder.
+writes `parking_osp.json` (one row per 1 ms base step, the values after that step) into
+the output folder.
 
-    python tests/scenarios/parking_osp.py OUT_DIR [STOP] [DRIVER_PARAMETERS_JSON]
+    python tests/scenarios/parking_osp.py OUT_DIR [STOP] [SET]
 """
 
 from __future__ import annotations
 
-import json
-import math
 import sys
 from pathlib import Path
 
@@ -20,26 +25,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
 import osp_run  # noqa: E402
-from parking import INSTANCES  # noqa: E402
-from eps import fmu_path  # noqa: E402
-from system import Component, Connection, System  # noqa: E402
+from eps import ROOT  # noqa: E402
 
-STEPS = {"plant": 1e-3, "loadController": 1e-3, "observer": 5e-3, "driver": 1e-2, "frontAssembly": 1e-2}
-MODELS = {name: model for name, model in INSTANCES.items() if name in STEPS}
-CONNECTIONS = [
-    ("driver", "driverTorque", "plant", "driverTorque"),
-    ("plant", "steeringWheelAngle", "driver", "steeringWheelAngle"),
-    ("plant", "steeringWheelSpeed", "driver", "steeringWheelSpeed"),
-    ("plant", "rackPosition", "frontAssembly", "rackPosition"),
-    ("plant", "rackSpeed", "frontAssembly", "rackSpeed"),
-    ("plant", "steeringWheelAngle", "observer", "steeringWheelAngleMeasured"),
-    ("plant", "rackPosition", "observer", "rackPositionMeasured"),
-    ("frontAssembly", "rackForceReference", "loadController", "rackForceReference"),
-    ("observer", "rackForceEstimated", "loadController", "rackForceEstimated"),
-    ("loadController", "loadCurrentReference", "plant", "loadCurrent"),
-]
-# EpsPlant's loadForceGain with the default parameters, −2πη·Nl·kt,l/p
-LOAD_FORCE_GAIN = -2 * math.pi * 0.9 * 3 * 0.8 / 0.005
+JACOBI_SET = "softArm"
 RECORD = {
     "plant": ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
               "torsionBarTorque", "rackForce"],
@@ -47,52 +35,29 @@ RECORD = {
     "frontAssembly": ["rackForceReference"],
     "observer": ["driverTorqueEstimated", "rackForceEstimated"],
     "loadController": ["loadCurrentReference"],
+    "hardwareAdapter": ["loadCurrent", "steeringWheelAngleMeasured"],
 }
-# the same for the fmpy masters of system.py (parking.run(scheme="jacobi"))
-SYSTEM = System("Parking", "Case 1 without the hardware adapter, as run in libcosim", 1e-3, 24.0,
-                {n: Component(n, MODELS[n], step) for n, step in STEPS.items()},
-                tuple(Connection(*c) for c in CONNECTIONS),
-                {"nominal": {"values": {"loadController.loadForceGain": LOAD_FORCE_GAIN}}})
-SYSTEM.check()
 
 
-def system_structure(driver: dict | None = None) -> str:
-    initial = {"loadController": {"loadForceGain": LOAD_FORCE_GAIN}, "driver": dict(driver or {})}
-    sims = []
-    for name, step in STEPS.items():
-        init = ""
-        if initial.get(name):
-            values = "".join(f'\n        <InitialValue variable="{k}"><Real value="{float(v)!r}"/></InitialValue>'
-                             for k, v in initial[name].items())
-            init = f"\n      <InitialValues>{values}\n      </InitialValues>\n    "
-        sims.append(f'    <Simulator name="{name}" source="{fmu_path(MODELS[name], 2).as_uri()}" '
-                    f'stepSize="{step!r}">{init}</Simulator>')
-    conns = "\n".join(
-        f'    <VariableConnection>\n      <Variable simulator="{a}" name="{x}"/>\n'
-        f'      <Variable simulator="{b}" name="{y}"/>\n    </VariableConnection>'
-        for a, x, b, y in CONNECTIONS)
-    return f"""<?xml version="1.0" encoding="utf-8"?>
-<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">
-  <StartTime>0.0</StartTime>
-  <BaseStepSize>0.001</BaseStepSize>
-  <Algorithm>fixedStep</Algorithm>
-  <Simulators>
-{chr(10).join(sims)}
-  </Simulators>
-  <Connections>
-{conns}
-  </Connections>
-</OspSystemStructure>
-"""
+def osp_file(set_name: str = JACOBI_SET) -> Path:
+    """The packaged system structure of a parameter set of systems/parking.toml."""
+    from parking import SYSTEM
+
+    if set_name not in SYSTEM.parameter_sets:
+        raise SystemExit(f"parameter set '{set_name}': systems/parking.toml has {', '.join(SYSTEM.parameter_sets)}")
+    first = next(iter(SYSTEM.parameter_sets))
+    name = "OspSystemStructure.xml" if set_name == first else f"OspSystemStructure.{set_name}.xml"
+    path = ROOT / "fmus" / "osp" / "parking" / name
+    if not path.exists():
+        raise SystemExit(f"{path} is missing: run `cargo run --release --bin package` first")
+    return path
 
 
-def main(out: Path, stop: float, driver: dict | None = None):
+def main(out: Path, stop: float, set_name: str = JACOBI_SET):
     out.mkdir(parents=True, exist_ok=True)
-    xml = out / "OspSystemStructure.xml"
-    xml.write_text(system_structure(driver))
-    osp_run.main(xml, out / "parking_osp.json", stop, 1, RECORD)
+    osp_run.main(osp_file(set_name), out / "parking_osp.json", stop, 1, RECORD)
 
 
 if __name__ == "__main__":
     main(Path(sys.argv[1]), float(sys.argv[2]) if len(sys.argv) > 2 else 24.0,
-         json.loads(sys.argv[3]) if len(sys.argv) > 3 else None)
+         sys.argv[3] if len(sys.argv) > 3 else JACOBI_SET)

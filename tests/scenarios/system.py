@@ -218,28 +218,34 @@ def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, li
         declared = {u.variable.name: [d.name for d in (u.dependencies or [])] for u in s.md.outputs}
         for x in needed[n]:
             deps[(n, x)] = [i for i in declared.get(x, []) if (n, i) in source]
-    # order the outputs so that each is read after the outputs it depends on (through a
-    # connection and an input); consecutive outputs of one FMU make one visit
-    order, done = [], set()
-    pending = [(n, x) for n in names for x in needed[n]]
-    while pending:
-        ready = [o for o in pending if all(source[(o[0], i)] in done for i in deps[o])]
-        if not ready:
-            raise ValueError(f"{system.name}: an algebraic loop through {sorted(pending)}")
-        last = order[-1][0] if order else None
-        pick = next((o for o in ready if o[0] == last), ready[0])
-        order.append(pick)
-        done.add(pick)
-        pending.remove(pick)
-    visits = []
+    # the visits: each reads outputs of one FMU after setting the inputs they depend on,
+    # and sets every other input whose source has been read already (the same value as
+    # just before its step). An FMU is visited when all its outputs can be read, if one
+    # can; else the first with a readable output (its others wait for a later visit).
+    # So an FMU whose outputs depend on others' is visited once (the adapter's get is a
+    # frame exchange).
+    done: set = set()
+    pending = {n: [x for x in needed[n]] for n in names}
     set_early = {n: [] for n in names}
-    for n, x in order:
-        new_inputs = [i for i in deps[(n, x)] if i not in set_early[n]]
+    visits = []
+
+    def readable(n, x):
+        return all(source[(n, i)] in done for i in deps[(n, x)])
+
+    while any(pending.values()):
+        full = [n for n in names if pending[n] and all(readable(n, x) for x in pending[n])]
+        some = [n for n in names if any(readable(n, x) for x in pending[n])]
+        if not some:
+            raise ValueError(f"{system.name}: an algebraic loop through "
+                             f"{sorted((n, x) for n in names for x in pending[n])}")
+        n = (full or some)[0]
+        outs = [x for x in pending[n] if readable(n, x)]
+        new_inputs = [i for (t, i), src in source.items()
+                      if t == n and i not in set_early[n] and src in done]
         set_early[n] += new_inputs
-        if visits and visits[-1][0] == n and not new_inputs:
-            visits[-1][2].append(x)
-        else:
-            visits.append((n, new_inputs, [x]))
+        visits.append((n, new_inputs, outs))
+        done.update((n, x) for x in outs)
+        pending[n] = [x for x in pending[n] if x not in outs]
     plan = [(n, io[n].vrs(ins), [source[(n, i)] for i in ins], io[n].vrs(outs), outs)
             for n, ins, outs in visits]
     late = {n: [i for (t, i) in source if t == n and i not in set_early[n]] for n in names}

@@ -623,6 +623,8 @@ fn comment(s: &str) -> String {
 
 #[cfg(test)]
 mod tests {
+    // unused where benches/rig.rs includes this file without a test harness
+    #[allow(unused_imports)]
     use super::*;
 
     const ROOT: &str = env!("CARGO_MANIFEST_DIR");
