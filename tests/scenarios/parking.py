@@ -1,5 +1,5 @@
-"""The paper's Case 1, parking at standstill, as a co-simulation of six FMUs driven by a
-scripted fmpy master (FMU2Slave/FMU3Slave):
+"""The paper's Case 1, parking at standstill: the six FMUs of systems/parking.toml in an
+fmpy master (FMU2Slave/FMU3Slave):
 
     Driver --driverTorque--> EpsPlant --steeringWheelAngle, loadMotorAngle, torsionBarTorque--> HardwareAdapter
     HardwareAdapter --steeringWheelAngleMeasured, rackPositionMeasured--> Observer
@@ -11,15 +11,17 @@ scripted fmpy master (FMU2Slave/FMU3Slave):
 Assist off (ia = 0), as in the paper; `--assist sensor|estimate|virtual` puts the AssistController
 in the loop (tests/scenarios/assisted_parking.py compares them). Rates: plant, adapter and controller 1 ms, observer
 5 ms, driver and front assembly 10 ms. `--adapter simulated` (default) puts the
-HardwareAdapter's in-process rig between the controllers and the plant; `--adapter udp`
-puts the plant and the driver in rig-emulator (the master runs FrontAssembly, Observer,
-LoadController and the adapter over UDP on loopback); `--adapter none` gives ideal sensors
-(the measured signals straight from the plant, the rack through the load-motor angle).
+HardwareAdapter's in-process rig between the controllers and the plant: the description in
+the Gauss-Seidel master of system.py, the variant being its parameter set of that name;
+`--adapter udp` puts the plant and the driver in rig-emulator (the master runs
+FrontAssembly, Observer, LoadController and the adapter over UDP on loopback);
+`--adapter none` gives ideal sensors (the measured signals straight from the plant, the
+rack through the load-motor angle), in a hand-ordered loop of the same schedule.
 
-Each FMU is stepped on its own grid; at a communication point its outputs are read first
-(the value at that time), then its inputs are set from the latest outputs of the others,
-then it steps. The driver, the front assembly and the adapter have direct feedthrough:
-they are read after their inputs are set.
+Each FMU is stepped on its own grid; at a communication point its outputs are read after
+the inputs they depend on are set from the latest outputs of the others (the driver, the
+front assembly and the adapter have direct feedthrough, and the plant's rack force from
+the currents), then its other inputs are set and it steps.
 
     python tests/scenarios/parking.py [--variant nominal|uncertain|noise] [--fmi 2|3]
                                       [--adapter simulated|udp|none] [--ideal]
