@@ -268,18 +268,12 @@ const RECORD: [(&str, &[&str]); 6] = [
     ("driver", &["steeringWheelAngleReference", "driverTorque"]),
     ("frontAssembly", &["rackForceReference"]),
     ("loadController", &["loadCurrentReference"]),
-    ("plant", &PLANT_OUT_6),
+    ("plant", PLANT_OUT_6),
     ("observer", &OBS_OUT),
     ("hardwareAdapter", &common::ADAPTER_OUT),
 ];
-const PLANT_OUT_6: [&str; 6] = [
-    "steeringWheelAngle",
-    "steeringWheelSpeed",
-    "rackPosition",
-    "rackSpeed",
-    "torsionBarTorque",
-    "rackForce",
-];
+// the plant's recorded outputs: all but the load-motor angle
+const PLANT_OUT_6: &[&str] = PLANT_OUT.split_at(6).0;
 
 /// One visit of the Gauss-Seidel schedule: set these inputs of a component (from these
 /// sources), then read these of its outputs.
@@ -407,15 +401,19 @@ fn described(make: Make, sys: &System, set: &str, stop: f64, record: bool) -> (V
         plan.push((c, new, outs));
     }
     let vr = |c: usize, x: &str| sys.components[c].model.var_index(x).unwrap() as u32;
-    let mut visits = Vec::new();
-    for (c, ins, outs) in plan {
-        let from = ins
+    // the value slots of the sources of some inputs of a component
+    let sources_of = |slots: &mut Vec<(usize, &'static str)>, c: usize, inputs: &[&'static str]| {
+        inputs
             .iter()
             .map(|i| {
                 let (sc, sx) = source(c, i).unwrap();
-                slot(&mut slots, sc, sx)
+                slot(slots, sc, sx)
             })
-            .collect();
+            .collect::<Vec<usize>>()
+    };
+    let mut visits = Vec::new();
+    for (c, ins, outs) in plan {
+        let from = sources_of(&mut slots, c, &ins);
         let into = outs.iter().map(|x| slot(&mut slots, c, x)).collect();
         visits.push(Visit {
             comp: c,
@@ -434,13 +432,7 @@ fn described(make: Make, sys: &System, set: &str, stop: f64, record: bool) -> (V
                 .filter(|k| k.target == c && !set_early[c].contains(&k.input.name))
                 .map(|k| k.input.name)
                 .collect();
-            let from = inputs
-                .iter()
-                .map(|i| {
-                    let (sc, sx) = source(c, i).unwrap();
-                    slot(&mut slots, sc, sx)
-                })
-                .collect();
+            let from = sources_of(&mut slots, c, &inputs);
             (inputs.iter().map(|i| vr(c, i)).collect(), from)
         })
         .collect();
