@@ -231,3 +231,16 @@ def test_libcosim_runs_the_uncertain_set(tmp_path):
     err, name = largest_difference(ours, cosim)
     assert err <= 1e-12, name
     assert not np.array_equal(nominal["rackPosition"], cosim["rackPosition"])
+
+
+def test_libcosim_runs_the_osp_familys_ssp_package_as_its_osp_file(tmp_path):
+    """libcosim's SSP importer on fmus/osp/Cornering.ssp: told no set's name, it takes each
+    component's first bound set, which is nominal for every component (each is bound to
+    every set, in the description's order); its step sizes come from the components'
+    osp:StepSizeHint. Over 10 s it gives the OSP file's run exactly."""
+    stop, sample = 10.0, 10
+    ssp, _ = run_osp(tmp_path, ROOT / "fmus" / "osp" / "Cornering.ssp", stop, sample)
+    xml, _ = run_osp(tmp_path, OSP / "OspSystemStructure.xml", stop, sample)
+    for name, ref in xml.items():
+        assert np.array_equal(ssp[name], ref), name
+    assert ssp["positionX"][-1] > 200.0  # the nominal set: the driver follows the track

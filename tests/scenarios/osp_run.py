@@ -1,10 +1,10 @@
-"""Runs an OspSystemStructure.xml in OSP libcosim (libcosimpy) and writes the recorded
+"""Runs an OspSystemStructure.xml or an SSP package in OSP libcosim (libcosimpy) and writes the recorded
 outputs as JSON: {"names": [...], "rows": [[time, values...], ...]}, one row every
 `sample` base steps (the values after that step).
 
 libcosim ends its own process on some failures: run this as a child process.
 
-    python tests/scenarios/osp_run.py OSP_XML OUT_JSON STOP SAMPLE RECORD_JSON
+    python tests/scenarios/osp_run.py OSP_XML|SSP OUT_JSON STOP SAMPLE RECORD_JSON
 
 RECORD_JSON is {"simulator": ["output", ...], ...}.
 """
@@ -23,7 +23,9 @@ def main(xml: Path, out: Path, stop: float, sample: int, record: dict[str, list[
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.WARNING)
-    ex = CosimExecution.from_osp_config_file(str(xml))
+    # an SSP package (the OSP family's, fmus/osp/<Name>.ssp) or an OspSystemStructure.xml
+    ex = (CosimExecution.from_ssp_file(str(xml)) if xml.suffix == ".ssp"
+          else CosimExecution.from_osp_config_file(str(xml)))
     index = {info.name.decode(): info.index for info in ex.slave_infos()}
     refs = {}
     for sim, names in record.items():

@@ -148,9 +148,10 @@ fn write_systems(systems: &Path, out: &Path) -> Result<(), String> {
                 ));
                 if importers == Importers::Osp {
                     for (i, c) in system.components.iter().enumerate() {
-                        if let Some(text) = system.component_ssv(i, set) {
-                            entries.push((System::component_ssv_path(c, set), text.into_bytes()));
-                        }
+                        entries.push((
+                            System::component_ssv_path(c, set),
+                            system.component_ssv(i, set).into_bytes(),
+                        ));
                     }
                 }
             }

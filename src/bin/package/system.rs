@@ -276,23 +276,19 @@ impl System {
                 );
             }
             x.push_str("\n        </ssd:Connectors>");
-            if osp {
-                let bound: Vec<&ParameterSet> = self
-                    .parameter_sets
-                    .iter()
-                    .filter(|s| s.values.iter().any(|(k, _, _)| *k == i))
-                    .collect();
-                if !bound.is_empty() {
-                    x.push_str("\n        <ssd:ParameterBindings>");
-                    for set in bound {
-                        let _ = write!(
-                            x,
-                            "\n          <ssd:ParameterBinding source=\"{}\"/>",
-                            esc(&Self::component_ssv_path(c, set))
-                        );
-                    }
-                    x.push_str("\n        </ssd:ParameterBindings>");
+            if osp && !self.parameter_sets.is_empty() {
+                // every set, in the description's order, even where it has no value for
+                // this component: an importer told no set's name takes each component's
+                // first, which must then be the same set for all
+                x.push_str("\n        <ssd:ParameterBindings>");
+                for set in &self.parameter_sets {
+                    let _ = write!(
+                        x,
+                        "\n          <ssd:ParameterBinding source=\"{}\"/>",
+                        esc(&Self::component_ssv_path(c, set))
+                    );
                 }
+                x.push_str("\n        </ssd:ParameterBindings>");
                 let _ = write!(
                     x,
                     "\n        <ssd:Annotations>\n          <ssc:Annotation type=\"{OSP_TYPE}\"><osp:StepSizeHint value=\"{}\"/></ssc:Annotation>\n        </ssd:Annotations>",
@@ -354,12 +350,9 @@ impl System {
     }
 
     /// A component's share of a parameter set, names relative to the component (the OSP
-    /// family's binding); None when the set has no value for it.
-    pub fn component_ssv(&self, i: usize, set: &ParameterSet) -> Option<String> {
+    /// family's binding); empty where the set has no value for it.
+    pub fn component_ssv(&self, i: usize, set: &ParameterSet) -> String {
         let values: Vec<_> = set.values.iter().filter(|(k, _, _)| *k == i).collect();
-        if values.is_empty() {
-            return None;
-        }
         let mut x = String::new();
         let _ = write!(
             x,
@@ -379,7 +372,7 @@ impl System {
             );
         }
         x.push_str("\n  </ssv:Parameters>\n</ssv:ParameterSet>\n");
-        Some(x)
+        x
     }
 
     /// The variables of a component that appear in connections, in declaration order.
@@ -685,16 +678,23 @@ mod tests {
             standard.contains("<oms:FixedStepMaster description=\"oms-ma\" stepSize=\"0.001\"")
         );
         assert!(osp.contains("<osp:FixedStepAlgorithm baseStepSize=\"0.001\"/>"));
-        // the plant has values only in the uncertain set: only that one is bound to it
+        // the plant has values only in the uncertain set, and both are bound to it,
+        // nominal (empty) first: the set an importer takes when told no name
         let plant = s.components.iter().position(|c| c.name == "plant").unwrap();
-        assert!(s.component_ssv(plant, &s.parameter_sets[0]).is_none());
-        let part = s.component_ssv(plant, &s.parameter_sets[1]).unwrap();
+        assert!(
+            !s.component_ssv(plant, &s.parameter_sets[0])
+                .contains("<ssv:Parameter ")
+        );
+        let part = s.component_ssv(plant, &s.parameter_sets[1]);
         assert!(
             part.contains("name=\"uncertain\"")
                 && part.contains("<ssv:Parameter name=\"rackMass\">")
         );
-        assert!(osp.contains("source=\"resources/plant.uncertain.ssv\""));
-        assert!(!osp.contains("source=\"resources/plant.nominal.ssv\""));
+        let nominal = osp.find("source=\"resources/plant.nominal.ssv\"").unwrap();
+        let uncertain = osp
+            .find("source=\"resources/plant.uncertain.ssv\"")
+            .unwrap();
+        assert!(nominal < uncertain);
     }
 
     /// Each mistake is refused with a message naming the entry and what is allowed.
