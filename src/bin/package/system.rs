@@ -278,7 +278,7 @@ impl System {
             x.push_str("\n        </ssd:Connectors>");
             if osp && !self.parameter_sets.is_empty() {
                 // every set, in the description's order, even where it has no value for
-                // this component: an importer told no set's name takes each component's
+                // this component: libcosim, told no set's name, takes each component's
                 // first, which must then be the same set for all
                 x.push_str("\n        <ssd:ParameterBindings>");
                 for set in &self.parameter_sets {
