@@ -6,10 +6,12 @@
 # for what is not yet as in the paper).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
-cargo run --release --bin package
-cargo build --release --bins
-.venv/bin/python tests/scenarios/eps_step_response.py --out out/eps_step_response
-.venv/bin/python tests/scenarios/front_assembly_sweep.py --out out/front_assembly
-.venv/bin/python tests/scenarios/parking.py --variant nominal --out out/parking
-.venv/bin/python tests/scenarios/cornering.py --variant nominal --out out/cornering
+source scripts/stages.sh
+stage "setup (system packages, Python venv)" bash scripts/setup.sh
+stage "package the FMUs and the rigs" cargo run --release --bin package
+stage "build the binaries" cargo build --release --bins
+stage "EpsPlant step response" .venv/bin/python tests/scenarios/eps_step_response.py --out out/eps_step_response
+stage "FrontAssembly sweep" .venv/bin/python tests/scenarios/front_assembly_sweep.py --out out/front_assembly
+stage "Case 1: parking" .venv/bin/python tests/scenarios/parking.py --variant nominal --out out/parking
+stage "Case 2: cornering" .venv/bin/python tests/scenarios/cornering.py --variant nominal --out out/cornering
+stages_done

@@ -3,10 +3,12 @@
 # FMUs), and the Python tests (fmpy, OSP libcosim, scenarios).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
-cargo fmt --all -- --check
-cargo clippy --all-targets -- -D warnings
-cargo run --release --bin package
-cargo build --release --bins   # rig-emulator for the UDP tests
-cargo test --release
-.venv/bin/python -m pytest -q
+source scripts/stages.sh
+stage "setup (system packages, Python venv)" bash scripts/setup.sh
+stage "cargo fmt --check" cargo fmt --all -- --check
+stage "cargo clippy" cargo clippy --all-targets -- -D warnings
+stage "package the FMUs and the rigs" cargo run --release --bin package
+stage "build the binaries (rig-emulator for the UDP tests)" cargo build --release --bins
+stage "cargo test" cargo test --release
+stage "pytest" .venv/bin/python -m pytest -q
+stages_done
