@@ -65,9 +65,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
+from parking import ASSIST as CASE_1_ASSIST  # noqa: E402
 from parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,  # noqa: E402
                      Diverged, check_limits, estimation_errors, observer_instants, rms, write_csv)
-from system import Component, System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
+from system import System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -88,14 +89,9 @@ DIRECT = {"add": ["frontAssembly.rackForceReference -> plant.rackForceExternal"]
           "values": {"plant.rackLoad": 2}}
 # the AssistController between the adapter's sensors and its assist current reference,
 # sampled with the plant (the adapter's assistCurrent already feeds plant and observer)
-ASSIST = {"components": [Component("assistController", "AssistController", 0.001)],
-          "add": ["hardwareAdapter.torsionBarTorqueMeasured -> assistController.torsionBarTorqueMeasured",
-                  "hardwareAdapter.steeringWheelSpeedMeasured -> assistController.steeringWheelSpeedMeasured",
-                  "hardwareAdapter.steeringWheelAngleMeasured -> assistController.steeringWheelAngleMeasured",
-                  "observer.driverTorqueEstimated -> assistController.driverTorqueEstimated",
-                  "observer.torsionBarTorqueEstimated -> assistController.torsionBarTorqueEstimated",
-                  "vehicle.longitudinalSpeed -> assistController.longitudinalSpeed",
-                  "assistController.assistCurrentReference -> hardwareAdapter.assistCurrentReference"]}
+# (Case 1's, and the vehicle's speed for the curve's column)
+ASSIST = {"components": CASE_1_ASSIST["components"],
+          "add": CASE_1_ASSIST["add"] + ["vehicle.longitudinalSpeed -> assistController.longitudinalSpeed"]}
 ASSIST_OUT = ["assistCurrentReference", "assistTorque"]
 # AssistController's torqueSource items, as parking.py names them (1, the sensor, is the default)
 TORQUE_SOURCES = {name: p.get("torqueSource", 1) for name, p in ASSIST_SOURCES.items() if p is not None}

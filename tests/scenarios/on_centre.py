@@ -278,17 +278,14 @@ def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict |
     if "observerStep" in extra["observer"]:
         sys_ = sys_.variant(steps={"observer": extra["observer"]["observerStep"]})
     limits = LIMITS if limits is None else limits
-    where = {name: (comp, name) for comp, names in record.items() for name in names}
-    for name in limits:
-        if name not in where:
-            raise ValueError(f"limit on '{name}': not a recorded signal ({', '.join(sorted(where))})")
+    watch = cornering._limit_signals(limits, record)
     first = round(LIMITS_FROM / sys_.base_step)
     k = itertools.count()
 
     def until(v):
         i = next(k)
         if i >= first:
-            check_limits(i * sys_.base_step, {n: v[where[n]] for n in limits}, limits)
+            check_limits(i * sys_.base_step, {n: f(v) for n, f in watch.items()}, limits)
         return False
 
     slaves = open_slaves(sys_, version, log)
