@@ -26,10 +26,29 @@ if [ -x ../shared/peers/OMSimulator ] && ! has_library 'libicuuc\.so\.72'; then 
 
 command -v cargo >/dev/null || { echo "setup: cargo not found (install Rust with rustup)" >&2; exit 1; }
 
-want=$(cat requirements.txt requirements-build.txt | sha256sum | cut -d' ' -f1)
+# the installer of the venv (PyPI): pinned like the requirements
+UV_VERSION=0.13.8
+want=$(echo "uv $UV_VERSION" | cat - requirements.txt requirements-build.txt | sha256sum | cut -d' ' -f1)
 if [ ! -x .venv/bin/python ] || [ "$(cat .venv/.requirements.sha 2>/dev/null)" != "$want" ]; then
   echo "setup: creating .venv with requirements.txt and requirements-build.txt"
-  python3 -m venv .venv
-  .venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt -r requirements-build.txt
+  rm -rf .venv
+  # uv makes the venv and installs the same pinned wheels from its cache in seconds, where
+  # pip unpacks every wheel again (about a minute); it lives in a venv of its own under the
+  # user's cache, made once; pip stays the fallback
+  uv_home="${XDG_CACHE_HOME:-$HOME/.cache}/eps_testbed/uv-$UV_VERSION"
+  if [ ! -x "$uv_home/bin/uv" ]; then
+    rm -rf "$uv_home"
+    python3 -m venv "$uv_home" && "$uv_home/bin/python" -m pip install -q --disable-pip-version-check "uv==$UV_VERSION" ||
+      rm -rf "$uv_home"
+  fi
+  if [ -x "$uv_home/bin/uv" ] && "$uv_home/bin/uv" venv -q --seed --python python3 .venv &&
+    UV_NATIVE_TLS=1 "$uv_home/bin/uv" pip install -q --python .venv/bin/python -r requirements.txt -r requirements-build.txt; then
+    :
+  else
+    echo "setup: uv could not make the venv; making it with pip"
+    rm -rf .venv
+    python3 -m venv .venv
+    .venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt -r requirements-build.txt
+  fi
   echo "$want" > .venv/.requirements.sha
 fi

@@ -59,11 +59,11 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
     // portable build when there is one (a host build that the tests or benchmarks make on
     // the way is not what the packaging packs).
     let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-    let portable = root.join("target/x86_64-unknown-linux-gnu/release/libeps_testbed.so");
+    let portable = root.join("target/x86_64-unknown-linux-gnu/fmu/libeps_testbed.so");
     let lib = if portable.exists() {
         portable
     } else {
-        root.join("target/release/libeps_testbed.so")
+        root.join("target/fmu/libeps_testbed.so")
     };
     if let (Some(l), Some(f)) = (modified(&lib), modified(&fmu)) {
         assert!(

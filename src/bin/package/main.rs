@@ -216,7 +216,12 @@ fn build_library(root: &Path, release: bool, host_toolchain: bool) -> Result<Bui
     let target = std::env::var("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|_| root.join("target"));
-    let profile = if release { "release" } else { "debug" };
+    // the FMU binary's own profile (Cargo.toml), not the tools' `release`
+    let (profile, dir) = if release {
+        ("fmu", "fmu")
+    } else {
+        ("dev", "debug")
+    };
     let venv_bin = root.join(".venv").join("bin");
     let zigbuild = venv_bin.join("cargo-zigbuild");
     let mut cmd = Command::new(&cargo);
@@ -235,7 +240,7 @@ fn build_library(root: &Path, release: bool, host_toolchain: bool) -> Result<Bui
         );
         cmd.args(["build", "--lib"]);
         (
-            target.join(profile).join("libeps_testbed.so"),
+            target.join(dir).join("libeps_testbed.so"),
             format!("with the host toolchain {why}"),
         )
     } else {
@@ -251,14 +256,12 @@ fn build_library(root: &Path, release: bool, host_toolchain: bool) -> Result<Bui
         (
             target
                 .join("x86_64-unknown-linux-gnu")
-                .join(profile)
+                .join(dir)
                 .join("libeps_testbed.so"),
             format!("with cargo-zigbuild for {PORTABLE_TARGET}"),
         )
     };
-    if release {
-        cmd.arg("--release");
-    }
+    cmd.args(["--profile", profile]);
     let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
         return Err(format!("building the library {how} failed"));
