@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 source scripts/stages.sh
 stage "setup (system packages, Python venv)" bash scripts/setup.sh
 source scripts/compiler_cache.sh
-stage "package the FMUs and the rigs" cargo run --release --bin package
+stage "package the FMUs and the rigs" bash scripts/package.sh
 stage "EpsPlant step response" .venv/bin/python tests/scenarios/eps_step_response.py --out out/eps_step_response
 stage "FrontAssembly sweep" .venv/bin/python tests/scenarios/front_assembly_sweep.py --out out/front_assembly
 stage "Case 1: parking" .venv/bin/python tests/scenarios/parking.py --variant nominal --out out/parking

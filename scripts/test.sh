@@ -8,7 +8,7 @@ stage "setup (system packages, Python venv)" bash scripts/setup.sh
 source scripts/compiler_cache.sh
 stage "cargo fmt --check" cargo fmt --all -- --check
 stage "cargo clippy" cargo clippy --all-targets -- -D warnings
-stage "package the FMUs and the rigs" cargo run --release --bin package
+stage "package the FMUs and the rigs" bash scripts/package.sh
 stage "build the binaries (rig-emulator for the UDP tests)" cargo build --release --bins
 stage "cargo test" cargo test --release
 stage "pytest" .venv/bin/python -m pytest -q

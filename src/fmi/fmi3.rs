@@ -6,7 +6,7 @@
 
 use std::ffi::c_char;
 
-use fmi_sys::fmi3::*;
+use super::fmi3_types::*;
 
 use super::ffi::{self, arr_mut, get_num, null_arg, set_num};
 use super::instance::{Access, Instance};
@@ -1072,81 +1072,130 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
     unsupported(instance, "fmi3ActivateModelPartition", CS_ONLY)
 }
 
-// The signatures above must match the standard's headers exactly.
-const _: () = {
-    let _: fmi3GetVersionTYPE = Some(fmi3GetVersion);
-    let _: fmi3SetDebugLoggingTYPE = Some(fmi3SetDebugLogging);
-    let _: fmi3InstantiateModelExchangeTYPE = Some(fmi3InstantiateModelExchange);
-    let _: fmi3InstantiateCoSimulationTYPE = Some(fmi3InstantiateCoSimulation);
-    let _: fmi3InstantiateScheduledExecutionTYPE = Some(fmi3InstantiateScheduledExecution);
-    let _: fmi3FreeInstanceTYPE = Some(fmi3FreeInstance);
-    let _: fmi3EnterInitializationModeTYPE = Some(fmi3EnterInitializationMode);
-    let _: fmi3ExitInitializationModeTYPE = Some(fmi3ExitInitializationMode);
-    let _: fmi3EnterEventModeTYPE = Some(fmi3EnterEventMode);
-    let _: fmi3TerminateTYPE = Some(fmi3Terminate);
-    let _: fmi3ResetTYPE = Some(fmi3Reset);
-    let _: fmi3GetFloat32TYPE = Some(fmi3GetFloat32);
-    let _: fmi3GetFloat64TYPE = Some(fmi3GetFloat64);
-    let _: fmi3GetInt8TYPE = Some(fmi3GetInt8);
-    let _: fmi3GetUInt8TYPE = Some(fmi3GetUInt8);
-    let _: fmi3GetInt16TYPE = Some(fmi3GetInt16);
-    let _: fmi3GetUInt16TYPE = Some(fmi3GetUInt16);
-    let _: fmi3GetInt32TYPE = Some(fmi3GetInt32);
-    let _: fmi3GetUInt32TYPE = Some(fmi3GetUInt32);
-    let _: fmi3GetInt64TYPE = Some(fmi3GetInt64);
-    let _: fmi3GetUInt64TYPE = Some(fmi3GetUInt64);
-    let _: fmi3GetBooleanTYPE = Some(fmi3GetBoolean);
-    let _: fmi3GetStringTYPE = Some(fmi3GetString);
-    let _: fmi3GetBinaryTYPE = Some(fmi3GetBinary);
-    let _: fmi3GetClockTYPE = Some(fmi3GetClock);
-    let _: fmi3SetFloat32TYPE = Some(fmi3SetFloat32);
-    let _: fmi3SetFloat64TYPE = Some(fmi3SetFloat64);
-    let _: fmi3SetInt8TYPE = Some(fmi3SetInt8);
-    let _: fmi3SetUInt8TYPE = Some(fmi3SetUInt8);
-    let _: fmi3SetInt16TYPE = Some(fmi3SetInt16);
-    let _: fmi3SetUInt16TYPE = Some(fmi3SetUInt16);
-    let _: fmi3SetInt32TYPE = Some(fmi3SetInt32);
-    let _: fmi3SetUInt32TYPE = Some(fmi3SetUInt32);
-    let _: fmi3SetInt64TYPE = Some(fmi3SetInt64);
-    let _: fmi3SetUInt64TYPE = Some(fmi3SetUInt64);
-    let _: fmi3SetBooleanTYPE = Some(fmi3SetBoolean);
-    let _: fmi3SetStringTYPE = Some(fmi3SetString);
-    let _: fmi3SetBinaryTYPE = Some(fmi3SetBinary);
-    let _: fmi3SetClockTYPE = Some(fmi3SetClock);
-    let _: fmi3GetNumberOfVariableDependenciesTYPE = Some(fmi3GetNumberOfVariableDependencies);
-    let _: fmi3GetVariableDependenciesTYPE = Some(fmi3GetVariableDependencies);
-    let _: fmi3GetFMUStateTYPE = Some(fmi3GetFMUState);
-    let _: fmi3SetFMUStateTYPE = Some(fmi3SetFMUState);
-    let _: fmi3FreeFMUStateTYPE = Some(fmi3FreeFMUState);
-    let _: fmi3SerializedFMUStateSizeTYPE = Some(fmi3SerializedFMUStateSize);
-    let _: fmi3SerializeFMUStateTYPE = Some(fmi3SerializeFMUState);
-    let _: fmi3DeserializeFMUStateTYPE = Some(fmi3DeserializeFMUState);
-    let _: fmi3GetDirectionalDerivativeTYPE = Some(fmi3GetDirectionalDerivative);
-    let _: fmi3GetAdjointDerivativeTYPE = Some(fmi3GetAdjointDerivative);
-    let _: fmi3EnterConfigurationModeTYPE = Some(fmi3EnterConfigurationMode);
-    let _: fmi3ExitConfigurationModeTYPE = Some(fmi3ExitConfigurationMode);
-    let _: fmi3GetIntervalDecimalTYPE = Some(fmi3GetIntervalDecimal);
-    let _: fmi3GetIntervalFractionTYPE = Some(fmi3GetIntervalFraction);
-    let _: fmi3GetShiftDecimalTYPE = Some(fmi3GetShiftDecimal);
-    let _: fmi3GetShiftFractionTYPE = Some(fmi3GetShiftFraction);
-    let _: fmi3SetIntervalDecimalTYPE = Some(fmi3SetIntervalDecimal);
-    let _: fmi3SetIntervalFractionTYPE = Some(fmi3SetIntervalFraction);
-    let _: fmi3SetShiftDecimalTYPE = Some(fmi3SetShiftDecimal);
-    let _: fmi3SetShiftFractionTYPE = Some(fmi3SetShiftFraction);
-    let _: fmi3EvaluateDiscreteStatesTYPE = Some(fmi3EvaluateDiscreteStates);
-    let _: fmi3UpdateDiscreteStatesTYPE = Some(fmi3UpdateDiscreteStates);
-    let _: fmi3EnterContinuousTimeModeTYPE = Some(fmi3EnterContinuousTimeMode);
-    let _: fmi3CompletedIntegratorStepTYPE = Some(fmi3CompletedIntegratorStep);
-    let _: fmi3SetTimeTYPE = Some(fmi3SetTime);
-    let _: fmi3SetContinuousStatesTYPE = Some(fmi3SetContinuousStates);
-    let _: fmi3GetContinuousStateDerivativesTYPE = Some(fmi3GetContinuousStateDerivatives);
-    let _: fmi3GetEventIndicatorsTYPE = Some(fmi3GetEventIndicators);
-    let _: fmi3GetContinuousStatesTYPE = Some(fmi3GetContinuousStates);
-    let _: fmi3GetNominalsOfContinuousStatesTYPE = Some(fmi3GetNominalsOfContinuousStates);
-    let _: fmi3GetNumberOfEventIndicatorsTYPE = Some(fmi3GetNumberOfEventIndicators);
-    let _: fmi3GetNumberOfContinuousStatesTYPE = Some(fmi3GetNumberOfContinuousStates);
-    let _: fmi3EnterStepModeTYPE = Some(fmi3EnterStepMode);
-    let _: fmi3GetOutputDerivativesTYPE = Some(fmi3GetOutputDerivatives);
-    let _: fmi3DoStepTYPE = Some(fmi3DoStep);
-    let _: fmi3ActivateModelPartitionTYPE = Some(fmi3ActivateModelPartition);
-};
+// The signatures above and the types of fmi3_types.rs must match the standard's headers
+// exactly: checked against fmi-sys's bindings of them, which the tests build.
+#[cfg(test)]
+mod signatures {
+    use super::*;
+    use fmi_sys::fmi3 as h;
+    use std::mem::{align_of, size_of};
+
+    const _: () = {
+        let _: h::fmi3GetVersionTYPE = Some(fmi3GetVersion);
+        let _: h::fmi3SetDebugLoggingTYPE = Some(fmi3SetDebugLogging);
+        let _: h::fmi3InstantiateModelExchangeTYPE = Some(fmi3InstantiateModelExchange);
+        let _: h::fmi3InstantiateCoSimulationTYPE = Some(fmi3InstantiateCoSimulation);
+        let _: h::fmi3InstantiateScheduledExecutionTYPE = Some(fmi3InstantiateScheduledExecution);
+        let _: h::fmi3FreeInstanceTYPE = Some(fmi3FreeInstance);
+        let _: h::fmi3EnterInitializationModeTYPE = Some(fmi3EnterInitializationMode);
+        let _: h::fmi3ExitInitializationModeTYPE = Some(fmi3ExitInitializationMode);
+        let _: h::fmi3EnterEventModeTYPE = Some(fmi3EnterEventMode);
+        let _: h::fmi3TerminateTYPE = Some(fmi3Terminate);
+        let _: h::fmi3ResetTYPE = Some(fmi3Reset);
+        let _: h::fmi3GetFloat32TYPE = Some(fmi3GetFloat32);
+        let _: h::fmi3GetFloat64TYPE = Some(fmi3GetFloat64);
+        let _: h::fmi3GetInt8TYPE = Some(fmi3GetInt8);
+        let _: h::fmi3GetUInt8TYPE = Some(fmi3GetUInt8);
+        let _: h::fmi3GetInt16TYPE = Some(fmi3GetInt16);
+        let _: h::fmi3GetUInt16TYPE = Some(fmi3GetUInt16);
+        let _: h::fmi3GetInt32TYPE = Some(fmi3GetInt32);
+        let _: h::fmi3GetUInt32TYPE = Some(fmi3GetUInt32);
+        let _: h::fmi3GetInt64TYPE = Some(fmi3GetInt64);
+        let _: h::fmi3GetUInt64TYPE = Some(fmi3GetUInt64);
+        let _: h::fmi3GetBooleanTYPE = Some(fmi3GetBoolean);
+        let _: h::fmi3GetStringTYPE = Some(fmi3GetString);
+        let _: h::fmi3GetBinaryTYPE = Some(fmi3GetBinary);
+        let _: h::fmi3GetClockTYPE = Some(fmi3GetClock);
+        let _: h::fmi3SetFloat32TYPE = Some(fmi3SetFloat32);
+        let _: h::fmi3SetFloat64TYPE = Some(fmi3SetFloat64);
+        let _: h::fmi3SetInt8TYPE = Some(fmi3SetInt8);
+        let _: h::fmi3SetUInt8TYPE = Some(fmi3SetUInt8);
+        let _: h::fmi3SetInt16TYPE = Some(fmi3SetInt16);
+        let _: h::fmi3SetUInt16TYPE = Some(fmi3SetUInt16);
+        let _: h::fmi3SetInt32TYPE = Some(fmi3SetInt32);
+        let _: h::fmi3SetUInt32TYPE = Some(fmi3SetUInt32);
+        let _: h::fmi3SetInt64TYPE = Some(fmi3SetInt64);
+        let _: h::fmi3SetUInt64TYPE = Some(fmi3SetUInt64);
+        let _: h::fmi3SetBooleanTYPE = Some(fmi3SetBoolean);
+        let _: h::fmi3SetStringTYPE = Some(fmi3SetString);
+        let _: h::fmi3SetBinaryTYPE = Some(fmi3SetBinary);
+        let _: h::fmi3SetClockTYPE = Some(fmi3SetClock);
+        let _: h::fmi3GetNumberOfVariableDependenciesTYPE =
+            Some(fmi3GetNumberOfVariableDependencies);
+        let _: h::fmi3GetVariableDependenciesTYPE = Some(fmi3GetVariableDependencies);
+        let _: h::fmi3GetFMUStateTYPE = Some(fmi3GetFMUState);
+        let _: h::fmi3SetFMUStateTYPE = Some(fmi3SetFMUState);
+        let _: h::fmi3FreeFMUStateTYPE = Some(fmi3FreeFMUState);
+        let _: h::fmi3SerializedFMUStateSizeTYPE = Some(fmi3SerializedFMUStateSize);
+        let _: h::fmi3SerializeFMUStateTYPE = Some(fmi3SerializeFMUState);
+        let _: h::fmi3DeserializeFMUStateTYPE = Some(fmi3DeserializeFMUState);
+        let _: h::fmi3GetDirectionalDerivativeTYPE = Some(fmi3GetDirectionalDerivative);
+        let _: h::fmi3GetAdjointDerivativeTYPE = Some(fmi3GetAdjointDerivative);
+        let _: h::fmi3EnterConfigurationModeTYPE = Some(fmi3EnterConfigurationMode);
+        let _: h::fmi3ExitConfigurationModeTYPE = Some(fmi3ExitConfigurationMode);
+        let _: h::fmi3GetIntervalDecimalTYPE = Some(fmi3GetIntervalDecimal);
+        let _: h::fmi3GetIntervalFractionTYPE = Some(fmi3GetIntervalFraction);
+        let _: h::fmi3GetShiftDecimalTYPE = Some(fmi3GetShiftDecimal);
+        let _: h::fmi3GetShiftFractionTYPE = Some(fmi3GetShiftFraction);
+        let _: h::fmi3SetIntervalDecimalTYPE = Some(fmi3SetIntervalDecimal);
+        let _: h::fmi3SetIntervalFractionTYPE = Some(fmi3SetIntervalFraction);
+        let _: h::fmi3SetShiftDecimalTYPE = Some(fmi3SetShiftDecimal);
+        let _: h::fmi3SetShiftFractionTYPE = Some(fmi3SetShiftFraction);
+        let _: h::fmi3EvaluateDiscreteStatesTYPE = Some(fmi3EvaluateDiscreteStates);
+        let _: h::fmi3UpdateDiscreteStatesTYPE = Some(fmi3UpdateDiscreteStates);
+        let _: h::fmi3EnterContinuousTimeModeTYPE = Some(fmi3EnterContinuousTimeMode);
+        let _: h::fmi3CompletedIntegratorStepTYPE = Some(fmi3CompletedIntegratorStep);
+        let _: h::fmi3SetTimeTYPE = Some(fmi3SetTime);
+        let _: h::fmi3SetContinuousStatesTYPE = Some(fmi3SetContinuousStates);
+        let _: h::fmi3GetContinuousStateDerivativesTYPE = Some(fmi3GetContinuousStateDerivatives);
+        let _: h::fmi3GetEventIndicatorsTYPE = Some(fmi3GetEventIndicators);
+        let _: h::fmi3GetContinuousStatesTYPE = Some(fmi3GetContinuousStates);
+        let _: h::fmi3GetNominalsOfContinuousStatesTYPE = Some(fmi3GetNominalsOfContinuousStates);
+        let _: h::fmi3GetNumberOfEventIndicatorsTYPE = Some(fmi3GetNumberOfEventIndicators);
+        let _: h::fmi3GetNumberOfContinuousStatesTYPE = Some(fmi3GetNumberOfContinuousStates);
+        let _: h::fmi3EnterStepModeTYPE = Some(fmi3EnterStepMode);
+        let _: h::fmi3GetOutputDerivativesTYPE = Some(fmi3GetOutputDerivatives);
+        let _: h::fmi3DoStepTYPE = Some(fmi3DoStep);
+        let _: h::fmi3ActivateModelPartitionTYPE = Some(fmi3ActivateModelPartition);
+    };
+
+    /// Every type of fmi3_types.rs is the header's: the same type (a type mismatch does not
+    /// compile), so also of the same size and alignment.
+    #[test]
+    fn the_types_are_the_headers() {
+        let _: [h::fmi3Instance; 0] = [] as [fmi3Instance; 0];
+        let _: [h::fmi3InstanceEnvironment; 0] = [] as [fmi3InstanceEnvironment; 0];
+        let _: [h::fmi3FMUState; 0] = [] as [fmi3FMUState; 0];
+        let _: [h::fmi3ValueReference; 0] = [] as [fmi3ValueReference; 0];
+        let _: [h::fmi3Float32; 0] = [] as [fmi3Float32; 0];
+        let _: [h::fmi3Float64; 0] = [] as [fmi3Float64; 0];
+        let _: [h::fmi3Int8; 0] = [] as [fmi3Int8; 0];
+        let _: [h::fmi3UInt8; 0] = [] as [fmi3UInt8; 0];
+        let _: [h::fmi3Int16; 0] = [] as [fmi3Int16; 0];
+        let _: [h::fmi3UInt16; 0] = [] as [fmi3UInt16; 0];
+        let _: [h::fmi3Int32; 0] = [] as [fmi3Int32; 0];
+        let _: [h::fmi3UInt32; 0] = [] as [fmi3UInt32; 0];
+        let _: [h::fmi3Int64; 0] = [] as [fmi3Int64; 0];
+        let _: [h::fmi3UInt64; 0] = [] as [fmi3UInt64; 0];
+        let _: [h::fmi3Boolean; 0] = [] as [fmi3Boolean; 0];
+        let _: [h::fmi3Char; 0] = [] as [fmi3Char; 0];
+        let _: [h::fmi3String; 0] = [] as [fmi3String; 0];
+        let _: [h::fmi3Byte; 0] = [] as [fmi3Byte; 0];
+        let _: [h::fmi3Binary; 0] = [] as [fmi3Binary; 0];
+        let _: [h::fmi3Clock; 0] = [] as [fmi3Clock; 0];
+        let _: [h::fmi3Status; 0] = [] as [fmi3Status; 0];
+        let _: [h::fmi3DependencyKind; 0] = [] as [fmi3DependencyKind; 0];
+        let _: [h::fmi3IntervalQualifier; 0] = [] as [fmi3IntervalQualifier; 0];
+        let _: [h::fmi3LogMessageCallback; 0] = [] as [fmi3LogMessageCallback; 0];
+        let _: [h::fmi3ClockUpdateCallback; 0] = [] as [fmi3ClockUpdateCallback; 0];
+        let _: [h::fmi3IntermediateUpdateCallback; 0] = [] as [fmi3IntermediateUpdateCallback; 0];
+        let _: [h::fmi3LockPreemptionCallback; 0] = [] as [fmi3LockPreemptionCallback; 0];
+        let _: [h::fmi3UnlockPreemptionCallback; 0] = [] as [fmi3UnlockPreemptionCallback; 0];
+        assert_eq!(
+            fmi3DependencyKind_fmi3Dependent,
+            h::fmi3DependencyKind_fmi3Dependent
+        );
+        assert_eq!(size_of::<fmi3Boolean>(), size_of::<h::fmi3Boolean>());
+        assert_eq!(align_of::<fmi3Float64>(), align_of::<h::fmi3Float64>());
+    }
+}

@@ -5,7 +5,7 @@ use std::ffi::{CStr, c_char};
 use std::fmt::{self, Write};
 
 use super::fmi2_types::{fmi2CallbackLogger, fmi2ComponentEnvironment};
-use fmi_sys::fmi3::{fmi3InstanceEnvironment, fmi3LogMessageCallback};
+use super::fmi3_types::{fmi3InstanceEnvironment, fmi3LogMessageCallback};
 
 use super::status::Status;
 

@@ -14,6 +14,7 @@ mod ffi;
 pub mod fmi2;
 pub mod fmi2_types;
 pub mod fmi3;
+pub mod fmi3_types;
 pub mod instance;
 pub mod logger;
 pub mod phase;

@@ -244,14 +244,8 @@ fn build_library(root: &Path, release: bool, host_toolchain: bool) -> Result<Bui
             format!("with the host toolchain {why}"),
         )
     } else {
-        // zig's sysroot has no libc headers for bindgen, which fmi-sys runs on the FMI
-        // headers; the host's do as well for those typedefs
         let path_var = std::env::var("PATH").unwrap_or_default();
         cmd.env("PATH", format!("{}:{path_var}", venv_bin.display()))
-            .env(
-                "BINDGEN_EXTRA_CLANG_ARGS_x86_64-unknown-linux-gnu",
-                host_c_includes()?,
-            )
             .args(["zigbuild", "--lib", "--target", PORTABLE_TARGET]);
         (
             target
@@ -267,31 +261,4 @@ fn build_library(root: &Path, release: bool, host_toolchain: bool) -> Result<Bui
         return Err(format!("building the library {how} failed"));
     }
     Ok(Built { path, how })
-}
-
-/// `-I` options for libclang's builtin headers and the host's C headers.
-fn host_c_includes() -> Result<String, String> {
-    let mut builtin = None;
-    for llvm in fs::read_dir("/usr/lib")
-        .map_err(|e| format!("/usr/lib: {e}"))?
-        .flatten()
-    {
-        let clang = llvm.path().join("lib").join("clang");
-        if !llvm.file_name().to_string_lossy().starts_with("llvm-") {
-            continue;
-        }
-        for version in fs::read_dir(&clang).into_iter().flatten().flatten() {
-            let include = version.path().join("include");
-            if include.join("stddef.h").exists() {
-                builtin = Some(include);
-            }
-        }
-    }
-    let builtin = builtin.ok_or(
-        "no /usr/lib/llvm-*/lib/clang/*/include/stddef.h: install libclang-dev (scripts/setup.sh)",
-    )?;
-    Ok(format!(
-        "-I{} -I/usr/include/x86_64-linux-gnu -I/usr/include",
-        builtin.display()
-    ))
 }

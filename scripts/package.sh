@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# `cargo run --release --bin package` in one build: the package command is compiled with the
+# FMU library, for the same portable target and in the same profile (`fmu`), so that the
+# library and its dependencies are compiled once; the command then finds the library built
+# and packs it. Arguments go to the package command (--out DIR, --debug, --host-toolchain).
+# Without cargo-zigbuild (scripts/setup.sh installs it), with EPS_TOOLCHAIN=host or with
+# --host-toolchain this is `cargo run --release --bin package` itself.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+target=x86_64-unknown-linux-gnu.2.17
+if [ ! -x .venv/bin/cargo-zigbuild ] || [ "${EPS_TOOLCHAIN:-}" = host ] || [[ " $* " == *" --host-toolchain "* ]] ||
+  [[ " $* " == *" --debug "* ]]; then
+  exec cargo run --release --bin package -- "$@"
+fi
+PATH="$PWD/.venv/bin:$PATH" cargo zigbuild --profile fmu --target "$target" --lib --bin package
+exec "${CARGO_TARGET_DIR:-target}/x86_64-unknown-linux-gnu/fmu/package" "$@"
