@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/stages.sh
 stage "setup (system packages, Python venv)" bash scripts/setup.sh
-source scripts/compiler_cache.sh
+source scripts/caches.sh
 stage "package the FMUs and the rigs" bash scripts/package.sh
 stage "EpsPlant step response" .venv/bin/python tests/scenarios/eps_step_response.py --out out/eps_step_response
 stage "FrontAssembly sweep" .venv/bin/python tests/scenarios/front_assembly_sweep.py --out out/front_assembly

@@ -34,9 +34,8 @@ if [ ! -x .venv/bin/python ] || [ "$(cat .venv/.requirements.sha 2>/dev/null)" !
   rm -rf .venv
   # uv makes the venv and installs the same pinned wheels from its cache in seconds, where
   # pip unpacks every wheel again (about a minute); it lives in a venv of its own under the
-  # user's cache, made once; pip stays the fallback. The bytecode is compiled at install, as
-  # pip does it, because PYTHONDONTWRITEBYTECODE (set on some machines) would otherwise
-  # make every Python process compile numpy, scipy and matplotlib again (5 s each here).
+  # user's cache, made once; pip stays the fallback. Unlike pip it compiles no bytecode at
+  # install: Python writes it as it imports (scripts/caches.sh keeps it in .venv/pycache).
   uv_home="${XDG_CACHE_HOME:-$HOME/.cache}/eps_testbed/uv-$UV_VERSION"
   if [ ! -x "$uv_home/bin/uv" ]; then
     rm -rf "$uv_home"
@@ -44,7 +43,7 @@ if [ ! -x .venv/bin/python ] || [ "$(cat .venv/.requirements.sha 2>/dev/null)" !
       rm -rf "$uv_home"
   fi
   if [ -x "$uv_home/bin/uv" ] && "$uv_home/bin/uv" venv -q --seed --python python3 .venv &&
-    UV_NATIVE_TLS=1 "$uv_home/bin/uv" pip install -q --compile-bytecode --python .venv/bin/python -r requirements.txt -r requirements-build.txt; then
+    UV_NATIVE_TLS=1 "$uv_home/bin/uv" pip install -q --python .venv/bin/python -r requirements.txt -r requirements-build.txt; then
     :
   else
     echo "setup: uv could not make the venv; making it with pip"

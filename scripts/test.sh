@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/stages.sh
 stage "setup (system packages, Python venv)" bash scripts/setup.sh
-source scripts/compiler_cache.sh
+source scripts/caches.sh
 stage "cargo fmt --check" cargo fmt --all -- --check
 stage "cargo clippy" cargo clippy --all-targets -- -D warnings
 stage "package the FMUs and the rigs" bash scripts/package.sh
