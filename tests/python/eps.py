@@ -110,13 +110,18 @@ def start_values(model: str, version: int = 2) -> dict:
 class Slave:
     """Drives one FMU instance by variable name, FMI 2 or 3, through fmpy."""
 
-    def __init__(self, name: str, version: int, instance_name: str = "instance", log=None,
+    def __init__(self, name: str | Path, version: int, instance_name: str = "instance", log=None,
                  logging_on: bool = False):
-        """`log`: None prints the FMU's messages (fmpy's default); a callable receives each
-        as log(status, message), status 0 OK ... 4 Fatal."""
+        """`name`: a model of fmus/ (EpsPlant, ...) or the path of an .fmu file. `log`: None
+        prints the FMU's messages (fmpy's default); a callable receives each as
+        log(status, message), status 0 OK ... 4 Fatal."""
         self.version = version
-        self.path = fmu_path(name, version)
+        self.path = Path(name) if str(name).endswith(".fmu") else fmu_path(name, version)
         self.md, self.unzipdir = unzipped(self.path)
+        if not self.md.fmiVersion.startswith(f"{version}."):
+            raise ValueError(f"{self.path}: an FMI {self.md.fmiVersion} FMU, where the run is FMI {version}")
+        if self.md.coSimulation is None:
+            raise ValueError(f"{self.path}: not a co-simulation FMU")
         self.vars = {v.name: v for v in self.md.modelVariables}
         common = dict(guid=self.md.guid, unzipDirectory=self.unzipdir,
                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
@@ -156,7 +161,9 @@ class Slave:
 
     def set(self, **values):
         for name, value in values.items():
-            v = self.vars[name]
+            v = self.vars.get(name)
+            if v is None:
+                raise ValueError(f"{self.path}: no variable '{name}' to set to {value!r}")
             if v.type == "Real" or v.type == "Float64":
                 (self.fmu.setReal if self.version == 2 else self.fmu.setFloat64)([v.valueReference], [float(value)])
             elif v.type == "Enumeration":
@@ -313,7 +320,7 @@ def env_flag(name: str) -> bool:
 
 
 def signal_table(model: str) -> list[str]:
-    """The README's variable table of one FMU (from its FMI 2 model description), one
+    """The variable table of one FMU's page (docs/blocks/<model>.md, from its FMI 2 model description), one
     markdown row per variable. An enumeration (Integer with a declared type in FMI 2, an
     Enumeration in FMI 3) lists its items from the FMI 3 description."""
     from fmpy import read_model_description
@@ -338,22 +345,25 @@ def signal_table(model: str) -> list[str]:
     return rows
 
 
-def update_readme(model: str) -> None:
-    """Rewrites the variable table of `model` in README.md (the table after the
-    '### {model}' heading)."""
-    readme = ROOT / "README.md"
-    lines = readme.read_text().split("\n")
-    head = lines.index(f"### {model}")
-    start = next(i for i in range(head, len(lines)) if lines[i].startswith("| name | causality |"))
+def block_page(model: str) -> Path:
+    return ROOT / "docs" / "blocks" / f"{model}.md"
+
+
+def update_block_page(model: str) -> None:
+    """Rewrites the variable table of `model` on its page (the table whose header is
+    signal_table's)."""
+    page = block_page(model)
+    lines = page.read_text().split("\n")
+    start = next(i for i, line in enumerate(lines) if line.startswith("| name | causality |"))
     end = start
     while end < len(lines) and lines[end].startswith("|"):
         end += 1
     lines[start:end] = signal_table(model)
-    readme.write_text("\n".join(lines))
+    page.write_text("\n".join(lines))
 
 
 if __name__ == "__main__":
-    # python tests/python/eps.py MODEL: rewrite the README table of a model
+    # python tests/python/eps.py MODEL: rewrite the variable table of a model's page
     import sys
 
-    update_readme(sys.argv[1])
+    update_block_page(sys.argv[1])

@@ -1,12 +1,11 @@
 """The on-centre weave test (tests/scenarios/on_centre.py): its figure code on synthetic
 loops whose figures are known in closed form, and the test on the rig: the 2 m/s² search,
 what the assistance laws do to the figures, FMI 2 against FMI 3, metrics.json against the
-written time series, and the README's table against a fresh run."""
+written time series, and the table of docs/on_centre.md against a fresh run."""
 
 import csv
 import json
 import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +18,7 @@ DT = 0.01
 OMEGA = 2 * math.pi / oc.PERIOD
 STEP = OMEGA * DT           # the phase of one sample
 LAWS = ["off", "curve", "linear:1"]
-# the README's comparison (FMI 2)
+# the comparison of docs/on_centre.md (FMI 2)
 README_LAWS = ["off", "curve", "curve:2", "linear:1", "linear:3"]
 
 
@@ -109,7 +108,7 @@ def test_laws_are_parsed_and_bad_ones_refused():
 
 @pytest.fixture(scope="module")
 def weave(tmp_path_factory):
-    """The comparison of the README (FMI 2), and its laws of the issue in FMI 3, through the
+    """The comparison of docs/on_centre.md (FMI 2), and its laws of the issue in FMI 3, through the
     script's main."""
     out = {}
     for version, laws in ((2, README_LAWS), (3, LAWS)):
@@ -180,10 +179,8 @@ def test_metrics_json_is_what_the_definitions_give_on_the_written_series(weave):
                                                rel=1e-4)
 
 
-def test_the_readme_shows_this_comparison(weave):
-    text = (ROOT / "README.md").read_text()
+def test_the_page_shows_this_comparison(weave):
+    text = (ROOT / "docs" / "on_centre.md").read_text()
     fresh = oc.table(list(weave[2][1].values()))
-    assert fresh in text, f"the README's on-centre table is not this run's:\n{fresh}"
-    for png in re.findall(r"\((docs/on_centre[^)]*\.png)\)", text):
-        assert (ROOT / png).is_file(), png
-    assert "docs/on_centre_comparison.png" in text
+    assert fresh in text, f"docs/on_centre.md's table is not this run's:\n{fresh}"
+    assert "](on_centre_comparison.png)" in text

@@ -1,10 +1,19 @@
-"""The README's fmpy snippet runs as written, and its variable tables match the FMUs."""
+"""The README and the manual in docs/: the README's fmpy snippet runs as written, it stays an
+entry (at most 300 lines), every relative link of both resolves (file and heading), and the
+block pages' variable tables match the FMUs."""
 
 import re
+from pathlib import Path
 
-from eps import ROOT, signal_table
+import pytest
+
+from eps import ROOT, block_page, signal_table
 
 README = (ROOT / "README.md").read_text()
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+MODELS = ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle",
+          "AssistController"]
+LINK = re.compile(r"!?\[(?:[^\]\[]|\[[^\]]*\])*\]\(([^)\s]+)\)")
 
 
 def test_fmpy_snippet_runs(monkeypatch, capsys):
@@ -18,18 +27,70 @@ def test_fmpy_snippet_runs(monkeypatch, capsys):
     assert "rackForce" in out
 
 
-def test_signal_tables_match_the_model_descriptions():
-    for model in ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle",
-                  "AssistController"]:
-        for row in signal_table(model):
-            assert row in README, f"README.md lacks or has a stale row: {row}\n" \
-                                  f"(regenerate with: .venv/bin/python tests/python/eps.py {model})"
+def test_the_readme_is_an_entry():
+    lines = README.count("\n")
+    assert lines <= 300, f"README.md has {lines} lines; the manual's place is docs/"
+
+
+def prose(text: str) -> str:
+    """The text without fenced code blocks and code spans, where a bracket is no link."""
+    text = re.sub(r"^```.*?^```", "", text, flags=re.S | re.M)
+    return re.sub(r"`[^`\n]*`", "", text)
+
+
+def anchors(page: Path) -> set[str]:
+    """The headings' anchors as GitHub makes them: lower case, punctuation but hyphens and
+    underscores dropped, spaces as hyphens."""
+    out = set()
+    for line in prose(page.read_text()).split("\n"):
+        m = re.match(r"#{1,6} (.*)", line)
+        if m:
+            out.add(re.sub(r"[^\w\- ]", "", m.group(1).strip().lower()).replace(" ", "-"))
+    return out
+
+
+def links(page: Path) -> list[str]:
+    return [t for t in LINK.findall(prose(page.read_text())) if not re.match(r"[a-z]+:", t)]
+
+
+def test_the_link_reader_finds_links_and_anchors(tmp_path):
+    page = tmp_path / "p.md"
+    page.write_text("# A title: with (punctuation)\n\nSee [the page](other.md#x), ![a plot](a.png) and "
+                    "[out](https://example.org).\n\n```sh\n[not](a-link.md)\n```\n")
+    assert links(page) == ["other.md#x", "a.png"]
+    assert anchors(page) == {"a-title-with-punctuation"}
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_relative_link_resolves(page):
+    broken = []
+    for target in links(page):
+        path, _, anchor = target.partition("#")
+        dest = (page.parent / path).resolve() if path else page
+        if not dest.exists():
+            broken.append(f"{target}: no file {dest}")
+        elif anchor and dest.suffix == ".md" and anchor not in anchors(dest):
+            broken.append(f"{target}: {dest.name} has no heading '#{anchor}'")
+    assert not broken, f"{page.relative_to(ROOT)}: " + "; ".join(broken)
+
+
+def test_every_page_of_the_manual_is_linked():
+    """Every page of docs/ is reached from the README or another page."""
+    linked = {(page.parent / t.partition("#")[0]).resolve() for page in PAGES for t in links(page)}
+    orphans = [p.relative_to(ROOT).as_posix() for p in PAGES[1:] if p.resolve() not in linked]
+    assert not orphans, f"pages no link reaches: {orphans}"
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_signal_tables_match_the_model_descriptions(model):
+    text = block_page(model).read_text()
+    for row in signal_table(model):
+        assert row in text, f"{block_page(model).relative_to(ROOT)} lacks or has a stale row: {row}\n" \
+                            f"(regenerate with: .venv/bin/python tests/python/eps.py {model})"
 
 
 def test_fmus_readme_lists_every_packaged_fmu():
     """fmus/README.md (tracked) names every FMU and system file a build writes there."""
-    from eps import ROOT
-
     text = (ROOT / "fmus" / "README.md").read_text()
     built = sorted(p.relative_to(ROOT / "fmus").as_posix()
                    for pattern in ("fmi*/*.fmu", "*.ssp", "osp/*.ssp", "osp/*/*.xml") for p in (ROOT / "fmus").glob(pattern))

@@ -68,7 +68,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 from parking import ASSIST as CASE_1_ASSIST  # noqa: E402
 from parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,  # noqa: E402
                      Diverged, check_limits, estimation_errors, observer_instants, rms, write_csv)
-from system import System, close, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
+from system import System, close, gauss_seidel, initialise, jacobi, open_slaves, parse_fmus  # noqa: E402
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -142,7 +142,7 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
         front: dict | None = None, scheme: str = "gauss-seidel", sample: int = 1,
         observer: dict | None = None, params: dict[str, dict] | None = None,
         limits: dict[str, float] | None = None, limits_from: float = 2.0, log=None,
-        assist: dict | None = None):
+        assist: dict | None = None, fmus: dict[str, Path] | None = None):
     """`variant` is a parameter set of the system (nominal, uncertain); `load`: "motor"
     (the described rig: the load motor tracks FrontAssembly's reference through the
     observer and the PI, as in the paper) or "direct" (EpsPlant's external rack load is
@@ -156,12 +156,19 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
     off, as in the paper, unless `params` has values for "assistController") or the
     AssistController's parameters (see `linear_assist`). With the Driver in
     pathFollowingNeuromuscular mode (3) the master steps it at the plant's rate (its arm
-    holds the wheel); an `observerStep` for the observer sets the observer's rate too."""
+    holds the wheel); an `observerStep` for the observer sets the observer's rate too.
+    `fmus`: FMU files of one's own in components' places ({component: path};
+    docs/swap_a_block.md); an own assistController adds the assist's place to the rig, with
+    `assist` or no parameters of its own."""
     if assist is None and "assistController" in (params or {}):
         # an assist given through params (the Monte Carlo study's --set): the controller
         # with those values
         assist = {}
+    if fmus and "assistController" in fmus and assist is None:
+        assist = {}
     sys_ = system(load, assisted=assist is not None)
+    if fmus:
+        sys_ = sys_.variant(fmus=fmus)
     extra = {"driver": driver or {}, "vehicle": vehicle or {}, "loadController": controller or {},
              "frontAssembly": front or {}, "observer": observer or {}}
     record = RECORD
@@ -340,10 +347,23 @@ def main(argv=None):
     ap.add_argument("--friction-speed", type=float, default=None,
                     help="FrontAssembly's rackFrictionSpeed [m/s] (the nominal set's 0.02 if not given; "
                          "the FMU's default is 0.002)")
+    ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
+                    help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
+                         "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
+                         "adds the assist's place to the rig")
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "cornering")
     args = ap.parse_args(argv)
+    try:
+        fmus = parse_fmus(args.fmu)
+    except ValueError as e:
+        ap.error(str(e))
     args.out.mkdir(parents=True, exist_ok=True)
     assist, driver, limits, label, observer = None, {}, None, args.variant, None
+    if "assistController" in fmus and args.assist == "off":
+        # an assistance law of one's own, with its own parameters
+        limits = {"lateralError": 1.5}
+        label = f"{args.variant}_assist_own"
+        print(f"assist: {fmus['assistController']}")
     neuromuscular = args.driver == "neuromuscular"
     if args.assist != "off":
         if args.assist == "linear":
@@ -376,7 +396,7 @@ def main(argv=None):
         front["rackFrictionSpeed"] = args.friction_speed
     try:
         r, wall = run(args.variant, args.fmi, args.stop, args.load, driver=driver, assist=assist,
-                      limits=limits, front=front, observer=observer)
+                      limits=limits, front=front, observer=observer, fmus=fmus)
     except Diverged as d:
         print(f"diverged: {d}")
         return None, None, None

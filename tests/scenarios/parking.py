@@ -45,7 +45,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from eps import Slave  # noqa: E402
-from system import Component, System  # noqa: E402
+from system import Component, System, parse_fmus  # noqa: E402
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -128,7 +128,8 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         adapter_params: dict | None = None, ideal: bool = False, front: str | None = None,
         emulator_args: list[str] | None = None, ports: tuple[int, int] = (20000, 20001),
         params: dict[str, dict] | None = None, limits: dict[str, float] | None = None,
-        limits_from: float = 0.0, log=None, assist: dict | None = None):
+        limits_from: float = 0.0, log=None, assist: dict | None = None,
+        fmus: dict[str, Path] | None = None):
     """One run of Case 1. `adapter`: "none" (the measured signals straight from the plant),
     "simulated" (the HardwareAdapter's in-process rig between the controllers and the plant)
     or "udp" (the HardwareAdapter over UDP to rig-emulator, which holds plant and driver).
@@ -142,7 +143,10 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     FMUs' message handler (eps.Slave). `assist`: None (assist off, as in the paper) or the
     AssistController's parameters ({} for its defaults): it reads the adapter's torque
     sensor, angle and speed (or the plant's, without adapter) and the Observer's T̂d, and
-    sets the adapter's assist current reference (or the plant's assist current)."""
+    sets the adapter's assist current reference (or the plant's assist current). `fmus`:
+    FMU files of one's own in components' places ({component: path}, the simulated adapter
+    only; docs/swap_a_block.md); an own assistController adds the AssistController's place
+    to the rig, with `assist` or no parameters of its own."""
     if scheme == "jacobi":
         if params or limits or assist is not None:
             raise ValueError("params and limits are provided for the Gauss-Seidel schedule")
@@ -160,9 +164,13 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         raise ValueError("give the AssistController's parameters as `assist`")
     if unknown:
         raise ValueError(f"params for {sorted(unknown)}: not an instance of this run")
+    if fmus and adapter != "simulated":
+        raise ValueError("FMUs of one's own (--fmu) go into the described rig: the simulated adapter")
     if adapter == "simulated":
+        if fmus and "assistController" in fmus and assist is None:
+            assist = {}
         return run_described(variant, version, seed, stop, driver or {}, adapter_params, ideal, front,
-                             params, limits, limits_from, log, assist)
+                             params, limits, limits_from, log, assist, fmus)
     return run_ideal(variant, version, seed, stop, driver or {}, params, limits, limits_from, log, assist)
 
 
@@ -301,14 +309,17 @@ def described(front: str = "plant", assisted: bool = False, observer_step: float
 
 
 def run_described(variant, version, seed, stop, driver, adapter_params, ideal, front, params, limits,
-                  limits_from, log, assist):
+                  limits_from, log, assist, fmus=None):
     """Case 1 with the simulated adapter: systems/parking.toml in the Gauss-Seidel master of
-    system.py, the variant being the description's parameter set of that name."""
+    system.py, the variant being the description's parameter set of that name, with `fmus`
+    in their components' places."""
     import system
 
     if variant not in SYSTEM.parameter_sets:
         raise ValueError(f"variant {variant!r}: allowed {', '.join(SYSTEM.parameter_sets)}")
     sys_ = described(front, assist is not None, params.get("observer", {}).get("observerStep"))
+    if fmus:
+        sys_ = sys_.variant(fmus=fmus)
     extra = {c: dict(v) for c, v in params.items()}
     extra["driver"] = {**driver, **extra.get("driver", {})}
     extra["hardwareAdapter"] = {**adapter_parameters(variant, ideal, adapter_params, seed),
@@ -639,13 +650,21 @@ def main(argv=None):
                     help="the AssistController (default curve) on the torque sensor, on the "
                          "driver-torque estimate, or on the virtual torque sensor (the torsion-bar "
                          "torque of the observer's state estimate); off: assist off, as in the paper")
+    ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
+                    help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
+                         "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
+                         "adds the assist's place to the rig")
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "parking")
     args = ap.parse_args(argv)
+    try:
+        fmus = parse_fmus(args.fmu)
+    except ValueError as e:
+        ap.error(str(e))
     args.out.mkdir(parents=True, exist_ok=True)
     assist = ASSIST_SOURCES[args.assist]
     params = {"observer": VIRTUAL_SENSOR_OBSERVER} if args.assist == "virtual" else None
     r, wall = run(args.variant, args.fmi, args.seed, args.stop, adapter=args.adapter, ideal=args.ideal,
-                  assist=assist, params=params)
+                  assist=assist, params=params, fmus=fmus)
     r = {k: v for k, v in r.items() if isinstance(v, np.ndarray)}
     write_csv(r, args.out / f"parking_{args.variant}.csv")
     plot(r, args.out, args.variant)
@@ -654,6 +673,8 @@ def main(argv=None):
                "udp": "rig-emulator over UDP"}[args.adapter]
     if args.assist != "off":
         sensors += f", assisted on the {SOURCE_NAMES[args.assist]}"
+    for comp, path in fmus.items():
+        sensors += f", {comp} from {path}"
     print(f"Parking at standstill, {args.variant}, FMI {args.fmi}, {sensors}: {args.stop:g} s simulated "
           f"in {wall:.2f} s (wall/simulated = {wall / args.stop:.3f})")
     print(f"{'quantity (after 0.5 s)':32s} {'value':>12s}")

@@ -52,6 +52,9 @@ class Component:
     name: str
     model: str
     step: float
+    # an FMU file of one's own in this component's place (System.variant's `fmus`,
+    # docs/swap_a_block.md); None: the project's fmus/fmi{2,3}/<model>.fmu
+    fmu: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -99,15 +102,22 @@ class System:
         return k
 
     def variant(self, remove=(), add=(), values: dict | None = None, parameter_set: str = "nominal",
-                components=(), steps: dict[str, float] | None = None) -> "System":
+                components=(), steps: dict[str, float] | None = None,
+                fmus: dict[str, str | Path] | None = None) -> "System":
         """A copy with components added (Component), connections removed or added
-        ("a.x -> b.y"), parameter values changed in one set and components stepped at other
-        rates ({name: step}): for a scenario's option that is not the described rig."""
+        ("a.x -> b.y"), parameter values changed in one set, components stepped at other
+        rates ({name: step}) and FMU files of one's own in components' places ({name:
+        path}): for a scenario's option that is not the described rig."""
         comps = dict(self.components)
         for c in components:
             if c.name in comps:
                 raise ValueError(f"{self.name}: a component '{c.name}' is there already")
             comps[c.name] = c
+        for name, fmu in (fmus or {}).items():
+            if name not in comps:
+                raise ValueError(f"{self.name}: no component '{name}' to put {fmu} in "
+                                 f"(there are {', '.join(comps)})")
+            comps[name] = replace(comps[name], fmu=fmu_file(fmu, name))
         for name, step in (steps or {}).items():
             if name not in comps:
                 raise ValueError(f"{self.name}: no component '{name}' to step at {step} s")
@@ -149,18 +159,56 @@ class System:
         return {f"{c}.{k}": v for c, p in self.parameters(set_name, start).items() for k, v in p.items()}
 
 
+def fmu_file(path: str | Path, component: str) -> Path:
+    p = Path(path).expanduser().resolve()
+    if p.suffix != ".fmu" or not p.is_file():
+        raise ValueError(f"the FMU for '{component}': {path} is not an .fmu file")
+    return p
+
+
+def parse_fmus(items: list[str]) -> dict[str, Path]:
+    """`COMPONENT=PATH` items (a scenario's --fmu) as {component: path}."""
+    out = {}
+    for item in items:
+        name, eq, path = item.partition("=")
+        if not (eq and name and path):
+            raise ValueError(f"--fmu {item!r}: expected COMPONENT=PATH, e.g. assistController=MyAssist.fmu")
+        if name in out:
+            raise ValueError(f"--fmu: '{name}' is given twice")
+        out[name] = fmu_file(path, name)
+    return out
+
+
 def open_slaves(system: System, version: int, log=None) -> dict:
-    """One instance of each component's FMU; `log` as eps.Slave takes it."""
+    """One instance of each component's FMU (its own file where the component names one);
+    `log` as eps.Slave takes it. Every connection's variables are checked to be there, with
+    the right causality, before any runs."""
     from eps import Slave
 
     slaves = {}
     try:
         for c in system.components.values():
-            slaves[c.name] = Slave(c.model, version, instance_name=c.name, log=log)
+            slaves[c.name] = Slave(c.fmu or c.model, version, instance_name=c.name, log=log)
+        check_interfaces(system, slaves)
     except BaseException:
         close(slaves)
         raise
     return slaves
+
+
+def check_interfaces(system: System, slaves: dict):
+    """Each connection joins an output of its source to an input of its target; what is
+    wrong is named with the FMU's file, e.g. an FMU of one's own that lacks an input its
+    place is connected to."""
+    problems = []
+    for c in system.connections:
+        for comp, name, causality in ((c.source, c.output, "output"), (c.target, c.input, "input")):
+            v = slaves[comp].vars.get(name)
+            if v is None or v.causality != causality:
+                has = "has none" if v is None else f"has it as {v.causality}"
+                problems.append(f"{comp} ({slaves[comp].path}): '{c}' needs the {causality} '{name}'; the FMU {has}")
+    if problems:
+        raise ValueError(f"{system.name}: " + "; ".join(problems))
 
 
 def close(slaves: dict):
@@ -211,6 +259,9 @@ def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, li
         if c.output not in needed[c.source]:
             needed[c.source].append(c.output)
     for n, outs in record.items():
+        missing = [x for x in outs if x not in slaves[n].vars]
+        if missing:
+            raise ValueError(f"{n} ({slaves[n].path}): the run records {', '.join(missing)}, which the FMU lacks")
         needed[n] += [x for x in outs if x not in needed[n]]
     # direct dependencies of each output on the connected inputs, from the model description
     deps = {}
