@@ -9,7 +9,9 @@ source scripts/caches.sh
 stage "cargo fmt --check" cargo fmt --all -- --check
 stage "cargo clippy" cargo clippy --all-targets -- -D warnings
 stage "package the FMUs and the rigs" bash scripts/package.sh
-stage "build the binaries (rig-emulator for the UDP tests)" cargo build --release --bins
+# cargo test also builds the binaries (rig-emulator, for the UDP tests)
 stage "cargo test" cargo test --release
-stage "pytest" .venv/bin/python -m pytest -q
+# two workers (this machine's cores), a test file to each in turn: a file's fixtures (the
+# shared runs of a scenario) are computed once
+stage "pytest" .venv/bin/python -m pytest -q -n 2 --dist loadfile
 stages_done

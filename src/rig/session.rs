@@ -2,7 +2,8 @@
 //! to it, and watch the time. Lockstep (default): wait up to `watchdogTimeout` after the
 //! send for both answers. Real-time pacing: collect answers until the period's wall-clock
 //! deadline and return no earlier; without a fresh answer the last one is held until
-//! `watchdogTimeout` has passed since the last valid answer.
+//! `watchdogTimeout` has passed since the last valid answer. The first answer, with none
+//! to hold, is waited for up to `watchdogTimeout`.
 
 use std::io;
 use std::time::{Duration, Instant};
@@ -135,7 +136,9 @@ impl Session {
         self.started = true;
         let sent = Instant::now();
         self.last_valid.get_or_insert(sent);
-        let until = if self.pacing {
+        // with pacing a period waits until its deadline, and a late answer is covered by the
+        // last one; before the first answer there is none to hold, so the watchdog decides
+        let until = if self.pacing && self.latest.is_some() {
             period_end
         } else {
             sent + self.watchdog

@@ -16,7 +16,9 @@ from eps import ROOT
 def test_native_master_gives_the_fmpy_numbers(tmp_path, version, adapter):
     csv = tmp_path / "native.csv"
     stop = 24.0
-    p = subprocess.run(["cargo", "bench", "--quiet", "--bench", "rig", "--", "--fmi", str(version),
+    # built as `cargo test --release` builds the tests (the library as they have it already),
+    # not in the benchmark's LTO profile: the numbers do not depend on it, the timing does
+    p = subprocess.run(["cargo", "test", "--release", "--quiet", "--bench", "rig", "--", "--fmi", str(version),
                         "--adapter", adapter, "--stop", str(stop), "--repeats", "1", "--csv", str(csv)],
                        cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stdout + p.stderr

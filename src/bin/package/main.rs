@@ -7,6 +7,10 @@
 //! use (RHEL 7 and later); without cargo-zigbuild, or with `--host-toolchain`, it is built
 //! by the host toolchain and needs the host's glibc, and says so.
 //!
+//! The library is built in the profile `fmu` (Cargo.toml). `scripts/package.sh` compiles
+//! this command in that build too, for the same target, so that the library is compiled
+//! once; the build below then finds it done.
+//!
 //! Usage: `cargo run --release --bin package [-- --out DIR] [--debug] [--host-toolchain]`
 
 use std::fs;

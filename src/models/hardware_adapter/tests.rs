@@ -235,6 +235,8 @@ struct Bus {
     fault: bool,
     /// Frames put before the answer of the next command.
     inject: Vec<Received>,
+    /// Nothing is received before this instant (a rig that answers late).
+    silent_until: Option<Instant>,
 }
 
 struct MemoryLink {
@@ -278,10 +280,13 @@ impl Link for MemoryLink {
         sink: &mut dyn FnMut(Received),
     ) -> std::io::Result<bool> {
         loop {
-            if let Some(r) = self.bus.lock().unwrap().queue.pop_front() {
+            let mut bus = self.bus.lock().unwrap();
+            let silent = bus.silent_until.is_some_and(|t| Instant::now() < t);
+            if let Some(r) = (!silent).then(|| bus.queue.pop_front()).flatten() {
                 sink(r);
                 return Ok(true);
             }
+            drop(bus);
             if Instant::now() >= deadline {
                 return Ok(false);
             }
@@ -315,6 +320,26 @@ fn last_command(bus: &Arc<Mutex<Bus>>) -> Command {
     codec
         .decode_command(bus.lock().unwrap().sent.last().unwrap())
         .unwrap()
+}
+
+/// With real-time pacing a late answer is covered by the last one; the first answer has
+/// none before it, so it is waited for up to the watchdog, not only to the period's end.
+#[test]
+fn with_pacing_the_first_answer_may_come_after_the_first_deadline() {
+    for (watchdog, ok) in [(0.2, true), (0.003, false)] {
+        let (mut a, mut v, bus) =
+            rig_adapter(&[(Vr::RealTimePacing, 1.0), (Vr::WatchdogTimeout, watchdog)]);
+        let mut log = Messages(Vec::new());
+        bus.lock().unwrap().silent_until =
+            Some(Instant::now() + std::time::Duration::from_millis(20));
+        let first = a.step(&mut v, 0.0, T, &mut log);
+        assert_eq!(first.is_ok(), ok, "watchdog {watchdog} s: {first:?} {:?}", log.0);
+        if ok {
+            for k in 1..5 {
+                a.step(&mut v, k as f64 * T, T, &mut log).unwrap();
+            }
+        }
+    }
 }
 
 #[test]
