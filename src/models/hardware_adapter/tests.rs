@@ -333,7 +333,12 @@ fn with_pacing_the_first_answer_may_come_after_the_first_deadline() {
         bus.lock().unwrap().silent_until =
             Some(Instant::now() + std::time::Duration::from_millis(20));
         let first = a.step(&mut v, 0.0, T, &mut log);
-        assert_eq!(first.is_ok(), ok, "watchdog {watchdog} s: {first:?} {:?}", log.0);
+        assert_eq!(
+            first.is_ok(),
+            ok,
+            "watchdog {watchdog} s: {first:?} {:?}",
+            log.0
+        );
         if ok {
             for k in 1..5 {
                 a.step(&mut v, k as f64 * T, T, &mut log).unwrap();
