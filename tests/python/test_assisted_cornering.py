@@ -11,7 +11,7 @@ import assisted_cornering as ac
 import cornering
 
 # every law at FrontAssembly's default friction (2 mm/s), and at the nominal set's 20 mm/s
-# the unassisted run and the virtual torque sensor (the README's table has all of them)
+# the unassisted run and the virtual torque sensor (docs/assisted_parking.md's table has all of them)
 RUNS = [(law, 0.002) for law in ("off", "curve", "curve2", "linear1", "linear3")] + \
        [("off", 0.02), ("virtual", 0.02)]
 

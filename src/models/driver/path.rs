@@ -10,7 +10,7 @@
 //! with the lateral offset e_y (positive left of the centre line), the heading error e_ψ
 //! and the closest arc length s_c from [`Track::project`]. The visual command enters with
 //! a minus sign because a positive steering-wheel angle steers this rig to the right (the
-//! project's sign convention, see the README); DOMAIN.md writes it for the opposite one.
+//! project's sign convention, docs/blocks/README.md); DOMAIN.md writes it for the opposite one.
 //!
 //! Sampled every `driverStep` T on its own grid: the lead-lag by the bilinear (Tustin)
 //! transform, the delay as round(τ/T) samples, the lag exactly for a held input.
