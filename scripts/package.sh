@@ -8,9 +8,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target=x86_64-unknown-linux-gnu.2.17
-if [ ! -x .venv/bin/cargo-zigbuild ] || [ "${EPS_TOOLCHAIN:-}" = host ] || [[ " $* " == *" --host-toolchain "* ]] ||
+if [ ! -x .venv/build-tools/bin/cargo-zigbuild ] || [ "${EPS_TOOLCHAIN:-}" = host ] || [[ " $* " == *" --host-toolchain "* ]] ||
   [[ " $* " == *" --debug "* ]]; then
   exec cargo run --release --bin package -- "$@"
 fi
-PATH="$PWD/.venv/bin:$PATH" cargo zigbuild --profile fmu --target "$target" --lib --bin package
+# the tools by their own path, not through the clone's link: cargo-zigbuild names the linker
+# by it, and the same name in every clone lets sccache reuse the compiled dependencies
+PATH="$(readlink -f .venv/build-tools)/bin:$PATH" cargo zigbuild --profile fmu --target "$target" --lib --bin package
 exec "${CARGO_TARGET_DIR:-target}/x86_64-unknown-linux-gnu/fmu/package" "$@"

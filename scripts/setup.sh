@@ -2,8 +2,9 @@
 # Installs what a fresh machine lacks for building and testing:
 # - libclang (bindgen in fmi-sys generates the FMI bindings at build time),
 # - libtbb12 (ecospy's engine) and, where ../shared/peers/OMSimulator is, libicu72 (its ICU),
-# - a Python venv (.venv) with the pinned packages of requirements.txt and the build tools
-#   of requirements-build.txt (cargo-zigbuild and zig: FMU binaries for glibc 2.17).
+# - a Python venv (.venv) with the pinned packages of requirements.txt, and the build tools
+#   of requirements-build.txt (cargo-zigbuild and zig: FMU binaries for glibc 2.17; sccache)
+#   in a venv under ~/.cache/eps_testbed that .venv/build-tools points at.
 # Safe to run repeatedly: it only installs what is missing or changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,30 +27,48 @@ if [ -x ../shared/peers/OMSimulator ] && ! has_library 'libicuuc\.so\.72'; then 
 
 command -v cargo >/dev/null || { echo "setup: cargo not found (install Rust with rustup)" >&2; exit 1; }
 
-# the installer of the venv (PyPI): pinned like the requirements
+# the installer of the venvs (PyPI): pinned like the requirements
 UV_VERSION=0.13.8
-want=$(echo "uv $UV_VERSION" | cat - requirements.txt requirements-build.txt | sha256sum | cut -d' ' -f1)
-if [ ! -x .venv/bin/python ] || [ "$(cat .venv/.requirements.sha 2>/dev/null)" != "$want" ]; then
-  echo "setup: creating .venv with requirements.txt and requirements-build.txt"
-  rm -rf .venv
-  # uv makes the venv and installs the same pinned wheels from its cache in seconds, where
-  # pip unpacks every wheel again (about a minute); it lives in a venv of its own under the
-  # user's cache, made once; pip stays the fallback. Unlike pip it compiles no bytecode at
-  # install: Python writes it as it imports (scripts/caches.sh keeps it in .venv/pycache).
-  uv_home="${XDG_CACHE_HOME:-$HOME/.cache}/eps_testbed/uv-$UV_VERSION"
-  if [ ! -x "$uv_home/bin/uv" ]; then
+cache="${XDG_CACHE_HOME:-$HOME/.cache}/eps_testbed"
+# uv makes a venv and installs the pinned wheels from its cache in seconds, where pip
+# unpacks every wheel again (about a minute); it lives in a venv of its own under the user's
+# cache, made once; pip stays the fallback. Unlike pip it compiles no bytecode at install:
+# Python writes it as it imports (scripts/caches.sh keeps it in .venv/pycache).
+uv_home="$cache/uv-$UV_VERSION"
+if [ ! -x "$uv_home/bin/uv" ]; then
+  rm -rf "$uv_home"
+  python3 -m venv "$uv_home" && "$uv_home/bin/python" -m pip install -q --disable-pip-version-check "uv==$UV_VERSION" ||
     rm -rf "$uv_home"
-    python3 -m venv "$uv_home" && "$uv_home/bin/python" -m pip install -q --disable-pip-version-check "uv==$UV_VERSION" ||
-      rm -rf "$uv_home"
+fi
+
+# make_venv DIR REQUIREMENTS: a venv at DIR with the pinned packages of REQUIREMENTS
+make_venv() {
+  rm -rf "$1"
+  if [ -x "$uv_home/bin/uv" ] && "$uv_home/bin/uv" venv -q --seed --python python3 "$1" &&
+    UV_NATIVE_TLS=1 "$uv_home/bin/uv" pip install -q --python "$1/bin/python" -r "$2"; then
+    return 0
   fi
-  if [ -x "$uv_home/bin/uv" ] && "$uv_home/bin/uv" venv -q --seed --python python3 .venv &&
-    UV_NATIVE_TLS=1 "$uv_home/bin/uv" pip install -q --python .venv/bin/python -r requirements.txt -r requirements-build.txt; then
-    :
-  else
-    echo "setup: uv could not make the venv; making it with pip"
-    rm -rf .venv
-    python3 -m venv .venv
-    .venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt -r requirements-build.txt
-  fi
+  echo "setup: uv could not make $1; making it with pip"
+  rm -rf "$1"
+  python3 -m venv "$1"
+  "$1/bin/python" -m pip install -q --disable-pip-version-check -r "$2"
+}
+
+# The build tools (cargo-zigbuild, zig, sccache) in a venv of their own under the user's
+# cache, one per version of requirements-build.txt, shared by every clone: cargo-zigbuild
+# names the linker by its own and zig's paths, so tools inside a clone's .venv would make
+# every clone's compilations look new to sccache. .venv/build-tools points at it.
+tools="$cache/build-tools-$(echo "uv $UV_VERSION" | cat - requirements-build.txt | sha256sum | cut -c1-16)"
+if [ ! -x "$tools/bin/cargo-zigbuild" ] || [ ! -x "$tools/bin/sccache" ]; then
+  echo "setup: creating $tools with requirements-build.txt"
+  mkdir -p "$cache"
+  make_venv "$tools" requirements-build.txt
+fi
+
+want=$(echo "uv $UV_VERSION $tools" | cat - requirements.txt | sha256sum | cut -d' ' -f1)
+if [ ! -x .venv/bin/python ] || [ "$(cat .venv/.requirements.sha 2>/dev/null)" != "$want" ]; then
+  echo "setup: creating .venv with requirements.txt"
+  make_venv .venv requirements.txt
   echo "$want" > .venv/.requirements.sha
 fi
+ln -sfn "$tools" .venv/build-tools

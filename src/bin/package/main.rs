@@ -3,7 +3,7 @@
 //! the rigs of `systems/*.toml` as SSP packages and OSP system structures beside them.
 //!
 //! The library is linked against glibc 2.17 symbol versions with cargo-zigbuild (installed
-//! into `.venv` by `scripts/setup.sh`), so that the FMUs load on the Linux systems still in
+//! by `scripts/setup.sh` into the build tools' venv that `.venv/build-tools` points at), so that the FMUs load on the Linux systems still in
 //! use (RHEL 7 and later); without cargo-zigbuild, or with `--host-toolchain`, it is built
 //! by the host toolchain and needs the host's glibc, and says so.
 //!
@@ -226,7 +226,10 @@ fn build_library(root: &Path, release: bool, host_toolchain: bool) -> Result<Bui
     } else {
         ("dev", "debug")
     };
-    let venv_bin = root.join(".venv").join("bin");
+    // setup.sh's build tools, by their own path (see scripts/package.sh)
+    let venv_bin = fs::canonicalize(root.join(".venv").join("build-tools"))
+        .unwrap_or_else(|_| root.join(".venv").join("build-tools"))
+        .join("bin");
     let zigbuild = venv_bin.join("cargo-zigbuild");
     let mut cmd = Command::new(&cargo);
     cmd.current_dir(root);
