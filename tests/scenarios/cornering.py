@@ -68,7 +68,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 from parking import ASSIST as CASE_1_ASSIST  # noqa: E402
 from parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,  # noqa: E402
                      Diverged, check_limits, estimation_errors, observer_instants, rms, write_csv)
-from system import System, close, gauss_seidel, initialise, jacobi, open_slaves, parse_fmus  # noqa: E402
+from system import System, add_fmu_option, close, fmus_of, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -347,16 +347,10 @@ def main(argv=None):
     ap.add_argument("--friction-speed", type=float, default=None,
                     help="FrontAssembly's rackFrictionSpeed [m/s] (the nominal set's 0.02 if not given; "
                          "the FMU's default is 0.002)")
-    ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
-                    help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
-                         "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
-                         "adds the assist's place to the rig")
+    add_fmu_option(ap)
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "cornering")
     args = ap.parse_args(argv)
-    try:
-        fmus = parse_fmus(args.fmu)
-    except ValueError as e:
-        ap.error(str(e))
+    fmus = fmus_of(ap, args)
     args.out.mkdir(parents=True, exist_ok=True)
     assist, driver, limits, label, observer = None, {}, None, args.variant, None
     if "assistController" in fmus and args.assist == "off":

@@ -45,7 +45,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from eps import Slave  # noqa: E402
-from system import Component, System, parse_fmus  # noqa: E402
+from system import Component, System, add_fmu_option, fmus_of  # noqa: E402
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -650,16 +650,10 @@ def main(argv=None):
                     help="the AssistController (default curve) on the torque sensor, on the "
                          "driver-torque estimate, or on the virtual torque sensor (the torsion-bar "
                          "torque of the observer's state estimate); off: assist off, as in the paper")
-    ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
-                    help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
-                         "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
-                         "adds the assist's place to the rig")
+    add_fmu_option(ap)
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "parking")
     args = ap.parse_args(argv)
-    try:
-        fmus = parse_fmus(args.fmu)
-    except ValueError as e:
-        ap.error(str(e))
+    fmus = fmus_of(ap, args)
     args.out.mkdir(parents=True, exist_ok=True)
     assist = ASSIST_SOURCES[args.assist]
     params = {"observer": VIRTUAL_SENSOR_OBSERVER} if args.assist == "virtual" else None

@@ -179,6 +179,22 @@ def parse_fmus(items: list[str]) -> dict[str, Path]:
     return out
 
 
+def add_fmu_option(ap):
+    """A scenario's --fmu COMPONENT=PATH (repeatable); fmus_of reads it."""
+    ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
+                    help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
+                         "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
+                         "adds the assist's place to the rig")
+
+
+def fmus_of(ap, args) -> dict[str, Path]:
+    """The parsed --fmu items, {component: path}; a bad item ends with the parser's usage error."""
+    try:
+        return parse_fmus(args.fmu)
+    except ValueError as e:
+        ap.error(str(e))
+
+
 def open_slaves(system: System, version: int, log=None) -> dict:
     """One instance of each component's FMU (its own file where the component names one);
     `log` as eps.Slave takes it. Every connection's variables are checked to be there, with
