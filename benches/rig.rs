@@ -22,7 +22,7 @@
 mod common;
 // the packaging's reader of systems/*.toml: the bench checks and runs the same description
 #[allow(dead_code)]
-#[path = "../src/bin/package/system.rs"]
+#[path = "../tools/package/src/system.rs"]
 mod system;
 
 use std::io::Write;

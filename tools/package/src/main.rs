@@ -9,7 +9,8 @@
 //!
 //! The library is built in the profile `fmu` (Cargo.toml). `scripts/package.sh` compiles
 //! this command in that build too, for the same target, so that the library is compiled
-//! once; the build below then finds it done.
+//! once; the build below then finds it done. This crate is outside the library so that
+//! its link is not optimised as the FMU binary is (`[profile.fmu.package.eps_package]`).
 //!
 //! Usage: `cargo run --release --bin package [-- --out DIR] [--debug] [--host-toolchain]`
 
@@ -38,7 +39,12 @@ fn main() -> ExitCode {
 }
 
 fn run() -> Result<(), String> {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // the repository's root, two folders above this crate
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .nth(2)
+        .ok_or("no repository root above the package crate")?
+        .to_path_buf();
     let mut out = root.join("fmus");
     let mut release = true;
     // EPS_TOOLCHAIN=host (or --host-toolchain): the host's linker and glibc, not zig's 2.17
@@ -195,8 +201,14 @@ fn write_fmu(path: &Path, files: &[(&str, &[u8])]) -> Result<(), String> {
     let f = fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(f);
     for (name, data) in files {
+        // an FMU inside an SSP is a zip already: deflating it again gains nothing
+        let method = if name.ends_with(".fmu") {
+            zip::CompressionMethod::Stored
+        } else {
+            zip::CompressionMethod::Deflated
+        };
         let opts = SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
+            .compression_method(method)
             .last_modified_time(zip::DateTime::default())
             .unix_permissions(if name.ends_with(".so") { 0o755 } else { 0o644 });
         zip.start_file(*name, opts).map_err(|e| e.to_string())?;

@@ -620,10 +620,15 @@ mod tests {
     #[allow(unused_imports)]
     use super::*;
 
-    const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
     fn cornering() -> String {
-        std::fs::read_to_string(format!("{ROOT}/systems/cornering.toml")).unwrap()
+        // the repository's root: this crate's, two folders up (benches/rig.rs compiles this
+        // file in the root crate, whose folder it is)
+        let here = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let root = here
+            .ancestors()
+            .find(|d| d.join("systems").is_dir())
+            .unwrap();
+        std::fs::read_to_string(root.join("systems/cornering.toml")).unwrap()
     }
 
     #[test]
