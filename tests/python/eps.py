@@ -107,6 +107,50 @@ def start_values(model: str, version: int = 2) -> dict:
     return out
 
 
+class Reals:
+    """Real variables of one FMU instance, by value reference, with their C arrays made
+    once: a master's get and set at every step calls the FMU's function straight (fmpy's
+    own function object, the arguments' types declared by fmpy), without fmpy's per-call
+    arrays and wrappers. A status above Warning raises fmpy's FMICallException, as fmpy
+    does."""
+
+    __slots__ = ("n", "_values", "_get", "_set", "_args", "_names")
+
+    def __init__(self, slave: "Slave", vrs: list[int]):
+        from ctypes import c_double, c_uint32
+
+        n = len(vrs)
+        self.n = n
+        self._values = (c_double * n)()
+        functions = slave.fmu._functions
+        refs = (c_uint32 * n)(*vrs)
+        if slave.version == 2:
+            self._names = ("fmi2GetReal", "fmi2SetReal")
+            self._args = (slave.fmu.component, refs, n, self._values)
+        else:
+            self._names = ("fmi3GetFloat64", "fmi3SetFloat64")
+            self._args = (slave.fmu.component, refs, n, self._values, n)
+        self._get, self._set = (functions[f] for f in self._names)
+
+    def get(self) -> list[float]:
+        status = self._get(*self._args)
+        if status > 1:
+            _failed(self._names[0], status)
+        return self._values[:]
+
+    def set(self, values) -> None:
+        self._values[:] = values
+        status = self._set(*self._args)
+        if status > 1:
+            _failed(self._names[1], status)
+
+
+def _failed(function: str, status: int):
+    from fmpy.fmi1 import FMICallException
+
+    raise FMICallException(function=function, status=status)
+
+
 class Slave:
     """Drives one FMU instance by variable name, FMI 2 or 3, through fmpy."""
 
@@ -140,6 +184,43 @@ class Slave:
             self.fmu.instantiate(loggingOn=logging_on, logMessage=message)
         self.time = 0.0
         self.initialized = False
+        self._gets: dict[tuple, Reals] = {}
+        self._sets: dict[tuple, Reals | bool] = {}
+        self._do_step = self._stepper()
+
+    def _stepper(self):
+        """doStep(h) from the instance's own time, calling the FMU's function straight."""
+        from ctypes import byref, c_bool, c_double
+
+        fmu = self.fmu
+        if self.version == 2:
+            raw = fmu._functions["fmi2DoStep"]
+
+            def step(t, h):
+                status = raw(fmu.component, t, h, 1)
+                if status > 1:
+                    _failed("fmi2DoStep", status)
+        else:
+            raw = fmu._functions["fmi3DoStep"]
+            flags = [c_bool() for _ in range(3)]
+            last = c_double()
+            out = tuple(byref(f) for f in flags) + (byref(last),)
+
+            def step(t, h):
+                status = raw(fmu.component, t, h, True, *out)
+                if status > 1:
+                    _failed("fmi3DoStep", status)
+        return step
+
+    def reals(self, names) -> Reals:
+        """The real variables `names` as one Reals (get and set by value reference)."""
+        for n in names:
+            v = self.vars.get(n)
+            if v is None:
+                raise ValueError(f"{self.path}: no variable '{n}'")
+            if v.type not in ("Real", "Float64"):
+                raise TypeError(f"{self.path.name}: {n} is {v.type}, not a real")
+        return Reals(self, [self.vr(n) for n in names])
 
     def vr(self, name: str) -> int:
         return self.vars[name].valueReference
@@ -160,6 +241,17 @@ class Slave:
         self.initialized = True
 
     def set(self, **values):
+        if not values:
+            return
+        key = tuple(values)
+        fast = self._sets.get(key)
+        if fast is None:
+            # names that are all reals are set in one call, through arrays made once
+            real = all(self.vars[n].type in ("Real", "Float64") for n in key if n in self.vars)
+            fast = self._sets[key] = self.reals(key) if real and all(n in self.vars for n in key) else False
+        if fast:
+            fast.set([float(v) for v in values.values()])
+            return
         for name, value in values.items():
             v = self.vars.get(name)
             if v is None:
@@ -184,14 +276,20 @@ class Slave:
         return int((self.fmu.getInteger if self.version == 2 else self.fmu.getInt32)([v.valueReference])[0])
 
     def get(self, *names) -> list[float]:
-        vrs = [self.vr(n) for n in names]
-        if self.version == 2:
-            return list(self.fmu.getReal(vrs))
-        return list(self.fmu.getFloat64(vrs))
+        r = self._gets.get(names)
+        if r is None:
+            r = self._gets[names] = self.reals(names)
+        return r.get()
 
     def step(self, h: float):
-        self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
+        self._do_step(self.time, h)
         self.time += h
+
+    def step_at(self, t: float, h: float):
+        """doStep from the communication point t (a master's own clock); the instance's time
+        becomes t + h."""
+        self._do_step(t, h)
+        self.time = t + h
 
     def close(self):
         if self.initialized:

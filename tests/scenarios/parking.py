@@ -535,12 +535,14 @@ def errors(r, after=0.5):
 
 
 def write_csv(r, path: Path):
+    """The columns of `r` as CSV, 10 significant digits, lines ended as csv.writer ends them
+    (CRLF). One format string per row: a 100 000-row run writes in a second or two."""
     names = list(r)
+    rows = np.column_stack([np.asarray(r[n], dtype=float) for n in names]).tolist()
+    line = ",".join(["{:.10g}"] * len(names)) + "\r\n"
     with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(names)
-        for row in zip(*(r[n] for n in names)):
-            w.writerow([f"{x:.10g}" for x in row])
+        csv.writer(f).writerow(names)
+        f.writelines(line.format(*row) for row in rows)
 
 
 def plot(r, out: Path, variant: str):

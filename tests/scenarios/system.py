@@ -240,21 +240,14 @@ def initialise(system: System, slaves: dict, parameter_set: str = "nominal", ext
         s.init(**{**params[name], **(extra or {}).get(name, {})})
 
 
-class _Io:
-    """Real inputs and outputs of one FMU by value reference, without fmpy's name look-up."""
-
-    def __init__(self, slave):
-        self.slave = slave
-        fmu = slave.fmu
-        self.get = fmu.getReal if slave.version == 2 else fmu.getFloat64
-        self.set = fmu.setReal if slave.version == 2 else fmu.setFloat64
-
-    def vrs(self, names):
-        for n in names:
-            t = self.slave.vars[n].type
-            if t not in ("Real", "Float64"):
-                raise TypeError(f"{self.slave.path.name}: {n} is {t}; connections carry reals")
-        return [self.slave.vr(n) for n in names]
+def _reals(slave, names):
+    """`names` of one FMU as eps.Reals (connections carry reals; each gets and sets its
+    C arrays made once)."""
+    for n in names:
+        t = slave.vars[n].type
+        if t not in ("Real", "Float64"):
+            raise TypeError(f"{slave.path.name}: {n} is {t}; connections carry reals")
+    return slave.reals(names)
 
 
 def _record_names(record: dict[str, list[str]]) -> list[str]:
@@ -268,7 +261,6 @@ def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, li
     {(component, output): value}) ends the run at the first base step where it is true."""
     names = list(slaves)
     every = {n: system.every(n) for n in names}
-    io = {n: _Io(s) for n, s in slaves.items()}
     source = {(c.target, c.input): (c.source, c.output) for c in system.connections}
     needed = {n: [] for n in names}
     for c in system.connections:
@@ -313,10 +305,13 @@ def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, li
         visits.append((n, new_inputs, outs))
         done.update((n, x) for x in outs)
         pending[n] = [x for x in pending[n] if x not in outs]
-    plan = [(n, io[n].vrs(ins), [source[(n, i)] for i in ins], io[n].vrs(outs), outs)
+    plan = [(every[n], _reals(slaves[n], ins) if ins else None, [source[(n, i)] for i in ins],
+             _reals(slaves[n], outs), [(n, x) for x in outs])
             for n, ins, outs in visits]
     late = {n: [i for (t, i) in source if t == n and i not in set_early[n]] for n in names}
-    late_plan = {n: (io[n].vrs(late[n]), [source[(n, i)] for i in late[n]]) for n in names}
+    late_plan = [(every[n], _reals(slaves[n], late[n]) if late[n] else None,
+                  [source[(n, i)] for i in late[n]], slaves[n])
+                 for n in names]
     cols = [(n, x) for n, outs in record.items() for x in outs]
     value: dict = {}
     rows = []
@@ -324,23 +319,21 @@ def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, li
     steps = round(stop / h)
     wall = time.perf_counter()
     for k in range(steps + 1):
-        for n, in_vrs, in_src, out_vrs, outs in plan:
-            if k % every[n]:
+        for m, inputs, in_src, outputs, keys in plan:
+            if k % m:
                 continue
-            if in_vrs:
-                io[n].set(in_vrs, [value[s] for s in in_src])
-            for x, v in zip(outs, io[n].get(out_vrs)):
-                value[(n, x)] = v
+            if inputs is not None:
+                inputs.set([value[s] for s in in_src])
+            value.update(zip(keys, outputs.get()))
         rows.append([k * h] + [value[c] for c in cols])
         if k == steps or (until is not None and until(value)):
             break
-        for n in names:
-            if k % every[n]:
+        for m, inputs, in_src, slave in late_plan:
+            if k % m:
                 continue
-            in_vrs, in_src = late_plan[n]
-            if in_vrs:
-                io[n].set(in_vrs, [value[s] for s in in_src])
-            slaves[n].step(every[n] * h)
+            if inputs is not None:
+                inputs.set([value[s] for s in in_src])
+            slave.step(m * h)
     wall = time.perf_counter() - wall
     data = np.array(rows, dtype=float)
     return {c: data[:, i] for i, c in enumerate(_record_names(record))}, wall
@@ -352,22 +345,21 @@ def jacobi(system: System, slaves: dict, stop: float, record: dict[str, list[str
     converted to seconds; a step's size is the difference of its converted end and start."""
     names = list(slaves)
     every = {n: system.every(n) for n in names}
-    io = {n: _Io(s) for n, s in slaves.items()}
     outs = {n: sorted({c.output for c in system.connections if c.source == n} | set(record.get(n, [])))
             for n in names}
-    out_vrs = {n: io[n].vrs(outs[n]) for n in names}
+    out_io = {n: _reals(slaves[n], outs[n]) for n in names}
     feeds = {n: [] for n in names}
     for c in system.connections:
-        feeds[c.source].append((c.target, io[c.target].vrs([c.input]), c.output))
+        feeds[c.source].append((_reals(slaves[c.target], [c.input]), c.output))
     cache, visible = {}, {}
 
     def read(n):
-        cache[n] = dict(zip(outs[n], io[n].get(out_vrs[n])))
+        cache[n] = dict(zip(outs[n], out_io[n].get()))
 
     def transfer(n):
         visible[n] = cache[n]
-        for target, vr, x in feeds[n]:
-            io[target].set(vr, [cache[n][x]])
+        for target, x in feeds[n]:
+            target.set([cache[n][x]])
 
     for _ in range(2):  # initial values through the feedthrough chain, as libcosim does
         for n in names:
@@ -381,7 +373,7 @@ def jacobi(system: System, slaves: dict, stop: float, record: dict[str, list[str
             if k % every[n] == 0:
                 t0 = k * ns / 1e9
                 t1 = (k + every[n]) * ns / 1e9
-                slaves[n].fmu.doStep(currentCommunicationPoint=t0, communicationStepSize=t1 - t0)
+                slaves[n].step_at(t0, t1 - t0)
                 read(n)
         for n in names:
             if (k + 1) % every[n] == 0:
