@@ -16,6 +16,7 @@ the OSP system structure from the same file, so the three cannot drift apart.
 
 from __future__ import annotations
 
+import operator
 import time
 import tomllib
 from dataclasses import dataclass, replace
@@ -254,6 +255,22 @@ def _record_names(record: dict[str, list[str]]) -> list[str]:
     return ["time"] + [n for names in record.values() for n in names]
 
 
+class _Values:
+    """The latest outputs of a gauss_seidel run by (component, output), read-only, for its
+    `until`."""
+
+    __slots__ = ("_slot", "_vals")
+
+    def __init__(self, slot: dict, vals: list):
+        self._slot, self._vals = slot, vals
+
+    def __getitem__(self, key):
+        return self._vals[self._slot[key]]
+
+    def __contains__(self, key):
+        return key in self._slot
+
+
 def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, list[str]],
                  until=None):
     """Runs the system from t = 0 to `stop` and returns ({column: values at each base step},
@@ -305,34 +322,49 @@ def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, li
         visits.append((n, new_inputs, outs))
         done.update((n, x) for x in outs)
         pending[n] = [x for x in pending[n] if x not in outs]
-    plan = [(every[n], _reals(slaves[n], ins) if ins else None, [source[(n, i)] for i in ins],
-             _reals(slaves[n], outs), [(n, x) for x in outs])
-            for n, ins, outs in visits]
+    # every output read is kept in one list, each visit's in a block of it: a visit's get is
+    # one slice assignment, its inputs one item-getter
+    slot = {}
+    for n, _, outs in visits:
+        for x in outs:
+            slot[(n, x)] = len(slot)
+    vals = [0.0] * len(slot)
+
+    def pick(keys):
+        idx = [slot[key] for key in keys]
+        return operator.itemgetter(*idx) if len(idx) > 1 else (lambda v, i=idx[0]: (v[i],))
+
+    plan = []
+    for n, ins, outs in visits:
+        a = slot[(n, outs[0])]
+        plan.append((every[n], _reals(slaves[n], ins) if ins else None, pick([source[(n, i)] for i in ins]) if ins else None,
+                     _reals(slaves[n], outs), a, a + len(outs)))
     late = {n: [i for (t, i) in source if t == n and i not in set_early[n]] for n in names}
     late_plan = [(every[n], _reals(slaves[n], late[n]) if late[n] else None,
-                  [source[(n, i)] for i in late[n]], slaves[n])
+                  pick([source[(n, i)] for i in late[n]]) if late[n] else None, slaves[n])
                  for n in names]
     cols = [(n, x) for n, outs in record.items() for x in outs]
-    value: dict = {}
+    row_of = pick(cols)
+    value = _Values(slot, vals)
     rows = []
     h = system.base_step
     steps = round(stop / h)
     wall = time.perf_counter()
     for k in range(steps + 1):
-        for m, inputs, in_src, outputs, keys in plan:
+        for m, inputs, sources, outputs, a, b in plan:
             if k % m:
                 continue
             if inputs is not None:
-                inputs.set([value[s] for s in in_src])
-            value.update(zip(keys, outputs.get()))
-        rows.append([k * h] + [value[c] for c in cols])
+                inputs.set(sources(vals))
+            vals[a:b] = outputs.get()
+        rows.append((k * h, *row_of(vals)))
         if k == steps or (until is not None and until(value)):
             break
-        for m, inputs, in_src, slave in late_plan:
+        for m, inputs, sources, slave in late_plan:
             if k % m:
                 continue
             if inputs is not None:
-                inputs.set([value[s] for s in in_src])
+                inputs.set(sources(vals))
             slave.step(m * h)
     wall = time.perf_counter() - wall
     data = np.array(rows, dtype=float)
