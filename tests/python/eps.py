@@ -117,20 +117,22 @@ class Reals:
     __slots__ = ("n", "_values", "_get", "_set", "_args", "_names")
 
     def __init__(self, slave: "Slave", vrs: list[int]):
-        from ctypes import c_double, c_uint32
+        from ctypes import c_double, c_size_t, c_uint32, c_void_p
 
         n = len(vrs)
         self.n = n
         self._values = (c_double * n)()
-        functions = slave.fmu._functions
         refs = (c_uint32 * n)(*vrs)
+        # the arguments as C values once, for a prototype without argument types: ctypes'
+        # conversions were half the cost of a call (2.6 against 1.3 us per get here)
+        instance, count = c_void_p(slave.fmu.component), c_size_t(n)
         if slave.version == 2:
             self._names = ("fmi2GetReal", "fmi2SetReal")
-            self._args = (slave.fmu.component, refs, n, self._values)
+            self._args = (instance, refs, count, self._values)
         else:
             self._names = ("fmi3GetFloat64", "fmi3SetFloat64")
-            self._args = (slave.fmu.component, refs, n, self._values, n)
-        self._get, self._set = (functions[f] for f in self._names)
+            self._args = (instance, refs, count, self._values, count)
+        self._get, self._set = (_untyped(slave.fmu, f) for f in self._names)
 
     def get(self) -> list[float]:
         status = self._get(*self._args)
@@ -143,6 +145,14 @@ class Reals:
         status = self._set(*self._args)
         if status > 1:
             _failed(self._names[1], status)
+
+
+def _untyped(fmu, name: str):
+    """The FMU's C function `name` (fmpy's loaded symbol) as a prototype that returns the
+    status and takes its arguments as given: C values only, none converted."""
+    from ctypes import CFUNCTYPE, c_int, c_void_p, cast
+
+    return CFUNCTYPE(c_int)(cast(fmu._functions[name], c_void_p).value)
 
 
 def _failed(function: str, status: int):
@@ -189,25 +199,26 @@ class Slave:
         self._do_step = self._stepper()
 
     def _stepper(self):
-        """doStep(h) from the instance's own time, calling the FMU's function straight."""
-        from ctypes import byref, c_bool, c_double
+        """doStep(t, h), calling the FMU's function straight (arguments as C values)."""
+        from ctypes import byref, c_bool, c_double, c_int, c_void_p
 
-        fmu = self.fmu
+        instance = c_void_p(self.fmu.component)
         if self.version == 2:
-            raw = fmu._functions["fmi2DoStep"]
+            raw = _untyped(self.fmu, "fmi2DoStep")
+            discard = c_int(1)  # noSetFMUStatePriorToCurrentPoint
 
             def step(t, h):
-                status = raw(fmu.component, t, h, 1)
+                status = raw(instance, c_double(t), c_double(h), discard)
                 if status > 1:
                     _failed("fmi2DoStep", status)
         else:
-            raw = fmu._functions["fmi3DoStep"]
+            raw = _untyped(self.fmu, "fmi3DoStep")
             flags = [c_bool() for _ in range(3)]
             last = c_double()
-            out = tuple(byref(f) for f in flags) + (byref(last),)
+            out = (c_bool(True),) + tuple(byref(f) for f in flags) + (byref(last),)
 
             def step(t, h):
-                status = raw(fmu.component, t, h, True, *out)
+                status = raw(instance, c_double(t), c_double(h), *out)
                 if status > 1:
                     _failed("fmi3DoStep", status)
         return step
