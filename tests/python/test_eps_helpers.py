@@ -1,6 +1,7 @@
 """The test helpers' own promises (tests/python/eps.py): each FMU file is unzipped once per
-process and removed when the process ends, and a Slave hands the FMU's messages to a
-given handler in both FMI versions."""
+process and removed when the process ends, a Slave hands the FMU's messages to a given
+handler in both FMI versions, and its direct calls (eps.Reals, Slave.step) agree with
+fmpy's."""
 
 import subprocess
 import sys
@@ -70,3 +71,55 @@ def test_a_handler_does_not_outlive_its_slave_nor_take_the_other_instances_messa
     # b's first error, then (after a is gone) its refusal of the second call
     assert "[ERROR] fmi2SetReal: -2 1/s is out of range for 'integralGain'" in out
     assert "[ERROR] fmi2SetReal refused: the instance is in the Error state" in out
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_the_direct_calls_agree_with_fmpys_own(version):
+    """Reals and Slave.step (the FMU's functions called straight, arguments as C values)
+    against fmpy's getReal/setReal/doStep on a second instance driven the same way: the same
+    values bit for bit over 200 steps, whatever order the names come in."""
+    fast, ref = eps.Slave("EpsPlant", version), eps.Slave("EpsPlant", version)
+    try:
+        for s in (fast, ref):
+            s.init()
+        inputs = ("driverTorque", "assistCurrent", "loadCurrent")
+        outputs = ("rackForce", "steeringWheelAngle", "rackPosition", "torsionBarTorque")
+        vr_in = [ref.vr(n) for n in inputs]
+        vr_out = [ref.vr(n) for n in outputs]
+        get = ref.fmu.getReal if version == 2 else ref.fmu.getFloat64
+        put = ref.fmu.setReal if version == 2 else ref.fmu.setFloat64
+        w, r = fast.reals(inputs), fast.reals(outputs[::-1])
+        for k in range(200):
+            u = [2.0 * (k % 7 - 3), 1.5, -0.5 * (k % 3)]
+            w.set(u)
+            put(vr_in, u)
+            assert r.get()[::-1] == get(vr_out)
+            fast.step(1e-3)
+            ref.fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+        assert fast.time == pytest.approx(0.2)
+        assert fast.get(*outputs) == get(vr_out)
+    finally:
+        fast.close()
+        ref.close()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_refused_direct_call_raises_as_fmpy_does(version):
+    """A value the FMU refuses: the FMU's message names it, and the call raises fmpy's
+    FMICallException with the function and the status; a non-real is refused by name."""
+    got = []
+    s = eps.Slave("EpsPlant", version, log=lambda status, text: got.append((status, text)))
+    try:
+        s.init()
+        w = s.reals(["driverTorque", "assistCurrent"])
+        with pytest.raises(FMICallException) as e:
+            w.set([float("nan"), 0.0])
+        assert e.value.status == 3
+        assert e.value.function == ("fmi2SetReal" if version == 2 else "fmi3SetFloat64")
+        assert any("driverTorque" in text and "NaN" in text for _, text in got), got
+        with pytest.raises(ValueError, match="no variable 'driverTorq'"):
+            s.reals(["driverTorq"])
+        with pytest.raises(TypeError, match="rackEndStopReached is Boolean, not a real"):
+            s.reals(["rackPosition", "rackEndStopReached"])
+    finally:
+        s.close()
