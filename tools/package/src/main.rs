@@ -274,6 +274,8 @@ fn build_library(root: &Path, release: bool, host_toolchain: bool) -> Result<Bui
             format!("with cargo-zigbuild for {PORTABLE_TARGET}"),
         )
     };
+    // no `-p`: the workspace's default members, as scripts/package.sh builds them, so that
+    // the dependencies' features resolve the same and the library it built is found fresh
     cmd.args(["--profile", profile]);
     let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
