@@ -258,8 +258,8 @@ class Slave:
         fast = self._sets.get(key)
         if fast is None:
             # names that are all reals are set in one call, through arrays made once
-            real = all(self.vars[n].type in ("Real", "Float64") for n in key if n in self.vars)
-            fast = self._sets[key] = self.reals(key) if real and all(n in self.vars for n in key) else False
+            real = all(n in self.vars and self.vars[n].type in ("Real", "Float64") for n in key)
+            fast = self._sets[key] = self.reals(key) if real else False
         if fast:
             fast.set([float(v) for v in values.values()])
             return
