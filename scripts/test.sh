@@ -23,7 +23,7 @@ finish() {
   cat "$2"
   return "$rc"
 }
-stage "package the FMUs and the rigs" bash scripts/package.sh
+stage "package the FMUs and the rigs (clippy and the tests' build beside it)" bash scripts/package.sh
 stage "cargo clippy (the rest of it, started with the packaging)" finish "$clippy" target/clippy.log
 stage "build the tests (the rest of it, started with the packaging)" finish "$test_build" target/test-build.log
 stage "cargo test" cargo test --release
