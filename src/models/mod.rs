@@ -6,7 +6,6 @@
 //! [`AnyModel`] (`any.rs`) is all the FMI layer and the packaging command need.
 #![forbid(unsafe_code)]
 
-use std::fmt;
 use std::path::Path;
 
 pub use any::AnyModel;
@@ -447,18 +446,8 @@ pub fn smoothstep(x: f64) -> f64 {
     s * s * (3.0 - 2.0 * s)
 }
 
-/// Severity of a message a model reports while stepping.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Severity {
-    Info,
-    Warning,
-    Error,
-}
-
-/// Where a model sends messages; implementations must not allocate, so that `step` can log.
-pub trait Log {
-    fn log(&mut self, severity: Severity, message: fmt::Arguments<'_>);
-}
+// the models' messages: defined in a leaf module the rig's session uses too
+pub use crate::log::{Log, Severity};
 
 /// A failed step: the model has logged why.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use super::codec::{Analog, Answer, Command, Encoders, RigCodec};
 use super::{CanFrame, Link, Received, Reject};
-use crate::models::{Log, Severity};
+use crate::log::{Log, Severity};
 
 /// Counts refused frames and logs the first of each kind.
 #[derive(Clone, Copy, Debug, Default)]
