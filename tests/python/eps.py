@@ -107,20 +107,23 @@ def start_values(model: str, version: int = 2) -> dict:
     return out
 
 
+# the type names of FMI 2 and FMI 3 reals in fmpy's model description
+REAL_TYPES = ("Real", "Float64")
+
+
 class Reals:
     """Real variables of one FMU instance, by value reference, with their C arrays made
-    once: a master's get and set at every step calls the FMU's function straight (fmpy's
-    own function object, the arguments' types declared by fmpy), without fmpy's per-call
-    arrays and wrappers. A status above Warning raises fmpy's FMICallException, as fmpy
-    does."""
+    once: a master's get and set at every step calls the FMU's function straight (the
+    symbol fmpy loaded, through a prototype without argument types), without fmpy's
+    per-call arrays, conversions and wrappers. A status above Warning raises fmpy's
+    FMICallException, as fmpy does."""
 
-    __slots__ = ("n", "_values", "_get", "_set", "_args", "_names")
+    __slots__ = ("_values", "_get", "_set", "_args", "_names")
 
     def __init__(self, slave: "Slave", vrs: list[int]):
         from ctypes import c_double, c_size_t, c_uint32, c_void_p
 
         n = len(vrs)
-        self.n = n
         self._values = (c_double * n)()
         refs = (c_uint32 * n)(*vrs)
         # the arguments as C values once, for a prototype without argument types: ctypes'
@@ -229,7 +232,7 @@ class Slave:
             v = self.vars.get(n)
             if v is None:
                 raise ValueError(f"{self.path}: no variable '{n}'")
-            if v.type not in ("Real", "Float64"):
+            if v.type not in REAL_TYPES:
                 raise TypeError(f"{self.path.name}: {n} is {v.type}, not a real")
         return Reals(self, [self.vr(n) for n in names])
 
@@ -258,7 +261,7 @@ class Slave:
         fast = self._sets.get(key)
         if fast is None:
             # names that are all reals are set in one call, through arrays made once
-            real = all(n in self.vars and self.vars[n].type in ("Real", "Float64") for n in key)
+            real = all(n in self.vars and self.vars[n].type in REAL_TYPES for n in key)
             fast = self._sets[key] = self.reals(key) if real else False
         if fast:
             fast.set([float(v) for v in values.values()])
@@ -267,7 +270,7 @@ class Slave:
             v = self.vars.get(name)
             if v is None:
                 raise ValueError(f"{self.path}: no variable '{name}' to set to {value!r}")
-            if v.type == "Real" or v.type == "Float64":
+            if v.type in REAL_TYPES:
                 (self.fmu.setReal if self.version == 2 else self.fmu.setFloat64)([v.valueReference], [float(value)])
             elif v.type == "Enumeration":
                 (self.fmu.setInteger if self.version == 2 else self.fmu.setInt64)([v.valueReference], [int(value)])

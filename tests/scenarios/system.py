@@ -241,16 +241,6 @@ def initialise(system: System, slaves: dict, parameter_set: str = "nominal", ext
         s.init(**{**params[name], **(extra or {}).get(name, {})})
 
 
-def _reals(slave, names):
-    """`names` of one FMU as eps.Reals (connections carry reals; each gets and sets its
-    C arrays made once)."""
-    for n in names:
-        t = slave.vars[n].type
-        if t not in ("Real", "Float64"):
-            raise TypeError(f"{slave.path.name}: {n} is {t}; connections carry reals")
-    return slave.reals(names)
-
-
 def _record_names(record: dict[str, list[str]]) -> list[str]:
     return ["time"] + [n for names in record.values() for n in names]
 
@@ -266,9 +256,6 @@ class _Values:
 
     def __getitem__(self, key):
         return self._vals[self._slot[key]]
-
-    def __contains__(self, key):
-        return key in self._slot
 
 
 def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, list[str]],
@@ -337,10 +324,10 @@ def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, li
     plan = []
     for n, ins, outs in visits:
         a = slot[(n, outs[0])]
-        plan.append((every[n], _reals(slaves[n], ins) if ins else None, pick([source[(n, i)] for i in ins]) if ins else None,
-                     _reals(slaves[n], outs), a, a + len(outs)))
+        plan.append((every[n], slaves[n].reals(ins) if ins else None, pick([source[(n, i)] for i in ins]) if ins else None,
+                     slaves[n].reals(outs), a, a + len(outs)))
     late = {n: [i for (t, i) in source if t == n and i not in set_early[n]] for n in names}
-    late_plan = [(every[n], _reals(slaves[n], late[n]) if late[n] else None,
+    late_plan = [(every[n], slaves[n].reals(late[n]) if late[n] else None,
                   pick([source[(n, i)] for i in late[n]]) if late[n] else None, slaves[n])
                  for n in names]
     cols = [(n, x) for n, outs in record.items() for x in outs]
@@ -379,10 +366,10 @@ def jacobi(system: System, slaves: dict, stop: float, record: dict[str, list[str
     every = {n: system.every(n) for n in names}
     outs = {n: sorted({c.output for c in system.connections if c.source == n} | set(record.get(n, [])))
             for n in names}
-    out_io = {n: _reals(slaves[n], outs[n]) for n in names}
+    out_io = {n: slaves[n].reals(outs[n]) for n in names}
     feeds = {n: [] for n in names}
     for c in system.connections:
-        feeds[c.source].append((_reals(slaves[c.target], [c.input]), c.output))
+        feeds[c.source].append((slaves[c.target].reals([c.input]), c.output))
     cache, visible = {}, {}
 
     def read(n):
