@@ -157,7 +157,7 @@ def test_resuming_on_a_separately_started_cluster(study, tmp_path):
 
         with Client(address, timeout="30s") as c:
             c.wait_for_workers(1, timeout=60)
-        p = cli("--runs", N, "--out", resumed, "--resume", "--scheduler", address, "--no-progress",
+        p = cli("--runs", N, "--out", resumed, "--resume", "--scheduler", address, "--no-progress", "--no-plots",
                 "--override", f"{UNSTABLE}:loadController.proportionalGain=5")
         print(p.stdout)
         assert f"resuming: 3 rows in {resumed / 'runs.csv'}, {N - 3} to run" in p.stdout
@@ -241,9 +241,11 @@ def test_a_cornering_study(tmp_path):
     import cornering
 
     out = tmp_path / "c2"
-    p = cli("--case", 2, "--runs", 2, "--workers", 2, "--out", out, "--no-progress",
+    p = cli("--case", 2, "--runs", 2, "--workers", 2, "--out", out, "--no-progress", "--no-plots",
             "--set", "driver.driverMode=3", "--set", "assistController.boostScale=1")
     print(p.stdout)
+    # --no-plots: the table, the nominal point and the summary, no figure
+    assert "no plots: --report" in p.stdout and not list(out.glob("*.png"))
     rows = table(out / "runs.csv")
     assert [r["outcome"] for r in rows] == ["ok", "ok"], rows
     for r in rows:
@@ -266,7 +268,7 @@ def test_an_on_centre_study(tmp_path):
     import on_centre
 
     out = tmp_path / "oc"
-    p = cli("--case", "on-centre", "--runs", 2, "--workers", 2, "--out", out, "--no-progress",
+    p = cli("--case", "on-centre", "--runs", 2, "--workers", 2, "--out", out, "--no-progress", "--no-plots",
             "--set", "assistController.boostScale=1")
     print(p.stdout)
     assert "The on-centre weave test, 2 runs" in p.stdout
@@ -318,7 +320,7 @@ def test_ctrl_c_stops_the_study_cleanly_and_resume_completes_it(study, tmp_path)
 
     out, _ = study
     cut = tmp_path / "cut"
-    args = ["--runs", N, "--workers", 2, "--out", cut, "--no-progress",
+    args = ["--runs", N, "--workers", 2, "--out", cut, "--no-progress", "--no-plots",
             "--override", f"{UNSTABLE}:loadController.proportionalGain=5"]
     p = subprocess.Popen([PY, str(SCRIPT), *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                          text=True, start_new_session=True)

@@ -704,6 +704,8 @@ def main(argv=None):
     ap.add_argument("--report", action="store_true",
                     help="no runs: print the summary and redraw the plots of the study in --out")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument("--no-plots", action="store_true",
+                    help="the table and the summary only (a headless batch); --report draws the plots later")
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "montecarlo")
     args = ap.parse_args(argv)
     out = args.out
@@ -787,8 +789,11 @@ def main(argv=None):
     nominal_row = nominal_run(study, out)
     print(f"{len(tasks)} runs in {wall:.1f} s: {rate:.3f} runs/s with {n_workers} workers")
     print(summary(study, rows, nominal_row))
-    plot(study, rows, nominal, out, nominal_row)
-    print(f"wrote {table}, {out / 'histograms.png'}, {out / 'sensitivity.png'}, {out / 'outcomes.png'}")
+    if args.no_plots:
+        print(f"wrote {table} (no plots: --report --out {out} draws them)")
+    else:
+        plot(study, rows, nominal, out, nominal_row)
+        print(f"wrote {table}, {out / 'histograms.png'}, {out / 'sensitivity.png'}, {out / 'outcomes.png'}")
     return rows, rate
 
 
