@@ -7,6 +7,8 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
+use sha2::Digest;
+
 use fmi_sys::fmi2::{Fmi2Binding, fmi2CallbackFunctions, fmi2Component, fmi2Type_fmi2CoSimulation};
 use fmi_sys::fmi3::{Fmi3Binding, fmi3Instance, fmi3InstanceEnvironment, fmi3Status, fmi3String};
 
@@ -33,8 +35,8 @@ pub struct Unpacked {
     pub token: String,
 }
 
-/// Unpacks `fmus/fmi{version}/{model}.fmu` into a directory of this test process, once
-/// (rewriting a loaded binary while another test runs it would crash that test).
+/// Unpacks `fmus/fmi{version}/{model}.fmu` once for its content (rewriting a loaded binary
+/// while another test runs it would crash that test).
 pub fn unpack(model: &str, version: u32) -> Unpacked {
     static CACHE: Mutex<Vec<(String, u32, Unpacked)>> = Mutex::new(Vec::new());
     let mut cache = CACHE.lock().unwrap();
@@ -73,11 +75,37 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
             lib.display()
         );
     }
-    let dir = std::env::temp_dir().join(format!(
-        "eps_testbed_{}_{model}_fmi{version}",
-        std::process::id()
-    ));
-    extract(file, &dir, model, version)
+    drop(file);
+    // One copy per FMU content under target/, which the next run of the same build reuses
+    // (a copy per process in the temporary folder was never removed). It is unzipped aside
+    // and renamed: no process loads a binary that is still being written.
+    let bytes = std::fs::read(&fmu).unwrap();
+    let digest: String = sha2::Sha256::digest(&bytes)[..16]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let parent = root.join("target/unpacked");
+    let dir = parent.join(format!("{model}_fmi{version}-{digest}"));
+    if !dir.is_dir() {
+        let part = parent.join(format!(
+            ".{model}_fmi{version}-{digest}.{}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&part);
+        extract(std::fs::File::open(&fmu).unwrap(), &part, model, version);
+        if std::fs::rename(&part, &dir).is_err() {
+            // another test process made the same copy meanwhile
+            assert!(
+                dir.is_dir(),
+                "could not rename {} to {}",
+                part.display(),
+                dir.display()
+            );
+            let _ = std::fs::remove_dir_all(&part);
+        }
+    }
+    let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).unwrap();
+    unpacked(&dir, &xml, model, version)
 }
 
 /// Unzips an FMU into `dir` and reads its token (FMI 2 guid or FMI 3 instantiation token).
@@ -90,6 +118,10 @@ pub fn extract(file: std::fs::File, dir: &Path, model: &str, version: u32) -> Un
         .unwrap()
         .read_to_string(&mut xml)
         .unwrap();
+    unpacked(dir, &xml, model, version)
+}
+
+fn unpacked(dir: &Path, xml: &str, model: &str, version: u32) -> Unpacked {
     let key = if version == 2 {
         "guid=\""
     } else {

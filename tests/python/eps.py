@@ -4,12 +4,13 @@ equations (paper eqs 20 and 24, corrected as in DOMAIN.md §1.1) with scipy."""
 
 from __future__ import annotations
 
-import atexit
+import hashlib
 import itertools
 import math
 import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -26,22 +27,61 @@ def fmu_path(name: str, version: int) -> Path:
     return p
 
 
-# one unzipped copy of each FMU file per process, removed when the process ends: a Monte
-# Carlo worker opens thousands of instances, and an unzip per instance filled /tmp
+# An FMU file is unzipped once into a folder named by its content (SHA-256), shared by every
+# process: a Monte Carlo worker opens thousands of instances (an unzip per instance filled
+# /tmp), and a copy per process was left behind by each process that ends without its exit
+# handlers (Dask and pool workers: about 170 MB per test run). A copy unused for a week is
+# removed. EPS_UNZIP_DIR chooses the folder.
+UNZIP_DIR = Path(os.environ.get("EPS_UNZIP_DIR") or Path(tempfile.gettempdir()) / f"eps_testbed-{os.getuid()}-fmus")
+UNUSED_FOR = 7 * 24 * 3600.0
 _UNZIPPED: dict[tuple, tuple] = {}
 
 
+def _unzip_dir() -> Path:
+    UNZIP_DIR.mkdir(mode=0o700, parents=True, exist_ok=True)
+    if UNZIP_DIR.stat().st_uid != os.getuid():
+        raise PermissionError(f"{UNZIP_DIR} belongs to another user: set EPS_UNZIP_DIR to a folder of yours")
+    return UNZIP_DIR
+
+
+def _prune(root: Path, now: float):
+    """Removes the copies not used for UNUSED_FOR seconds, and unzips left half done."""
+    for d in root.iterdir():
+        try:
+            age = now - d.stat().st_mtime
+        except FileNotFoundError:
+            continue
+        if age > (UNUSED_FOR if not d.name.startswith(".") else 3600.0):
+            shutil.rmtree(d, ignore_errors=True)
+
+
 def unzipped(path: Path):
-    """(model description, unzip directory) of an FMU file, unzipped once per process; a
-    rebuilt file (other size or time) is unzipped again."""
+    """(model description, unzip directory) of an FMU file; the file is unzipped once for
+    its content (and looked at once per process: a rebuilt file, of another size or time,
+    is looked at again)."""
     from fmpy import extract, read_model_description
 
     st = path.stat()
     key = (str(path.resolve()), st.st_size, st.st_mtime_ns)
     if key not in _UNZIPPED:
-        d = tempfile.mkdtemp(prefix=f"eps-{path.stem}-")
-        atexit.register(shutil.rmtree, d, ignore_errors=True)
-        _UNZIPPED[key] = (read_model_description(str(path)), extract(str(path), unzipdir=d))
+        root = _unzip_dir()
+        d = root / f"{path.stem}-{hashlib.sha256(path.read_bytes()).hexdigest()[:32]}"
+        if d.is_dir():
+            os.utime(d)  # its last use, for _prune
+        else:
+            _prune(root, time.time())
+            # unzipped aside, then renamed: another process never sees a part of it
+            part = tempfile.mkdtemp(prefix=f".{d.name}.", dir=root)
+            try:
+                extract(str(path), unzipdir=part)
+                try:
+                    os.rename(part, d)
+                except OSError:
+                    if not d.is_dir():  # not another process's copy, made meanwhile
+                        raise
+            finally:
+                shutil.rmtree(part, ignore_errors=True)
+        _UNZIPPED[key] = (read_model_description(str(path)), str(d))
     return _UNZIPPED[key]
 
 

@@ -1,10 +1,13 @@
-"""The test helpers' own promises (tests/python/eps.py): each FMU file is unzipped once per
-process and removed when the process ends, a Slave hands the FMU's messages to a given
+"""The test helpers' own promises (tests/python/eps.py): each FMU file is unzipped once for its
+content into a folder every process shares, a Slave hands the FMU's messages to a given
 handler in both FMI versions, and its direct calls (eps.Reals, Slave.step) agree with
 fmpy's."""
 
+import os
 import subprocess
 import sys
+import time
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -15,16 +18,40 @@ import eps
 HERE = Path(__file__).resolve().parent
 
 
-def test_an_fmu_is_unzipped_once_per_process_and_removed_at_exit():
-    code = ("import sys; sys.path.insert(0, %r)\n"
+def test_an_fmu_file_is_unzipped_once_for_its_content_and_shared(tmp_path):
+    """Two processes, one ended by os._exit (as pool and Dask workers end, without exit
+    handlers): both use the one copy of each FMU file, and leave nothing else behind. The
+    copy of a file with other content is another; one unused for a week is removed when the
+    next file is unzipped."""
+    env = {**os.environ, "EPS_UNZIP_DIR": str(tmp_path / "fmus")}
+    code = ("import os, sys; sys.path.insert(0, %r)\n"
             "from eps import Slave\n"
             "a = Slave('Observer', 2); b = Slave('Observer', 2); c = Slave('Observer', 3)\n"
             "print(a.unzipdir); print(b.unzipdir); print(c.unzipdir)\n"
-            "for s in (a, b, c): s.close()\n") % str(HERE)
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    a, b, c = p.stdout.split()
+            "for s in (a, b, c): s.close()\n"
+            "sys.stdout.flush(); os._exit(0) if sys.argv[1] == 'exit' else None\n") % str(HERE)
+    runs = [subprocess.run([sys.executable, "-c", code, how], capture_output=True, text=True, check=True, env=env)
+            .stdout.split() for how in ("exit", "return")]
+    assert runs[0] == runs[1]
+    a, b, c = runs[0]
     assert a == b != c
-    assert not Path(a).exists() and not Path(c).exists()
+    assert sorted(p.name for p in (tmp_path / "fmus").iterdir()) == sorted({Path(a).name, Path(c).name})
+    assert Path(a, "modelDescription.xml").read_bytes() == zipfile.ZipFile(eps.fmu_path("Observer", 2)).read(
+        "modelDescription.xml")
+
+    old = Path(a)
+    week = time.time() - eps.UNUSED_FOR - 60
+    os.utime(old, (week, week))
+    other = tmp_path / "Observer.fmu"
+    with zipfile.ZipFile(eps.fmu_path("Observer", 2)) as z, zipfile.ZipFile(other, "w") as w:
+        for item in z.infolist():
+            w.writestr(item, z.read(item))
+        w.writestr("documentation/extra.txt", "another content")
+    d = subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, %r)\nimport eps, pathlib\n"
+                        "print(eps.unzipped(pathlib.Path(%r))[1])" % (str(HERE), str(other))],
+                       capture_output=True, text=True, check=True, env=env).stdout.strip()
+    assert d not in (a, c) and Path(d, "documentation", "extra.txt").exists()
+    assert not old.exists() and Path(c).exists()
 
 
 @pytest.mark.parametrize("version", [2, 3])

@@ -175,7 +175,7 @@ def test_quantisation_and_delay_explain_the_differences(ideal_sensors):
 @pytest.fixture(scope="module")
 def udp_run(tmp_path_factory):
     ports = free_ports()
-    r, wall = parking.run("nominal", 2, adapter="udp", ports=ports)
+    r, wall = parking.run("nominal", 2, adapter="udp", ports=ports, out=tmp_path_factory.mktemp("udp"))
     return r, wall
 
 

@@ -59,10 +59,14 @@ def omsimulator(ssp: Path, stop: float, tmp_path: Path) -> dict:
 
 def ecos(ssp: Path, stop: float, tmp_path: Path, parameter_set="nominal", record=(), every=1) -> dict:
     out = tmp_path / f"ecos_{parameter_set}.json"
+    tmp = tmp_path / f"tmp_{parameter_set}"
+    tmp.mkdir(exist_ok=True)
     p = subprocess.run([sys.executable, str(SCENARIOS / "ecos_run.py"), str(ssp), str(out), str(stop),
                         "--parameter-set", parameter_set, "--every", str(every), "--record", *record],
-                       capture_output=True, text=True, timeout=900)
+                       capture_output=True, text=True, timeout=900, env={**os.environ, "TMPDIR": str(tmp)})
     assert p.returncode == 0, (p.stdout + p.stderr)[-3000:]
+    # what ecos unpacks into the temporary folder is removed with the run
+    assert not list(tmp.iterdir()), list(tmp.iterdir())
     print(p.stdout.strip())
     d = json.loads(out.read_text())
     return {k: np.array(v) if isinstance(v, list) else v for k, v in d.items()}

@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -28,7 +30,18 @@ def run(ssp: Path, stop: float, parameter_set: str | None = "nominal", record=()
         raise ValueError(f"stop {stop!r}: expected a time > 0 s")
     if every < 1:
         raise ValueError(f"every {every}: at least 1")
-    sim = EcosSimulation(ssp_path=str(ssp), step_size=base_step)
+    # ecos unpacks the package into the temporary folder and leaves it there (4 MB a run):
+    # a folder of its own here, removed with what ecos put in it
+    scratch = tempfile.TemporaryDirectory(prefix="ecos_run_")
+    tmpdir = os.environ.get("TMPDIR")
+    os.environ["TMPDIR"] = scratch.name
+    try:
+        sim = EcosSimulation(ssp_path=str(ssp), step_size=base_step)
+    finally:
+        if tmpdir is None:
+            del os.environ["TMPDIR"]
+        else:
+            os.environ["TMPDIR"] = tmpdir
     try:
         if not sim.init(parameter_set=parameter_set):
             raise RuntimeError(f"ecos could not initialise {ssp} with parameter set {parameter_set!r}")
@@ -49,6 +62,7 @@ def run(ssp: Path, stop: float, parameter_set: str | None = "nominal", record=()
         sim.terminate()
     finally:
         sim.free()
+        scratch.cleanup()
     return out
 
 

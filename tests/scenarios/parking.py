@@ -129,7 +129,7 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         emulator_args: list[str] | None = None, ports: tuple[int, int] = (20000, 20001),
         params: dict[str, dict] | None = None, limits: dict[str, float] | None = None,
         limits_from: float = 0.0, log=None, assist: dict | None = None,
-        fmus: dict[str, Path] | None = None):
+        fmus: dict[str, Path] | None = None, out: Path | None = None):
     """One run of Case 1. `adapter`: "none" (the measured signals straight from the plant),
     "simulated" (the HardwareAdapter's in-process rig between the controllers and the plant)
     or "udp" (the HardwareAdapter over UDP to rig-emulator, which holds plant and driver).
@@ -146,7 +146,9 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     sets the adapter's assist current reference (or the plant's assist current). `fmus`:
     FMU files of one's own in components' places ({component: path}, the simulated adapter
     only; docs/swap_a_block.md); an own assistController adds the AssistController's place
-    to the rig, with `assist` or no parameters of its own."""
+    to the rig, with `assist` or no parameters of its own. `out`: over UDP, the folder that
+    keeps the emulator's trace and its record of the frames (r["emulatorFrames"]); without
+    it they are read and removed."""
     if scheme == "jacobi":
         if params or limits or assist is not None:
             raise ValueError("params and limits are provided for the Gauss-Seidel schedule")
@@ -158,7 +160,7 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     if adapter == "udp":
         if params or limits or assist is not None:
             raise ValueError("params and limits are provided for the in-process adapters")
-        return run_udp(variant, version, stop, driver or {}, adapter_params or {}, emulator_args or [], ports)
+        return run_udp(variant, version, stop, driver or {}, adapter_params or {}, emulator_args or [], ports, out)
     unknown = set(params) - (set(INSTANCES) - ({"hardwareAdapter"} if adapter == "none" else set()))
     if assist is not None and "assistController" in params:
         raise ValueError("give the AssistController's parameters as `assist`")
@@ -390,7 +392,12 @@ def run_udp(variant: str, version: int, stop: float, driver: dict, adapter_param
 
     if variant != "nominal":
         raise ValueError("over UDP the emulator holds the nominal plant")
-    tmp = Path(tempfile.mkdtemp(prefix="parking_udp_")) if out is None else out
+    if out is None:
+        with tempfile.TemporaryDirectory(prefix="parking_udp_") as tmp:
+            r, wall = run_udp(variant, version, stop, driver, adapter_params, emulator_args, ports, Path(tmp))
+        r["emulatorFrames"] = None
+        return r, wall
+    tmp = out
     trace_file, record_file = tmp / "emulator_trace.csv", tmp / "emulator_frames.csv"
     emu_args = ["--trace", str(trace_file), "--record", str(record_file), *emulator_args]
     for name, value in driver.items():
