@@ -35,7 +35,8 @@ def main(argv=None):
                 out = Path(tmp) / f"w{w}-{k}"
                 with contextlib.redirect_stdout(io.StringIO()):
                     rows, rate = montecarlo.main(["--case", str(args.case), "--runs", str(args.runs),
-                                                  "--workers", str(w), "--out", str(out), "--no-progress"])
+                                                  "--workers", str(w), "--out", str(out), "--no-progress",
+                                                  "--no-plots"])
                 rates[w].append(rate)
                 tables.setdefault(w, [{c: v for c, v in r.items() if c != "wallTime"} for r in rows])
                 print(f"round {k + 1}: {w} worker{'s' if w > 1 else ''}: {rate:.3f} runs/s", flush=True)
