@@ -9,8 +9,9 @@ use sha2::{Digest, Sha256};
 
 use super::Version;
 use super::logger::CATEGORIES;
-use crate::models::units::BASE_UNIT_NAMES;
-use crate::models::{Causality, EnumType, MODEL_TYPES, ModelType, Unit, VarType};
+use crate::models::{MODEL_TYPES, ModelType};
+use crate::variables::units::BASE_UNIT_NAMES;
+use crate::variables::{Causality, EnumType, Unit, Var, VarType};
 
 pub const GENERATION_TOOL: &str = concat!("eps_testbed ", env!("CARGO_PKG_VERSION"));
 
@@ -190,7 +191,7 @@ fn default_experiment(m: &ModelType) -> DefaultExperiment {
 }
 
 /// A variable's start attribute as the descriptions write it, if it has one.
-pub fn start_attr(v: &crate::models::Var) -> Option<String> {
+pub fn start_attr(v: &Var) -> Option<String> {
     if !v.has_start() {
         return None;
     }
@@ -411,7 +412,7 @@ struct Fmi2Unknown {
     kinds: Option<String>,
 }
 
-fn type_attrs(v: &crate::models::Var) -> TypeAttrs {
+fn type_attrs(v: &Var) -> TypeAttrs {
     let numeric = matches!(v.ty, VarType::Real | VarType::Integer);
     TypeAttrs {
         declared_type: match v.ty {

@@ -13,7 +13,7 @@ use super::instance::{Access, Instance};
 use super::logger::{Callback, Logger, opt_str};
 use super::phase::{Phase, READABLE, Version};
 use super::{Status, guard, model_for_token, with_instance};
-use crate::models::Causality;
+use crate::variables::Causality;
 
 type I = fmi3Instance;
 

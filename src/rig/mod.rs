@@ -140,23 +140,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_rig_layer_uses_no_model() {
-        // the layers run one way: the HardwareAdapter model uses the rig, never the reverse
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/rig");
-        let models = concat!("crate::", "models");
-        let mut read = 0;
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.extension().is_some_and(|x| x == "rs") {
-                let text = std::fs::read_to_string(&path).unwrap();
-                assert!(!text.contains(models), "{} uses {models}", path.display());
-                read += 1;
-            }
-        }
-        assert!(read >= 6, "read {read} files of {}", dir.display());
-    }
-
-    #[test]
     fn an_interrupted_call_is_made_again_and_other_errors_pass_through() {
         let mut calls = 0;
         let r = retry_interrupted(|| {

@@ -3,7 +3,8 @@
 
 use std::ffi::CString;
 
-use crate::models::{Causality, ModelType, Var, VarType, Variability};
+use crate::models::ModelType;
+use crate::variables::{Causality, Var, VarType, Variability};
 
 use super::super::phase::{CONFIGURABLE, Phase, READABLE, SETTABLE, mask};
 use super::super::status::Status;
