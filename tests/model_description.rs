@@ -23,6 +23,28 @@ fn checked_in_model_descriptions_are_current() {
 }
 
 #[test]
+fn the_checked_in_descriptions_are_those_of_the_models_and_no_other() {
+    // the Python tests take their list of models from this folder (tests/python/eps.py)
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut want: Vec<String> = MODEL_TYPES
+        .iter()
+        .map(|m| format!("{}.xml", m.name))
+        .collect();
+    want.sort();
+    for dir in ["fmi2", "fmi3"] {
+        let mut got: Vec<String> = std::fs::read_dir(root.join("modelDescription").join(dir))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        got.sort();
+        assert_eq!(
+            got, want,
+            "modelDescription/{dir} holds other files than the models' descriptions"
+        );
+    }
+}
+
+#[test]
 fn tokens_differ_per_model_and_version_and_follow_the_description() {
     let mut seen = std::collections::HashSet::new();
     for m in MODEL_TYPES {

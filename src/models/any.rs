@@ -1,26 +1,17 @@
 //! Every model behind one type, dispatched by `match` instead of through a vtable: the FMI
 //! layer's doStep and getters can then inline a small model's step (EpsPlant's is a
 //! 4 × 7 multiply-add) instead of paying a call, spills and a returned `Result` per step.
-
-use super::assist_controller::AssistController;
-use super::driver::Driver;
-use super::eps_plant::EpsPlant;
-use super::front_assembly::FrontAssembly;
-use super::hardware_adapter::HardwareAdapter;
-use super::load_controller::LoadController;
-use super::observer::Observer;
-use super::vehicle::Vehicle;
-use super::{Log, Model, StepError};
-
+//!
+//! The `models!` list of `mod.rs` invokes this, in the models' module.
 macro_rules! any_model {
-    ($($variant:ident),* $(,)?) => {
+    ($($module:ident :: $variant:ident),* $(,)?) => {
         /// One of the models (boxed: the variants differ widely in size).
         pub enum AnyModel {
-            $($variant(Box<$variant>)),*
+            $($variant(Box<$module::$variant>)),*
         }
 
-        $(impl From<$variant> for AnyModel {
-            fn from(m: $variant) -> AnyModel {
+        $(impl From<$module::$variant> for AnyModel {
+            fn from(m: $module::$variant) -> AnyModel {
                 AnyModel::$variant(Box::new(m))
             }
         })*
@@ -91,14 +82,3 @@ macro_rules! any_model {
         }
     };
 }
-
-any_model!(
-    EpsPlant,
-    FrontAssembly,
-    Observer,
-    LoadController,
-    Driver,
-    HardwareAdapter,
-    Vehicle,
-    AssistController,
-);

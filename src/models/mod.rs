@@ -3,42 +3,47 @@
 //!
 //! A model module declares its variables once with [`declare_variables!`] (the vocabulary
 //! of [`crate::variables`], re-exported here), implements [`Model`] and exposes a
-//! [`ModelType`]; adding it to [`MODEL_TYPES`] and to the list of [`AnyModel`] (`any.rs`)
-//! is all the FMI layer and the packaging command need.
+//! [`ModelType`] as `MODEL_TYPE`; one line in the `models!` list below is all the FMI
+//! layer, the packaging and the tests need.
 #![forbid(unsafe_code)]
 
 use std::path::Path;
 
-pub use any::AnyModel;
-
+#[macro_use]
 mod any;
-pub mod assist_controller;
-pub mod driver;
-pub mod eps_plant;
-pub mod front_assembly;
 pub mod front_geometry;
-pub mod hardware_adapter;
-pub mod load_controller;
-pub mod observer;
 mod sampling;
 pub mod tire;
-pub mod vehicle;
 
 pub use crate::variables::units;
 pub use crate::variables::{Causality, EnumItem, EnumType, Unit, Var, VarType, Variability};
 pub use sampling::{Grid, internal_steps, smoothstep};
 
-/// Every model that is exported as an FMU.
-pub static MODEL_TYPES: &[&ModelType] = &[
-    &eps_plant::MODEL_TYPE,
-    &front_assembly::MODEL_TYPE,
-    &observer::MODEL_TYPE,
-    &load_controller::MODEL_TYPE,
-    &driver::MODEL_TYPE,
-    &hardware_adapter::MODEL_TYPE,
-    &vehicle::MODEL_TYPE,
-    &assist_controller::MODEL_TYPE,
-];
+/// Declares the models exported as FMUs, once: each one's module (a file or folder here)
+/// and its type. It makes the modules, [`MODEL_TYPES`] and [`AnyModel`]; the packaging
+/// writes `fmus/` and `modelDescription/` from MODEL_TYPES, and the Python tests read the
+/// list of models there.
+macro_rules! models {
+    ($($module:ident :: $model:ident),* $(,)?) => {
+        $(pub mod $module;)*
+
+        /// Every model that is exported as an FMU.
+        pub static MODEL_TYPES: &[&ModelType] = &[$(&$module::MODEL_TYPE),*];
+
+        any_model!($($module::$model),*);
+    };
+}
+
+models! {
+    eps_plant::EpsPlant,
+    front_assembly::FrontAssembly,
+    observer::Observer,
+    load_controller::LoadController,
+    driver::Driver,
+    hardware_adapter::HardwareAdapter,
+    vehicle::Vehicle,
+    assist_controller::AssistController,
+}
 
 /// Looks a model up by its FMI model identifier.
 pub fn model_type(name: &str) -> Option<&'static ModelType> {

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from eps import ROOT, Slave, step_value
+from eps import MODELS, Slave, step_value
 
 OUTPUTS = ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
            "torsionBarTorque", "rackForce", "loadMotorAngle"]
@@ -152,7 +152,6 @@ def test_front_assembly_state_keeps_the_hysteresis(version):
 
 
 # every packaged FMU, so that a new model is covered without touching this test
-MODELS = sorted(p.stem for p in (ROOT / "fmus" / "fmi2").glob("*.fmu"))
 # the adapter also with its sensor noise and transport delay on (its defaults already
 # quantise and run 1 kHz current loops)
 SETTINGS = [(m, {}) for m in MODELS] + [("HardwareAdapter", {"angleNoise": 4.4e-4, "torqueNoise": 0.01,

@@ -7,12 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from eps import ROOT, block_page, signal_table
+from eps import MODELS, ROOT, block_page, signal_table
 
 README = (ROOT / "README.md").read_text()
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
-MODELS = ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle",
-          "AssistController"]
 LINK = re.compile(r"!?\[(?:[^\]\[]|\[[^\]]*\])*\]\(([^)\s]+)\)")
 
 

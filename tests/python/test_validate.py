@@ -8,10 +8,8 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from eps import fmu_path
+from eps import MODELS, fmu_path
 
-MODELS = ["EpsPlant", "FrontAssembly", "Observer", "LoadController", "Driver", "HardwareAdapter", "Vehicle",
-          "AssistController"]
 
 
 @pytest.mark.parametrize("version", [2, 3])
