@@ -18,12 +18,17 @@ from scipy.linalg import expm
 
 ROOT = Path(__file__).resolve().parents[2]
 FMUS = ROOT / "fmus"
-# The models exported as FMUs: the packaging writes a description of each entry of the
-# library's `models!` list (src/models/mod.rs), and tests/model_description.rs checks that
-# the folder holds those and no other.
-MODELS = sorted(p.stem for p in (ROOT / "modelDescription" / "fmi2").glob("*.xml"))
-if not MODELS:
-    raise FileNotFoundError(f"{ROOT / 'modelDescription' / 'fmi2'} holds no model description")
+
+
+def models() -> list[str]:
+    """The models exported as FMUs: the packaging writes a description of each entry of
+    the library's `models!` list (src/models/mod.rs), and tests/model_description.rs checks
+    that the folder holds those and no other. (A Monte Carlo worker's copy of the scenarios
+    has no such folder, and needs no list.)"""
+    found = sorted(p.stem for p in (ROOT / "modelDescription" / "fmi2").glob("*.xml"))
+    if not found:
+        raise FileNotFoundError(f"{ROOT / 'modelDescription' / 'fmi2'} holds no model description")
+    return found
 
 
 def fmu_path(name: str, version: int) -> Path:

@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from eps import MODELS, Slave, step_value
+from eps import Slave, models, step_value
+
+MODELS = models()
 
 OUTPUTS = ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
            "torsionBarTorque", "rackForce", "loadMotorAngle"]

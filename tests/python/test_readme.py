@@ -7,7 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from eps import MODELS, ROOT, block_page, signal_table
+from eps import ROOT, block_page, models, signal_table
+
+MODELS = models()
 
 README = (ROOT / "README.md").read_text()
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]

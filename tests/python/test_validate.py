@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from eps import MODELS, fmu_path
+from eps import fmu_path, models
+
+MODELS = models()
 
 
 
