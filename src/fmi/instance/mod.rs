@@ -13,9 +13,10 @@ use super::phase::{Phase, Version};
 use super::status::Status;
 
 mod access;
+mod rules;
 mod state;
 
-pub use access::Access;
+pub use rules::Access;
 
 const MAGIC: u64 = 0x4550_535f_494e_5354; // "EPS_INST"
 
@@ -44,7 +45,7 @@ pub struct Instance {
     /// Why the instance is in the Error state (the first error's message).
     pub error_reason: String,
     /// The variables' access rules as bit masks, for the hot path.
-    fast: Vec<access::Fast>,
+    fast: Vec<rules::Fast>,
 }
 
 /// Collects the worst severity a model reports, forwarding messages to the importer.
@@ -97,7 +98,7 @@ impl Instance {
             fmu_states: Vec::new(),
             scratch: Vec::with_capacity(n + 16),
             error_reason: String::new(),
-            fast: access::fast_table(model_type),
+            fast: rules::fast_table(model_type),
         }
     }
 
