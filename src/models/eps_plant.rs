@@ -24,6 +24,7 @@ use std::f64::consts::PI;
 use nalgebra::{SMatrix, SVector};
 
 use super::units::*;
+use super::load_drive::{BELT_RATIO, SCREW_LEAD};
 use super::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
 
 pub static RACK_LOAD: EnumType = EnumType {
@@ -58,14 +59,6 @@ pub static INTEGRATION_METHOD: EnumType = EnumType {
     ],
 };
 
-/// Load-side transmission, shared with the HardwareAdapter (rack position from the
-/// load-motor encoder).
-pub const BELT_RATIO: Var =
-    Var::parameter("beltRatio", 3.0, "Belt reduction ratio Nl (θl = Nl θs)").range(0.1, 100.0);
-pub const SCREW_LEAD: Var = Var::parameter("screwLead", 0.005, "Ball-screw lead p")
-    .unit(&M_PER_REV)
-    .display("mm/rev")
-    .range(1e-4, 0.1);
 
 pub const RACK_LOAD_MOTOR: i64 = 1;
 pub const RACK_LOAD_EXTERNAL: i64 = 2;

@@ -12,6 +12,7 @@ use std::path::Path;
 #[macro_use]
 mod any;
 pub mod front_geometry;
+pub mod load_drive;
 mod sampling;
 pub mod tire;
 

@@ -28,7 +28,7 @@ pub mod sim;
 use std::cell::{Cell, RefCell};
 use std::f64::consts::PI;
 
-use super::eps_plant::{BELT_RATIO, SCREW_LEAD};
+use super::load_drive::{BELT_RATIO, SCREW_LEAD};
 use super::units::*;
 use super::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
 use crate::rig::codec::{Analog, Command, Encoders, RIG_DBC, RigCodec};
