@@ -37,14 +37,10 @@ struct Loaded {
     resources: String,
 }
 
-fn load(fmus: &Path, model: &str, tag: usize) -> Loaded {
+fn load(fmus: &Path, model: &str) -> Loaded {
     let fmu = fmus.join(format!("fmi2/{model}.fmu"));
-    let file = std::fs::File::open(&fmu).unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
-    let dir = std::env::temp_dir().join(format!(
-        "eps_models_bench_{}_{tag}_{model}",
-        std::process::id()
-    ));
-    let u = common::extract(file, &dir, model, 2);
+    // two builds of the same content share one copy (and so one loaded library)
+    let u = common::unpack_file(&fmu, model, 2);
     // SAFETY: loading an FMU binary of this project.
     let b = unsafe { Fmi2Binding::new(&u.so) }.expect("load FMI 2 binary");
     Loaded {
@@ -147,8 +143,7 @@ fn main() {
         .collect();
     let loaded: Vec<Vec<Loaded>> = dirs
         .iter()
-        .enumerate()
-        .map(|(i, d)| models.iter().map(|m| load(d, m, i)).collect())
+        .map(|d| models.iter().map(|m| load(d, m)).collect())
         .collect();
     let mut best = vec![vec![f64::INFINITY; models.len()]; dirs.len()];
     for _ in 0..ROUNDS {

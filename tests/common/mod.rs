@@ -76,10 +76,15 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
         );
     }
     drop(file);
-    // One copy per FMU content under target/, which the next run of the same build reuses
-    // (a copy per process in the temporary folder was never removed). It is unzipped aside
-    // and renamed: no process loads a binary that is still being written.
-    let bytes = std::fs::read(&fmu).unwrap();
+    unpack_file(&fmu, model, version)
+}
+
+/// Unpacks an FMU file once for its content, under target/unpacked, which the next run of
+/// the same build reuses (a copy per process in the temporary folder was never removed).
+/// It is unzipped aside and renamed: no process loads a binary that is still being written.
+pub fn unpack_file(fmu: &Path, model: &str, version: u32) -> Unpacked {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let bytes = std::fs::read(fmu).unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
     let digest: String = sha2::Sha256::digest(&bytes)[..16]
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -92,7 +97,7 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
             std::process::id()
         ));
         let _ = std::fs::remove_dir_all(&part);
-        extract(std::fs::File::open(&fmu).unwrap(), &part, model, version);
+        extract(std::fs::File::open(fmu).unwrap(), &part, model, version);
         if std::fs::rename(&part, &dir).is_err() {
             // another test process made the same copy meanwhile
             assert!(
@@ -109,7 +114,7 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
 }
 
 /// Unzips an FMU into `dir` and reads its token (FMI 2 guid or FMI 3 instantiation token).
-pub fn extract(file: std::fs::File, dir: &Path, model: &str, version: u32) -> Unpacked {
+fn extract(file: std::fs::File, dir: &Path, model: &str, version: u32) -> Unpacked {
     let mut zip = zip::ZipArchive::new(file).expect("FMU is a zip archive");
     std::fs::create_dir_all(dir).unwrap();
     zip.extract(dir).unwrap();
