@@ -59,7 +59,6 @@ pub static INTEGRATION_METHOD: EnumType = EnumType {
     ],
 };
 
-
 pub const RACK_LOAD_MOTOR: i64 = 1;
 pub const RACK_LOAD_EXTERNAL: i64 = 2;
 pub const METHOD_ZOH: i64 = 1;

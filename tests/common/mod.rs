@@ -3,7 +3,6 @@
 #![allow(dead_code)]
 
 use std::ffi::{CStr, CString, c_char, c_void};
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
@@ -51,12 +50,11 @@ pub fn unpack(model: &str, version: u32) -> Unpacked {
 fn unpack_now(model: &str, version: u32) -> Unpacked {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let fmu = root.join(format!("fmus/fmi{version}/{model}.fmu"));
-    let file = std::fs::File::open(&fmu).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e}; run `cargo run --release --bin package` first",
-            fmu.display()
-        )
-    });
+    assert!(
+        fmu.exists(),
+        "{} is missing: run `cargo run --release --bin package` first",
+        fmu.display()
+    );
     // The FMU must hold the library as the packaging built it last, not an older one: the
     // portable build when there is one (a host build that the tests or benchmarks make on
     // the way is not what the packaging packs).
@@ -75,7 +73,6 @@ fn unpack_now(model: &str, version: u32) -> Unpacked {
             lib.display()
         );
     }
-    drop(file);
     unpack_file(&fmu, model, version)
 }
 
@@ -97,7 +94,9 @@ pub fn unpack_file(fmu: &Path, model: &str, version: u32) -> Unpacked {
             std::process::id()
         ));
         let _ = std::fs::remove_dir_all(&part);
-        extract(std::fs::File::open(fmu).unwrap(), &part, model, version);
+        let mut zip =
+            zip::ZipArchive::new(std::io::Cursor::new(&bytes)).expect("FMU is a zip archive");
+        zip.extract(&part).unwrap();
         if std::fs::rename(&part, &dir).is_err() {
             // another test process made the same copy meanwhile
             assert!(
@@ -113,19 +112,7 @@ pub fn unpack_file(fmu: &Path, model: &str, version: u32) -> Unpacked {
     unpacked(&dir, &xml, model, version)
 }
 
-/// Unzips an FMU into `dir` and reads its token (FMI 2 guid or FMI 3 instantiation token).
-fn extract(file: std::fs::File, dir: &Path, model: &str, version: u32) -> Unpacked {
-    let mut zip = zip::ZipArchive::new(file).expect("FMU is a zip archive");
-    std::fs::create_dir_all(dir).unwrap();
-    zip.extract(dir).unwrap();
-    let mut xml = String::new();
-    zip.by_name("modelDescription.xml")
-        .unwrap()
-        .read_to_string(&mut xml)
-        .unwrap();
-    unpacked(dir, &xml, model, version)
-}
-
+/// The token (FMI 2 guid or FMI 3 instantiation token) and binary of an FMU unzipped in `dir`.
 fn unpacked(dir: &Path, xml: &str, model: &str, version: u32) -> Unpacked {
     let key = if version == 2 {
         "guid=\""

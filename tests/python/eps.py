@@ -92,7 +92,7 @@ def unzipped(path: Path):
                         raise
             finally:
                 shutil.rmtree(part, ignore_errors=True)
-        _UNZIPPED[key] = (read_model_description(str(path)), str(d))
+        _UNZIPPED[key] = (read_model_description(str(d)), str(d))
     return _UNZIPPED[key]
 
 

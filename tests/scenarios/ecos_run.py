@@ -12,12 +12,29 @@ ecos may end its own process on a failure in an FMU: the tests run this as a chi
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
 import tempfile
 import time
 from pathlib import Path
+
+
+@contextlib.contextmanager
+def own_tmpdir():
+    """ecos unpacks a package or an FMU into the temporary folder and leaves it there (4 MB
+    a run): TMPDIR points at a folder of its own for the block, removed after it."""
+    before = os.environ.get("TMPDIR")
+    with tempfile.TemporaryDirectory(prefix="ecos_run_") as scratch:
+        os.environ["TMPDIR"] = scratch
+        try:
+            yield scratch
+        finally:
+            if before is None:
+                del os.environ["TMPDIR"]
+            else:
+                os.environ["TMPDIR"] = before
 
 
 def run(ssp: Path, stop: float, parameter_set: str | None = "nominal", record=(), every: int = 1,
@@ -30,40 +47,29 @@ def run(ssp: Path, stop: float, parameter_set: str | None = "nominal", record=()
         raise ValueError(f"stop {stop!r}: expected a time > 0 s")
     if every < 1:
         raise ValueError(f"every {every}: at least 1")
-    # ecos unpacks the package into the temporary folder and leaves it there (4 MB a run):
-    # a folder of its own here, removed with what ecos put in it
-    scratch = tempfile.TemporaryDirectory(prefix="ecos_run_")
-    tmpdir = os.environ.get("TMPDIR")
-    os.environ["TMPDIR"] = scratch.name
-    try:
+    with own_tmpdir():
         sim = EcosSimulation(ssp_path=str(ssp), step_size=base_step)
-    finally:
-        if tmpdir is None:
-            del os.environ["TMPDIR"]
-        else:
-            os.environ["TMPDIR"] = tmpdir
-    try:
-        if not sim.init(parameter_set=parameter_set):
-            raise RuntimeError(f"ecos could not initialise {ssp} with parameter set {parameter_set!r}")
-        out = {"time": [sim.get_time()], **{r: [sim.get_real(r)] for r in record}}
-        steps = round(stop / base_step)
-        wall = time.perf_counter()
-        if not record:
-            sim.step(steps)
-        else:
-            for k in range(1, steps + 1):
-                sim.step(1)
-                if k % every == 0:
-                    out["time"].append(k * base_step)
-                    for r in record:
-                        out[r].append(sim.get_real(r))
-        out["wall"] = time.perf_counter() - wall
-        out["end"] = sim.get_time()
-        sim.terminate()
-    finally:
-        sim.free()
-        scratch.cleanup()
-    return out
+        try:
+            if not sim.init(parameter_set=parameter_set):
+                raise RuntimeError(f"ecos could not initialise {ssp} with parameter set {parameter_set!r}")
+            out = {"time": [sim.get_time()], **{r: [sim.get_real(r)] for r in record}}
+            steps = round(stop / base_step)
+            wall = time.perf_counter()
+            if not record:
+                sim.step(steps)
+            else:
+                for k in range(1, steps + 1):
+                    sim.step(1)
+                    if k % every == 0:
+                        out["time"].append(k * base_step)
+                        for r in record:
+                            out[r].append(sim.get_real(r))
+            out["wall"] = time.perf_counter() - wall
+            out["end"] = sim.get_time()
+            sim.terminate()
+        finally:
+            sim.free()
+        return out
 
 
 def main(argv=None):

@@ -19,7 +19,6 @@ import argparse
 import os
 import statistics
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -29,6 +28,7 @@ import numpy as np  # noqa: E402
 
 import montecarlo  # noqa: E402  (puts tests/python, with eps, on the path)
 import eps  # noqa: E402
+from ecos_run import own_tmpdir  # noqa: E402
 from system import System  # noqa: E402
 
 # what a Case 1 row's figures are computed from (parking.errors)
@@ -79,9 +79,7 @@ def main(argv=None):
     study = montecarlo.Study(runs=1, spread=0.0, noise="off", fmi=args.fmi)
     task = montecarlo.plan(study, montecarlo.nominal_values(study))[0]
     times: dict[str, list[float]] = {"fmpy row": [], "ecos run": [], "ecos init + steps": []}
-    # ecos unpacks each FMU into the temporary folder and leaves it there: a folder of its own
-    with tempfile.TemporaryDirectory(prefix="master_speed_") as scratch:
-        os.environ["TMPDIR"] = scratch
+    with own_tmpdir() as scratch:
         for _ in range(args.rounds):
             t = time.perf_counter()
             row = montecarlo.run_row(task)
