@@ -3,7 +3,7 @@
 //! LoadController, FrontAssembly, Driver), loaded from the packaged `.so` files like a
 //! native master (libcosim, Simulink, a real-time target) loads them, stepped at the
 //! description's rates (plant, adapter, controller 1 ms; observer 5 ms; driver and front
-//! assembly 10 ms) with the Gauss-Seidel schedule of `tests/scenarios/system.py` (so of
+//! assembly 10 ms) with the Gauss-Seidel schedule of `python/eps/system.py` (so of
 //! `parking.run`), built from the description and the models' declared feedthrough, and
 //! timed. `--adapter none` runs `parking.run`'s ideal sensors instead (five FMUs, the
 //! measured signals straight from the plant), in that master's hand-ordered loop.
@@ -285,7 +285,7 @@ struct Visit {
     into: Vec<usize>,
 }
 
-/// A description in the Gauss-Seidel master of `tests/scenarios/system.py`, built the
+/// A description in the Gauss-Seidel master of `python/eps/system.py`, built the
 /// same way: at each base step every output is read after the inputs it depends on (the
 /// models' declared feedthrough) are set from their sources, in that dependency order, one
 /// visit per run of consecutive outputs of a component; then each component that is due

@@ -12,7 +12,7 @@ source scripts/caches.sh
 stage "package the FMUs and the rigs" bash scripts/package.sh
 # Case 2, the longest, runs beside the three others (two cores); its output follows theirs
 mkdir -p out
-.venv/bin/python tests/scenarios/cornering.py --variant nominal --out out/cornering >out/cornering.log 2>&1 &
+.venv/bin/eps-cornering --variant nominal --out out/cornering >out/cornering.log 2>&1 &
 cornering=$!
 cornering_done() {
   local rc=0
@@ -20,8 +20,8 @@ cornering_done() {
   cat out/cornering.log
   return "$rc"
 }
-stage "EpsPlant step response" .venv/bin/python tests/scenarios/eps_step_response.py --out out/eps_step_response
-stage "FrontAssembly sweep" .venv/bin/python tests/scenarios/front_assembly_sweep.py --out out/front_assembly
-stage "Case 1: parking" .venv/bin/python tests/scenarios/parking.py --variant nominal --out out/parking
+stage "EpsPlant step response" .venv/bin/eps-step-response --out out/eps_step_response
+stage "FrontAssembly sweep" .venv/bin/eps-front-assembly-sweep --out out/front_assembly
+stage "Case 1: parking" .venv/bin/eps-parking --variant nominal --out out/parking
 stage "Case 2: cornering (the rest of it, started with the step response)" cornering_done
 stages_done

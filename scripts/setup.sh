@@ -4,7 +4,9 @@
 # - libtbb12 (ecospy's engine) and, where ../shared/peers/OMSimulator is, libicu72 (its ICU),
 # - a Python venv (.venv) with the pinned packages of requirements.txt, and the build tools
 #   of requirements-build.txt (cargo-zigbuild and zig: FMU binaries for glibc 2.17; sccache)
-#   in a venv under ~/.cache/eps_testbed that .venv/build-tools points at.
+#   in a venv under ~/.cache/eps_testbed that .venv/build-tools points at,
+# - the scenario layer (pyproject.toml: the `eps` package of python/ and its commands,
+#   eps-parking and the others) into .venv, editable.
 # Safe to run repeatedly: it only installs what is missing or changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -72,3 +74,16 @@ if [ ! -x .venv/bin/python ] || [ "$(cat .venv/.requirements.sha 2>/dev/null)" !
   echo "$want" > .venv/.requirements.sha
 fi
 ln -sfn "$tools" .venv/build-tools
+
+# The `eps` package, editable: .venv's site-packages points at python/ of this checkout, and
+# .venv/bin gets a command per scenario. Built with the pinned setuptools of the venv (no
+# build environment to fetch); made again when pyproject.toml or the checkout's place changes.
+want=$(echo "$PWD" | cat - pyproject.toml | sha256sum | cut -d' ' -f1)
+if [ "$(cat .venv/.package.sha 2>/dev/null)" != "$want" ] || [ ! -x .venv/bin/eps-parking ]; then
+  echo "setup: installing the eps package (pyproject.toml) into .venv"
+  if ! { [ -x "$uv_home/bin/uv" ] && "$uv_home/bin/uv" pip install -q --python .venv/bin/python \
+    --no-deps --no-build-isolation -e .; }; then
+    .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
+  fi
+  echo "$want" > .venv/.package.sha
+fi

@@ -24,7 +24,7 @@ fn checked_in_model_descriptions_are_current() {
 
 #[test]
 fn the_checked_in_descriptions_are_those_of_the_models_and_no_other() {
-    // the Python tests take their list of models from this folder (tests/python/eps.py)
+    // the Python tests take their list of models from this folder (python/eps/__init__.py)
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut want: Vec<String> = MODEL_TYPES
         .iter()

@@ -14,7 +14,7 @@ use fmi_sys::fmi3::{Fmi3Binding, fmi3Instance, fmi3InstanceEnvironment, fmi3Stat
 pub const MODEL: &str = "EpsPlant";
 
 /// The HardwareAdapter's applied and measured signals, as the Case 1 master reads them
-/// (`tests/scenarios/parking.py` ADAPTER_OUT).
+/// (`python/eps/parking.py` ADAPTER_OUT).
 pub const ADAPTER_OUT: [&str; 9] = [
     "loadCurrent",
     "assistCurrent",

@@ -1,4 +1,4 @@
-"""The AssistController FMU in the loop (tests/scenarios/assisted_parking.py): its boost
+"""The AssistController FMU in the loop (python/eps/assisted_parking.py): its boost
 table's errors through the FMU, assisted parking on the torque sensor and on the
 driver-torque estimate, and the compensation filter's effect on the hands-free loop, in
 the FMUs and in an independent linear model."""
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-import assisted_parking as ap
+from eps import assisted_parking as ap
 import eps
 
 

@@ -1,5 +1,5 @@
 """Case 2 under the assistance laws with the neuromuscular driver and one set of its
-parameters (tests/scenarios/assisted_cornering.py): the track is taken within the path
+parameters (python/eps/assisted_cornering.py): the track is taken within the path
 bounds under every law, with FrontAssembly's own rack-friction smoothing (2 mm/s) and the
 nominal set's (20 mm/s), the driver's torque falls as the assist grows, and the shipped
 curve works on the virtual torque sensor too."""
@@ -7,8 +7,8 @@ curve works on the virtual torque sensor too."""
 import numpy as np
 import pytest
 
-import assisted_cornering as ac
-import cornering
+from eps import assisted_cornering as ac
+from eps import cornering
 
 # every law at FrontAssembly's default friction (2 mm/s), and at the nominal set's 20 mm/s
 # the unassisted run and the virtual torque sensor (docs/assisted_parking.md's table has all of them)

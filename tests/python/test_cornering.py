@@ -8,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-import cornering
+from eps import cornering
 
 
 @functools.cache
@@ -147,7 +147,7 @@ def test_linear_assist_refuses_a_bad_gain(tmp_path):
 
 
 def test_a_variant_refuses_a_second_component_of_a_name():
-    from system import Component
+    from eps.system import Component
 
     with pytest.raises(ValueError, match="a component 'driver' is there already"):
         cornering.SYSTEM.variant(components=[Component("driver", "Driver", 0.01)])

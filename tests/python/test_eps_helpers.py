@@ -1,4 +1,4 @@
-"""The test helpers' own promises (tests/python/eps.py): each FMU file is unzipped once for its
+"""The test helpers' own promises (python/eps/__init__.py): each FMU file is unzipped once for its
 content into a folder every process shares, a Slave hands the FMU's messages to a given
 handler in both FMI versions, and its direct calls (eps.Reals, Slave.step) agree with
 fmpy's."""
@@ -15,7 +15,6 @@ from fmpy.fmi1 import FMICallException
 
 import eps
 
-HERE = Path(__file__).resolve().parent
 
 
 def test_an_fmu_file_is_unzipped_once_for_its_content_and_shared(tmp_path):
@@ -24,12 +23,12 @@ def test_an_fmu_file_is_unzipped_once_for_its_content_and_shared(tmp_path):
     copy of a file with other content is another; one unused for a week is removed when the
     next file is unzipped."""
     env = {**os.environ, "EPS_UNZIP_DIR": str(tmp_path / "fmus")}
-    code = ("import os, sys; sys.path.insert(0, %r)\n"
+    code = ("import os, sys\n"
             "from eps import Slave\n"
             "a = Slave('Observer', 2); b = Slave('Observer', 2); c = Slave('Observer', 3)\n"
             "print(a.unzipdir); print(b.unzipdir); print(c.unzipdir)\n"
             "for s in (a, b, c): s.close()\n"
-            "sys.stdout.flush(); os._exit(0) if sys.argv[1] == 'exit' else None\n") % str(HERE)
+            "sys.stdout.flush(); os._exit(0) if sys.argv[1] == 'exit' else None\n")
     runs = [subprocess.run([sys.executable, "-c", code, how], capture_output=True, text=True, check=True, env=env)
             .stdout.split() for how in ("exit", "return")]
     assert runs[0] == runs[1]
@@ -47,8 +46,8 @@ def test_an_fmu_file_is_unzipped_once_for_its_content_and_shared(tmp_path):
         for item in z.infolist():
             w.writestr(item, z.read(item))
         w.writestr("documentation/extra.txt", "another content")
-    d = subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, %r)\nimport eps, pathlib\n"
-                        "print(eps.unzipped(pathlib.Path(%r))[1])" % (str(HERE), str(other))],
+    d = subprocess.run([sys.executable, "-c", "import eps, pathlib\n"
+                        "print(eps.unzipped(pathlib.Path(%r))[1])" % str(other)],
                        capture_output=True, text=True, check=True, env=env).stdout.strip()
     assert d not in (a, c) and Path(d, "documentation", "extra.txt").exists()
     assert not old.exists() and Path(c).exists()

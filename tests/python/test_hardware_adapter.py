@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-import parking
+from eps import parking
 from eps import ROOT, Slave
 
 DBC = ROOT / "resources" / "rig" / "eps_rig.dbc"
@@ -427,9 +427,7 @@ def test_bad_input_is_logged_once_per_kind(tmp_path):
         args += ["--inject", f"{kind}@{0.05 * (i + 1):.2f}", "--inject", f"{kind}@{0.05 * (i + 1) + 0.02:.2f}"]
     # fmpy's default logger prints every message: run the adapter in a child and read its output
     code = f"""
-import sys
-sys.path[:0] = {[str(ROOT / 'tests' / 'python'), str(ROOT / 'tests' / 'scenarios')]!r}
-import parking
+from eps import parking
 from eps import Slave
 emu = parking.start_emulator({args!r}, {ports!r})
 hw = Slave("HardwareAdapter", 2, logging_on=True)

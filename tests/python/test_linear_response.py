@@ -1,5 +1,5 @@
 """EpsPlant against an independent exact solution of the linear system (scipy expm of
-the matrices written from the paper, tests/python/eps.py), for fmpy's own simulation loop
+the matrices written from the paper, the eps package), for fmpy's own simulation loop
 and for scripted master loops with 1 ms, 10 ms and variable communication steps.
 
 Error measure: max |FMU - reference| over the run divided by max |reference| of that

@@ -1,4 +1,4 @@
-"""The Monte Carlo study on Dask (tests/scenarios/montecarlo.py): a small study end to end
+"""The Monte Carlo study on Dask (python/eps/montecarlo.py): a small study end to end
 on a LocalCluster, rows rerun alone, a deliberately unstable draw, resuming on a cluster
 started separately (`dask scheduler` + `dask worker`), and the checks on its settings."""
 
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import eps
-import montecarlo
-import parking
+from eps import montecarlo
+from eps import parking
 
 SCRIPT = Path(montecarlo.__file__)
 PY = sys.executable
@@ -129,8 +129,9 @@ def free_port() -> int:
 
 
 def test_resuming_on_a_separately_started_cluster(study, tmp_path):
-    """A `dask scheduler` and a `dask worker` started here, the worker in an empty folder
-    with no path to the repository: the study's code and FMUs reach it through the plugin.
+    """A `dask scheduler` and a `dask worker` started here, the worker in an empty folder:
+    the study's code and FMUs reach it through the plugin, which loads the shipped `eps`
+    package in place of the one installed in the venv.
     The study is cut to 3 rows and resumed there; the table is the LocalCluster's."""
     out, _ = study
     resumed = tmp_path / "resumed"
@@ -165,8 +166,16 @@ def test_resuming_on_a_separately_started_cluster(study, tmp_path):
         got = [numbers(r) for r in table(resumed / "runs.csv")]
         want = [numbers(r) for r in table(out / "runs.csv")]
         assert got == want
-        # the worker ran from its own copy of the bundle
+        # the worker ran from its own copy of the bundle: the FMUs and the `eps` package the
+        # plugin loaded in place of the one installed in the venv
         assert any(workdir.rglob("EpsPlant.fmu"))
+        with Client(address, timeout="30s") as c:
+            files = c.run(lambda: sorted(str(getattr(m, "__file__", "")) for name, m in sys.modules.items()
+                                         if name == "eps" or name.startswith("eps.")))
+        [loaded] = files.values()
+        names = {Path(f).relative_to(workdir).parts[-3:] for f in loaded if f.startswith(str(workdir))}
+        assert len(names) == len(loaded), loaded
+        assert {("python", "eps", "__init__.py"), ("python", "eps", "parking.py")} <= names, names
     finally:
         for proc in (worker, scheduler):
             if proc is not None:
@@ -238,7 +247,7 @@ def test_a_cornering_study(tmp_path):
     its boostScale, the shipped curve as it is). Both drawn runs take the track within the
     path bounds with an assisted driver's torque (unassisted it peaks at 8-10 N·m), and the
     nominal point is cornering.run with the same values."""
-    import cornering
+    from eps import cornering
 
     out = tmp_path / "c2"
     p = cli("--case", 2, "--runs", 2, "--workers", 2, "--out", out, "--no-progress", "--no-plots",
@@ -265,7 +274,7 @@ def test_an_on_centre_study(tmp_path):
     curve (--set assistController.boostScale=1 puts it in). Each run searches its own
     amplitude for 2 m/s²; a row rerun alone is the table's, and the nominal point is
     on_centre.measure with the same values."""
-    import on_centre
+    from eps import on_centre
 
     out = tmp_path / "oc"
     p = cli("--case", "on-centre", "--runs", 2, "--workers", 2, "--out", out, "--no-progress", "--no-plots",
@@ -343,7 +352,7 @@ def test_ctrl_c_stops_the_study_cleanly_and_resume_completes_it(study, tmp_path)
 
 
 def test_the_scenario_hooks_refuse_what_they_cannot_apply():
-    import cornering
+    from eps import cornering
 
     with pytest.raises(ValueError, match=r"params for \['vehicle'\]: not an instance"):
         parking.run("nominal", 2, stop=0.01, params={"vehicle": {"mass": 1.0}})

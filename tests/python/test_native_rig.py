@@ -7,7 +7,7 @@ import subprocess
 import numpy as np
 import pytest
 
-import parking
+from eps import parking
 from eps import ROOT
 
 

@@ -1,4 +1,4 @@
-"""The on-centre weave test (tests/scenarios/on_centre.py): its figure code on synthetic
+"""The on-centre weave test (python/eps/on_centre.py): its figure code on synthetic
 loops whose figures are known in closed form, and the test on the rig: the 2 m/s² search,
 what the assistance laws do to the figures, FMI 2 against FMI 3, metrics.json against the
 written time series, and the table of docs/on_centre.md against a fresh run."""
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import on_centre as oc
+from eps import on_centre as oc
 
 ROOT = Path(__file__).resolve().parents[2]
 DT = 0.01

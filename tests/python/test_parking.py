@@ -2,17 +2,14 @@
 tracking errors, the torque-angle hysteresis, the variants, and a second master."""
 
 import json
-import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-import parking
+from eps import parking
 
-HERE = Path(__file__).parent
 
 
 @pytest.fixture(scope="module")
@@ -86,13 +83,11 @@ def test_libcosim_agrees_with_the_same_schedule_in_fmpy(tmp_path):
     schedule puts 10 ms more into the driver's arm loop, and the stiff default arm is
     unstable with it) in libcosim, against the fmpy Jacobi master on the same description
     and set."""
-    import parking_osp
+    from eps import parking_osp
 
     stop = 24.0
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), str(HERE.parent / "scenarios")]))
-    proc = subprocess.run([sys.executable, str(HERE.parent / "scenarios" / "parking_osp.py"),
-                           str(tmp_path), str(stop)],
-                          capture_output=True, text=True, env=env, timeout=600)
+    proc = subprocess.run([sys.executable, "-m", "eps.parking_osp", str(tmp_path), str(stop)],
+                          capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     d = json.loads((tmp_path / "parking_osp.json").read_text())
     cosim = np.array(d["rows"])
@@ -123,7 +118,7 @@ def test_parking_runs_the_description_in_the_generic_master(variant):
     recorded rack force is the plant's at that instant with that instant's load current
     (EpsPlant's rackForce has direct feedthrough from the currents): the screw side of
     eq (22), Fr = ml·ür + bl·u̇r + G·il, holds at every row with the adapter's current."""
-    import system
+    from eps import system
 
     ours, _ = parking.run(variant, 2)
     s = parking.SYSTEM

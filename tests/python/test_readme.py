@@ -86,7 +86,7 @@ def test_signal_tables_match_the_model_descriptions(model):
     text = block_page(model).read_text()
     for row in signal_table(model):
         assert row in text, f"{block_page(model).relative_to(ROOT)} lacks or has a stale row: {row}\n" \
-                            f"(regenerate with: .venv/bin/python tests/python/eps.py {model})"
+                            f"(regenerate with: .venv/bin/eps-block-page {model})"
 
 
 def test_fmus_readme_lists_every_packaged_fmu():

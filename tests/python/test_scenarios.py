@@ -1,18 +1,12 @@
 """The scenario scripts run and reproduce their analytic checks."""
 
-import importlib.util
-from pathlib import Path
+import importlib
 
 import pytest
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
-
 
 def load(name):
-    spec = importlib.util.spec_from_file_location(name, SCENARIOS / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return importlib.import_module(f"eps.{name}")
 
 
 @pytest.mark.parametrize("version", [2, 3])

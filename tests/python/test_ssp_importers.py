@@ -21,13 +21,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import cornering
-import parking
+from eps import cornering
+from eps import parking
 from eps import ROOT
-from system import System
+from eps.system import System
 
-HERE = Path(__file__).parent
-SCENARIOS = HERE.parent / "scenarios"
 OMSIMULATOR = ROOT.parent / "shared" / "peers" / "OMSimulator"
 needs_omsimulator = pytest.mark.skipif(not OMSIMULATOR.exists(),
                                        reason=f"OMSimulator is not at {OMSIMULATOR} (a clone without ../shared)")
@@ -61,7 +59,7 @@ def ecos(ssp: Path, stop: float, tmp_path: Path, parameter_set="nominal", record
     out = tmp_path / f"ecos_{parameter_set}.json"
     tmp = tmp_path / f"tmp_{parameter_set}"
     tmp.mkdir(exist_ok=True)
-    p = subprocess.run([sys.executable, str(SCENARIOS / "ecos_run.py"), str(ssp), str(out), str(stop),
+    p = subprocess.run([sys.executable, "-m", "eps.ecos_run", str(ssp), str(out), str(stop),
                         "--parameter-set", parameter_set, "--every", str(every), "--record", *record],
                        capture_output=True, text=True, timeout=900, env={**os.environ, "TMPDIR": str(tmp)})
     assert p.returncode == 0, (p.stdout + p.stderr)[-3000:]

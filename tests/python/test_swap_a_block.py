@@ -15,11 +15,7 @@ import pytest
 
 from eps import ROOT, fmu_path
 
-SCENARIOS = ROOT / "tests" / "scenarios"
-sys.path.insert(0, str(SCENARIOS))
-
-import cornering  # noqa: E402
-import parking  # noqa: E402
+from eps import cornering, parking
 
 TABLE = "resources/assist/boost_curve.csv"
 
@@ -53,8 +49,9 @@ def my_assist(tmp_path_factory) -> Path:
     return dst
 
 
-def run_script(script: str, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(SCENARIOS / script), *args], capture_output=True, text=True,
+def run_command(command: str, *args: str) -> subprocess.CompletedProcess:
+    """A scenario's command, as the package installs it beside the venv's Python."""
+    return subprocess.run([str(Path(sys.executable).with_name(command)), *args], capture_output=True, text=True,
                           cwd=ROOT, timeout=600)
 
 
@@ -76,7 +73,7 @@ def test_the_doubled_table_is_the_shipped_one_times_two():
 
 
 def test_case_1_with_an_own_assist_fmu(my_assist, tmp_path):
-    p = run_script("parking.py", "--stop", "6", "--fmu", f"assistController={my_assist}", "--out", str(tmp_path))
+    p = run_command("eps-parking", "--stop", "6", "--fmu", f"assistController={my_assist}", "--out", str(tmp_path))
     assert p.returncode == 0, p.stderr
     assert f"assistController from {my_assist}" in p.stdout, p.stdout
     own = read_csv(tmp_path / "parking_nominal.csv")
@@ -88,7 +85,7 @@ def test_case_1_with_an_own_assist_fmu(my_assist, tmp_path):
 
 def test_case_2_with_an_own_assist_fmu(my_assist, tmp_path):
     # 8 s with the driver that holds the road under any law: the boost acts from 5.6 s on
-    p = run_script("cornering.py", "--stop", "8", "--driver", "neuromuscular", "--fmu", f"assistController={my_assist}",
+    p = run_command("eps-cornering", "--stop", "8", "--driver", "neuromuscular", "--fmu", f"assistController={my_assist}",
                    "--out", str(tmp_path))
     assert p.returncode == 0, p.stderr
     own = read_csv(tmp_path / "cornering_nominal_assist_own_neuromuscular.csv")
@@ -101,7 +98,7 @@ def test_case_2_with_an_own_assist_fmu(my_assist, tmp_path):
 
 def test_a_wrong_fmu_in_the_place_is_refused_with_what_it_lacks(tmp_path):
     wrong = fmu_path("LoadController", 2)
-    p = run_script("parking.py", "--stop", "1", "--fmu", f"assistController={wrong}", "--out", str(tmp_path))
+    p = run_command("eps-parking", "--stop", "1", "--fmu", f"assistController={wrong}", "--out", str(tmp_path))
     assert p.returncode != 0
     assert "needs the input 'torsionBarTorqueMeasured'; the FMU has none" in p.stderr, p.stderr[-2000:]
     assert "needs the output 'assistCurrentReference'; the FMU has none" in p.stderr, p.stderr[-2000:]
@@ -109,7 +106,7 @@ def test_a_wrong_fmu_in_the_place_is_refused_with_what_it_lacks(tmp_path):
         parking.run(stop=0.1, fmus={"assistController": fmu_path("AssistController", 3)})
     with pytest.raises(ValueError, match="no component 'assist'"):
         parking.run(stop=0.1, fmus={"assist": fmu_path("AssistController", 2)})
-    p = run_script("parking.py", "--fmu", "assistController", "--out", str(tmp_path))
+    p = run_command("eps-parking", "--fmu", "assistController", "--out", str(tmp_path))
     assert p.returncode == 2 and "expected COMPONENT=PATH" in p.stderr, p.stderr
     with pytest.raises(ValueError, match="the simulated adapter"):
         parking.run(stop=0.1, adapter="none", fmus={"observer": fmu_path("Observer", 2)})

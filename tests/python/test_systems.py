@@ -14,12 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import cornering
+from eps import cornering
 from eps import ROOT, Slave
-from system import System
+from eps.system import System
 
-HERE = Path(__file__).parent
-SCENARIOS = HERE.parent / "scenarios"
 SSP = ROOT / "fmus" / "Cornering.ssp"
 OSP = ROOT / "fmus" / "osp" / "cornering"
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -183,11 +181,10 @@ def test_fmpy_reads_and_runs_the_ssp_package():
 
 
 def run_osp(tmp_path, xml: Path, stop: float, sample: int):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), str(SCENARIOS)]))
     out = tmp_path / "osp.json"
-    proc = subprocess.run([sys.executable, str(SCENARIOS / "osp_run.py"), str(xml), str(out), str(stop),
+    proc = subprocess.run([sys.executable, "-m", "eps.osp_run", str(xml), str(out), str(stop),
                            str(sample), json.dumps(cornering.RECORD)],
-                          capture_output=True, text=True, env=env, timeout=900)
+                          capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     d = json.loads(out.read_text())
     rows = np.array(d["rows"])

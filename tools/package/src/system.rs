@@ -2,7 +2,7 @@
 //! checked against the models' variable declarations and written out for other masters:
 //! an SSP 1.0 package (`SystemStructure.ssd`, the FMI 2 FMUs, one `.ssv` per parameter
 //! set) and OSP libcosim system structures (one per parameter set, a step size per FMU).
-//! The fmpy masters of `tests/scenarios/system.py` read the same file.
+//! The fmpy masters of `python/eps/system.py` read the same file.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

@@ -1,5 +1,5 @@
 """The paper's Case 2, cornering along a road (§V-C, Figs. 10-11): the seven FMUs of
-systems/cornering.toml in an fmpy master (FMU2Slave/FMU3Slave, tests/scenarios/system.py):
+systems/cornering.toml in an fmpy master (FMU2Slave/FMU3Slave, python/eps/system.py):
 
     Driver --driverTorque--> EpsPlant --steeringWheelAngle, loadMotorAngle, torsionBarTorque--> HardwareAdapter
     Driver --longitudinalSpeedReference--> Vehicle --positionX/Y, yawAngle, longitudinalSpeed--> Driver
@@ -49,26 +49,23 @@ one parameter set (the Driver's defaults) for every law; the master steps it at 
 arm holds the wheel). `--friction-speed V` sets FrontAssembly's rackFrictionSpeed (the
 FMU's default is 2 mm/s). After the run it prints the path errors, the steering-wheel
 angle's weave (rms, band-passed to 0.3-1.5 Hz) and the driver's torque, after 3 s.
-tests/scenarios/assisted_cornering.py compares both drivers under the laws.
+python/eps/assisted_cornering.py compares both drivers under the laws.
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-from parking import ASSIST as CASE_1_ASSIST  # noqa: E402
-from parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,  # noqa: E402
+from eps import ROOT
+from eps.parking import ASSIST as CASE_1_ASSIST
+from eps.parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,
                      Diverged, check_limits, estimation_errors, observer_instants, rms, write_csv)
-from system import System, add_fmu_option, close, fmus_of, gauss_seidel, initialise, jacobi, open_slaves  # noqa: E402
+from eps.system import System, add_fmu_option, close, fmus_of, gauss_seidel, initialise, jacobi, open_slaves
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -348,7 +345,7 @@ def main(argv=None):
                     help="FrontAssembly's rackFrictionSpeed [m/s] (the nominal set's 0.02 if not given; "
                          "the FMU's default is 0.002)")
     add_fmu_option(ap)
-    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "cornering")
+    ap.add_argument("--out", type=Path, default=ROOT / "out" / "cornering")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
+from eps import ROOT
+
 SYSTEMS = ROOT / "systems"
 
 

@@ -7,7 +7,7 @@
 
 Writes CSVs and plots.
 
-    python tests/scenarios/front_assembly_sweep.py [--out DIR] [--fmi 2|3]
+    eps-front-assembly-sweep [--out DIR] [--fmi 2|3]
 """
 
 from __future__ import annotations
@@ -15,12 +15,11 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-from eps import Slave  # noqa: E402
+from eps import ROOT
+from eps import Slave
 
 KIN = ["steerAngleFrontLeft", "steerAngleFrontRight", "camberFrontLeft", "camberFrontRight",
        "kingpinAngleFrontLeft", "kingpinAngleFrontRight", "steeringGearRatioFrontLeft",
@@ -118,7 +117,7 @@ def loop_half_width(rows):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "front_assembly")
+    ap.add_argument("--out", type=Path, default=ROOT / "out" / "front_assembly")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)

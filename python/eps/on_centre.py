@@ -48,7 +48,7 @@ Written into --out: on_centre_<label>.csv (sampled at the Vehicle's 10 ms: time,
 steeringWheelAngle [rad], driverTorque [N·m], lateralAcceleration [m/s²], yawRate [rad/s],
 …) and metrics.json, and with --compare table.md, results.json and the plots.
 
-    python tests/scenarios/on_centre.py [--assist off|curve|linear] [--assist-gain G]
+    eps-on-centre [--assist off|curve|linear] [--assist-gain G]
         [--boost-scale S] [--torque-source sensor|estimate|virtual] [--load direct|motor]
         [--friction-speed V] [--fmi 2|3] [--out DIR] [--compare LAW ...] [--plots DIR]
 """
@@ -59,17 +59,15 @@ import argparse
 import itertools
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-import cornering  # noqa: E402
-from parking import SOURCE_NAMES, VIRTUAL_SENSOR_OBSERVER, Diverged, check_limits, write_csv  # noqa: E402
-from system import close, gauss_seidel, initialise, open_slaves  # noqa: E402
+from eps import ROOT
+from eps import cornering
+from eps.parking import SOURCE_NAMES, VIRTUAL_SENSOR_OBSERVER, Diverged, check_limits, write_csv
+from eps.system import close, gauss_seidel, initialise, open_slaves
 
 SPEED = 100.0 / 3.6        # ISO 13674-1: 100 km/h
 FREQUENCY = 0.2            # Hz
@@ -408,7 +406,7 @@ def main(argv=None):
                     help="measure these laws (off, curve, curve:S, linear:G) and write the table and plots")
     ap.add_argument("--plots", type=Path, default=None, help="with --compare: where the comparison plot goes "
                     "(default --out)")
-    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "on_centre")
+    ap.add_argument("--out", type=Path, default=ROOT / "out" / "on_centre")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.friction_speed is not None and not (math.isfinite(args.friction_speed) and args.friction_speed > 0):

@@ -3,7 +3,7 @@ the same study (same seed, so the same rows) on a LocalCluster of each size, alt
 round by round because this machine is shared and absolute speeds drift. Prints runs per
 second for each and the ratio, and checks that both sizes wrote the same table.
 
-    python tests/scenarios/montecarlo_scaling.py [--runs N] [--rounds R] [--case 1|2]
+    eps-montecarlo-scaling [--runs N] [--rounds R] [--case 1|2]
 """
 
 from __future__ import annotations
@@ -12,13 +12,11 @@ import argparse
 import contextlib
 import io
 import statistics
-import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import montecarlo  # noqa: E402
+from eps import montecarlo
 
 
 def main(argv=None):

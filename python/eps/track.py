@@ -3,14 +3,15 @@ curvature piecewise linear in arc length (clothoid - arc - clothoid, +curvature 
 sampled every metre, and the speed profile v = min(25 m/s, sqrt(3 m/s^2 / |curvature|))
 limited by a forward pass at +1.5 m/s^2 and a backward pass at -2.5 m/s^2.
 
-    python tests/scenarios/track.py [--out FILE]
+    eps-track [--out FILE]
 """
 
 import argparse
 import math
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from eps import ROOT
+
 OUT = ROOT / "resources" / "tracks" / "synthetic_track.csv"
 
 # (length [m], curvature at the segment's end [1/m]); curvature is linear along each
@@ -59,7 +60,7 @@ def main():
     v = speed_profile(k)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with open(args.out, "w") as f:
-        f.write("# synthetic track of DOMAIN.md 7.3, written by tests/scenarios/track.py\n")
+        f.write("# synthetic track of DOMAIN.md 7.3, written by python/eps/track.py\n")
         f.write("arcLength,curvature,speed\n")
         for row in zip(s, k, v):
             f.write(",".join(repr(x) for x in row) + "\n")

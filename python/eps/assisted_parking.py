@@ -11,26 +11,24 @@ without its phase-lead filter.
   EpsPlant + HardwareAdapter + AssistController at the default boost, no driver, load
   motor off: the classic hands-free stability check of an EPS.
 * `linear_loop(gain, filter)`: the same loop linearised about a point of the boost curve
-  of local slope `gain`, from the plant's matrices of eq (24) (tests/python/eps.py, an
+  of local slope `gain`, from the plant's matrices of eq (24) (python/eps/__init__.py, an
   independent model), the drive's lag, the controller's sample delay and the filter: the
   oscillatory closed-loop eigenvalues, and the largest stable gain.
 
-    python tests/scenarios/assisted_parking.py [--fmi 2|3] [--out DIR]
+    eps-assisted-parking [--fmi 2|3] [--out DIR]
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-import parking  # noqa: E402
+from eps import ROOT
+from eps import parking
 
 H = parking.H
 # the runs of the comparison: name, AssistController parameters (None: assist off) and
@@ -124,7 +122,7 @@ def linear_loop(gain: float, filter: bool, damping: float | None = None, h: floa
     """Closed-loop eigenvalues per sample of the hands-free loop linearised at a local boost
     slope `gain` (assist torque per input torque), without the rigid-body eigenvalue 1
     (the free wheel has no centring force). Built independently of the FMUs: the plant of
-    eq (24) from tests/python/eps.py, zero-order hold over h; the drive's first-order
+    eq (24) from python/eps/__init__.py, zero-order hold over h; the drive's first-order
     lag; one sample of controller delay (the output of a sample is applied from the next
     step); the lead filter by the Tustin transform; the damping on the column speed.
 
@@ -222,7 +220,7 @@ def largest_stable_gain(filter: bool, high: float = 400.0, hold: int | None = No
 
 def default_max_slope() -> float:
     """The steepest slope of the shipped boost curve (resources/assist/boost_curve.csv)."""
-    path = Path(__file__).resolve().parents[2] / "resources" / "assist" / "boost_curve.csv"
+    path = ROOT / "resources" / "assist" / "boost_curve.csv"
     rows = [line.split("#")[0].strip() for line in path.read_text().splitlines()]
     rows = [[float(x) for x in r.split(",")] for r in rows if r and r[0].isdigit()]
     best = 0.0
@@ -268,7 +266,7 @@ def plot(results: dict, free: dict, out: Path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
-    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "assist")
+    ap.add_argument("--out", type=Path, default=ROOT / "out" / "assist")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     results = compare(args.fmi)

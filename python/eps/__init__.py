@@ -525,8 +525,12 @@ def update_block_page(model: str) -> None:
     page.write_text("\n".join(lines))
 
 
-if __name__ == "__main__":
-    # python tests/python/eps.py MODEL: rewrite the variable table of a model's page
-    import sys
+def block_page_main(argv=None):
+    """`eps-block-page MODEL...`: rewrites the variable tables of the models' pages from
+    their FMUs' descriptions."""
+    import argparse
 
-    update_block_page(sys.argv[1])
+    ap = argparse.ArgumentParser(description=block_page_main.__doc__.splitlines()[0])
+    ap.add_argument("model", nargs="+", choices=models())
+    for model in ap.parse_args(argv).model:
+        update_block_page(model)

@@ -13,7 +13,7 @@ libcosim ends its own process on some failures: run this script as a child proce
 writes `parking_osp.json` (one row per 1 ms base step, the values after that step) into
 the output folder.
 
-    python tests/scenarios/parking_osp.py OUT_DIR [STOP] [SET]
+    python -m eps.parking_osp OUT_DIR [STOP] [SET]
 """
 
 from __future__ import annotations
@@ -21,11 +21,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-import osp_run  # noqa: E402
-from eps import ROOT  # noqa: E402
+from eps import osp_run
+from eps import ROOT
 
 JACOBI_SET = "softArm"
 RECORD = {
@@ -41,7 +39,7 @@ RECORD = {
 
 def osp_file(set_name: str = JACOBI_SET) -> Path:
     """The packaged system structure of a parameter set of systems/parking.toml."""
-    from parking import SYSTEM
+    from eps.parking import SYSTEM
 
     if set_name not in SYSTEM.parameter_sets:
         raise SystemExit(f"parameter set '{set_name}': systems/parking.toml has {', '.join(SYSTEM.parameter_sets)}")

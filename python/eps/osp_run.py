@@ -4,7 +4,7 @@ outputs as JSON: {"names": [...], "rows": [[time, values...], ...]}, one row eve
 
 libcosim ends its own process on some failures: run this as a child process.
 
-    python tests/scenarios/osp_run.py OSP_XML|SSP OUT_JSON STOP SAMPLE RECORD_JSON
+    python -m eps.osp_run OSP_XML|SSP OUT_JSON STOP SAMPLE RECORD_JSON
 
 RECORD_JSON is {"simulator": ["output", ...], ...}.
 """

@@ -6,7 +6,7 @@ and the sign convention of §1.1).
 At rest the torques balance: Tcc = Td, Fr = Td/rp, ur = Fr/Kr, thetac = ur/rp + Td/Kc,
 which the summary compares with the simulation. Writes a CSV and a plot.
 
-    python tests/scenarios/eps_step_response.py [--out DIR] [--fmi 2|3]
+    eps-step-response [--out DIR] [--fmi 2|3]
 """
 
 from __future__ import annotations
@@ -14,13 +14,12 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-from eps import Slave, read_parameters  # noqa: E402
+from eps import ROOT
+from eps import Slave, read_parameters
 
 KR = 23_900.0  # rack-centring stiffness to emulate [N/m] (DOMAIN.md §1.3, Parmar & Hung)
 TD = 5.0       # driver torque step [N.m]
@@ -99,7 +98,7 @@ def plot(rows, path: Path):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "eps_step_response")
+    ap.add_argument("--out", type=Path, default=ROOT / "out" / "eps_step_response")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -10,7 +10,7 @@ not a test; this machine is shared and absolute speeds drift, so the masters alt
 
 Prints the median of each and the ratios.
 
-    python tests/scenarios/master_speed.py [--rounds R] [--fmi 2|3]
+    eps-master-speed [--rounds R] [--fmi 2|3]
 """
 
 from __future__ import annotations
@@ -18,18 +18,14 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-import montecarlo  # noqa: E402  (puts tests/python, with eps, on the path)
-import eps  # noqa: E402
-from ecos_run import own_tmpdir  # noqa: E402
-from system import System  # noqa: E402
+import eps
+from eps import montecarlo
+from eps.ecos_run import own_tmpdir
+from eps.system import System
 
 # what a Case 1 row's figures are computed from (parking.errors)
 RECORD = ["plant.steeringWheelAngle", "plant.rackPosition", "plant.rackForce", "plant.driverTorque",

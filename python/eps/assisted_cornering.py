@@ -16,7 +16,7 @@ steering-wheel angle band-passed to 0.3-1.5 Hz (rms, the weave) and the driver's
 table (table.md), and plots of the lateral error and the driver's torque along the track for
 each law.
 
-    python tests/scenarios/assisted_cornering.py [--drivers paper,neuromuscular]
+    eps-assisted-cornering [--drivers paper,neuromuscular]
         [--laws off,curve,...] [--friction 0.02,0.002] [--fmi 2|3] [--workers N] [--out DIR]
 """
 
@@ -25,14 +25,12 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-import cornering  # noqa: E402
-from parking import VIRTUAL_SENSOR_OBSERVER, Diverged  # noqa: E402
+from eps import ROOT
+from eps import cornering
+from eps.parking import VIRTUAL_SENSOR_OBSERVER, Diverged
 
 # law: (label, AssistController parameters or a linear gain, the Observer's)
 LAWS = {
@@ -148,7 +146,7 @@ def main(argv=None):
     ap.add_argument("--friction", default="0.02,0.002")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "assisted_cornering")
+    ap.add_argument("--out", type=Path, default=ROOT / "out" / "assisted_cornering")
     args = ap.parse_args(argv)
     drivers = [d.strip() for d in args.drivers.split(",")]
     laws = [law.strip() for law in args.laws.split(",")]

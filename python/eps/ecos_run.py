@@ -5,7 +5,7 @@ chooses by name.
 
 ecos may end its own process on a failure in an FMU: the tests run this as a child.
 
-    python tests/scenarios/ecos_run.py SSP OUT.json STOP [--parameter-set NAME]
+    eps-ecos SSP OUT.json STOP [--parameter-set NAME]
         [--record component::variable ...] [--every N] [--base-step H]
 """
 

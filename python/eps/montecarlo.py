@@ -22,7 +22,7 @@ worker process unzips each FMU once. Rows are appended to DIR/runs.csv as they c
 leaves its bounds (`LIMITS`) is a row with outcome `diverged` and the reason; one that
 fails (an FMU refusing a drawn value, a lost worker) is a row with outcome `error`.
 
-    python tests/scenarios/montecarlo.py [--case 1|2|on-centre] [--runs N] [--workers W] [--spread S]
+    eps-montecarlo [--case 1|2|on-centre] [--runs N] [--workers W] [--spread S]
         [--sampling uniform|lhs] [--seed K] [--noise on|off] [--vary C.P=LO:HI ...]
         [--set C.P=V ...] [--override R:C.P=V ...] [--fmi 2|3] [--scheduler ADDRESS]
         [--resume] [--out DIR] [--rerun R]
@@ -43,12 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[1]
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(ROOT / "tests" / "python"))
-
-import parking  # noqa: E402
+from eps import ROOT
+from eps import parking
 
 # the paper's uncertain plant parameters (DOMAIN.md §6.4), by their EpsPlant names
 PLANT = parking.UNCERTAIN
@@ -104,7 +100,7 @@ class Study:
 
     def metrics(self) -> dict[str, str]:
         if self.case == 3:
-            import on_centre
+            from eps import on_centre
 
             return {k: k for k in on_centre.FIGURES}
         return {**METRICS, **(METRICS_1 if self.case == 1 else METRICS_2)}
@@ -118,10 +114,10 @@ def instances(case: int) -> dict[str, str]:
     if case == 1:
         return parking.INSTANCES
     if case == 3:
-        import on_centre
+        from eps import on_centre
 
         return {c.name: c.model for c in on_centre.system(assisted=True).components.values()}
-    import cornering
+    from eps import cornering
 
     # the rig with the AssistController, which --set assistController.P=V puts in the loop
     return {c.name: c.model for c in cornering.system(assisted=True).components.values()}
@@ -235,7 +231,7 @@ def run_row(task: dict) -> dict:
     # imported here, not through the module's globals: this function travels by value, and
     # a global module would make the scheduler import it to read the task graph (the
     # scenario scripts reach only the workers, through the plugin)
-    from parking import Diverged
+    from eps.parking import Diverged
 
     warnings: list[str] = []
     errors: list[str] = []
@@ -253,18 +249,18 @@ def run_row(task: dict) -> dict:
     try:
         case = task["case"]
         if case == 1:
-            import parking
+            from eps import parking
 
             r, _ = parking.run("nominal", task["fmi"], params=task["params"], limits=LIMITS[1],
                                limits_from=LIMITS_FROM[1], log=log)
             e = parking.errors(r, after=LIMITS_FROM[1])
         elif case == 3:
-            import on_centre
+            from eps import on_centre
 
             # the amplitude is searched for 2 m/s² in each run, as the test asks
             _, e, _, _ = on_centre.measure(task["fmi"], params=task["params"], log=log)
         else:
-            import cornering
+            from eps import cornering
 
             r, _ = cornering.run("nominal", task["fmi"], params=task["params"], limits=LIMITS[2],
                                  limits_from=LIMITS_FROM[2], log=log)
@@ -288,12 +284,12 @@ def run_row(task: dict) -> dict:
 
 # ---- the cluster -------------------------------------------------------------------------
 
-SHIPPED = ["tests/python/eps.py", "tests/scenarios/*.py", "systems/*.toml"]
+SHIPPED = ["python/eps/*.py", "systems/*.toml"]
 
 
 def bundle(version: int) -> dict[str, bytes]:
-    """The files a worker needs, by path in the repository: scripts, system descriptions
-    and the FMUs of one FMI version."""
+    """The files a worker needs, by path in the repository: the `eps` package, the system
+    descriptions and the FMUs of one FMI version."""
     files = {}
     for pattern in [*SHIPPED, f"fmus/fmi{version}/*.fmu"]:
         for p in sorted(ROOT.glob(pattern)):
@@ -303,9 +299,10 @@ def bundle(version: int) -> dict[str, bytes]:
 
 def bench_plugin(files: dict[str, bytes]):
     """A worker plugin that writes `files` (paths in the repository) into the worker's
-    local directory once, a tree like the repository's, and puts its scripts first on the
-    import path. Defined here, so that it travels by value: a worker needs no copy of the
-    repository to load it."""
+    local directory once, a tree like the repository's, and loads the `eps` package shipped
+    there under its own name: a worker needs neither a copy of the repository nor the package
+    installed, and one that has either runs the study's copy all the same. Defined here, so
+    that it travels by value."""
     from distributed import WorkerPlugin
 
     digest = hashlib.sha256(b"".join(k.encode() + v for k, v in sorted(files.items()))).hexdigest()[:16]
@@ -314,20 +311,26 @@ def bench_plugin(files: dict[str, bytes]):
         name = f"eps-bench-{digest}"
 
         def setup(self, worker):
-            import importlib
+            import importlib.util
 
             root = Path(worker.local_directory) / self.name
             for rel, data in files.items():
                 p = root / rel
                 p.parent.mkdir(parents=True, exist_ok=True)
                 p.write_bytes(data)
-            for d in ("tests/python", "tests/scenarios"):
-                sys.path.insert(0, str(root / d))
-            # a worker that served another build forgets the modules it imported from there
-            for mod in ("eps", "system", "track", "parking", "parking_osp", "cornering", "montecarlo"):
-                m = sys.modules.get(mod)
-                if m is not None and not str(getattr(m, "__file__", "")).startswith(str(root)):
-                    del sys.modules[mod]
+            # the modules of an `eps` from elsewhere (installed, or another study's build)
+            # are forgotten; the package is then loaded from the shipped files, its
+            # submodules found through its __path__ (no change to the import path)
+            package = root / "python" / "eps"
+            for name in [n for n in sys.modules if n == "eps" or n.startswith("eps.")]:
+                if not str(getattr(sys.modules[name], "__file__", "")).startswith(str(root)):
+                    del sys.modules[name]
+            if "eps" not in sys.modules:
+                spec = importlib.util.spec_from_file_location(
+                    "eps", package / "__init__.py", submodule_search_locations=[str(package)])
+                module = importlib.util.module_from_spec(spec)
+                sys.modules["eps"] = module
+                spec.loader.exec_module(module)
             importlib.invalidate_caches()
 
     return Bench()

@@ -9,7 +9,7 @@ fmpy master (FMU2Slave/FMU3Slave):
     EpsPlant --steeringWheelAngle, steeringWheelSpeed--> Driver
 
 Assist off (ia = 0), as in the paper; `--assist sensor|estimate|virtual` puts the AssistController
-in the loop (tests/scenarios/assisted_parking.py compares them). Rates: plant, adapter and controller 1 ms, observer
+in the loop (python/eps/assisted_parking.py compares them). Rates: plant, adapter and controller 1 ms, observer
 5 ms, driver and front assembly 10 ms. `--adapter simulated` (default) puts the
 HardwareAdapter's in-process rig between the controllers and the plant: the description in
 the Gauss-Seidel master of system.py, the variant being its parameter set of that name;
@@ -23,7 +23,7 @@ the inputs they depend on are set from the latest outputs of the others (the dri
 front assembly and the adapter have direct feedthrough, and the plant's rack force from
 the currents), then its other inputs are set and it steps.
 
-    python tests/scenarios/parking.py [--variant nominal|uncertain|noise] [--fmi 2|3]
+    eps-parking [--variant nominal|uncertain|noise] [--fmi 2|3]
                                       [--adapter simulated|udp|none] [--ideal]
                                       [--assist off|sensor|estimate|virtual] [--out DIR]
 """
@@ -34,18 +34,16 @@ import argparse
 import csv
 import itertools
 import math
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from eps import Slave  # noqa: E402
-from system import Component, System, add_fmu_option, fmus_of  # noqa: E402
+from eps import ROOT
+from eps import Slave
+from eps.system import Component, System, add_fmu_option, fmus_of
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -90,7 +88,7 @@ RACK_PER_RADIAN = 0.005 / 3.0 / (2.0 * math.pi)
 ADAPTER_OUT = ["loadCurrent", "assistCurrent", "steeringWheelAngleMeasured", "steeringWheelSpeedMeasured",
                "rackPositionMeasured", "rackSpeedMeasured", "torsionBarTorqueMeasured",
                "loadCurrentMeasured", "assistCurrentMeasured"]
-EMULATOR = Path(__file__).resolve().parents[2] / "target" / "release" / "rig-emulator"
+EMULATOR = ROOT / "target" / "release" / "rig-emulator"
 # the rig-emulator's plant trace (truth) under the master's names
 TRACE = ["driverTorque", "steeringWheelAngleReference", "steeringWheelAngle", "steeringWheelSpeed",
          "rackPosition", "rackSpeed", "torsionBarTorque", "rackForce"]
@@ -315,7 +313,7 @@ def run_described(variant, version, seed, stop, driver, adapter_params, ideal, f
     """Case 1 with the simulated adapter: systems/parking.toml in the Gauss-Seidel master of
     system.py, the variant being the description's parameter set of that name, with `fmus`
     in their components' places."""
-    import system
+    from eps import system
 
     if variant not in SYSTEM.parameter_sets:
         raise ValueError(f"variant {variant!r}: allowed {', '.join(SYSTEM.parameter_sets)}")
@@ -489,8 +487,8 @@ def run_jacobi(variant: str, version: int, stop: float, driver: dict):
     the inputs it has; then each FMU that just completed a step has its outputs transferred
     to the inputs it feeds. So an output is seen one step of its source later than in the
     Gauss-Seidel schedule of `run`, and the stiff default arm is unstable with it."""
-    import system
-    from parking_osp import JACOBI_SET, RECORD
+    from eps import system
+    from eps.parking_osp import JACOBI_SET, RECORD
 
     if variant != "nominal":
         raise ValueError("the Jacobi schedule is provided for the nominal plant (its softArm set)")
@@ -660,7 +658,7 @@ def main(argv=None):
                          "driver-torque estimate, or on the virtual torque sensor (the torsion-bar "
                          "torque of the observer's state estimate); off: assist off, as in the paper")
     add_fmu_option(ap)
-    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "out" / "parking")
+    ap.add_argument("--out", type=Path, default=ROOT / "out" / "parking")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
     args.out.mkdir(parents=True, exist_ok=True)
