@@ -203,7 +203,7 @@ fn parse_args() -> Result<Options, String> {
 /// A model built from its start values with overrides by name, checked against the
 /// declared ranges.
 fn build(
-    m: &'static ModelType,
+    m: &'static models::Exported,
     overrides: &[(String, f64)],
 ) -> Result<(eps_testbed::models::AnyModel, Vec<f64>), String> {
     let mut v = m.start_values();
@@ -225,6 +225,11 @@ fn build(
     };
     let model = (m.create)(&cfg).map_err(|e| format!("{}: {e}", m.name))?;
     Ok((model, v))
+}
+
+/// A model of the list by its name (one of this program's own).
+fn exported(name: &str) -> &'static models::Exported {
+    models::model_type(name).expect("a model of the list")
 }
 
 fn idx(m: &ModelType, name: &str) -> usize {
@@ -354,9 +359,9 @@ fn run() -> Result<(), String> {
     }
     let fc = rig_params[idx(adapter_type, "currentLoopBandwidth")];
     let limit = rig_params[idx(adapter_type, "currentLimit")];
-    let (plant, mut pv) = build(&models::eps_plant::MODEL_TYPE, &o.plant)?;
+    let (plant, mut pv) = build(exported("EpsPlant"), &o.plant)?;
     plant.update_outputs(&mut pv);
-    let (driver, dv) = build(&models::driver::MODEL_TYPE, &o.driver)?;
+    let (driver, dv) = build(exported("Driver"), &o.driver)?;
     let mut rig = Rig {
         codec,
         plant,

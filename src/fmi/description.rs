@@ -7,9 +7,9 @@ use std::sync::OnceLock;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
-use super::Version;
 use super::logger::CATEGORIES;
-use crate::models::{MODEL_TYPES, ModelType};
+use super::phase::Version;
+use crate::models::{Exported, MODEL_TYPES, ModelType};
 use crate::variables::units::BASE_UNIT_NAMES;
 use crate::variables::{Causality, EnumType, Unit, Var, VarType};
 
@@ -765,6 +765,14 @@ fn compute_token(m: &ModelType, version: Version) -> String {
         &hex[16..20],
         &hex[20..32]
     )
+}
+
+/// The model whose instantiation token (or FMI 2 GUID) is `token`.
+pub fn model_for_token(version: Version, wanted: &str) -> Option<&'static Exported> {
+    MODEL_TYPES
+        .iter()
+        .copied()
+        .find(|m| token(m, version) == wanted)
 }
 
 /// The instantiation token (FMI 3) or GUID (FMI 2) of a model.

@@ -24,15 +24,7 @@ pub use instance::Instance;
 pub use phase::{Phase, Version};
 pub use status::Status;
 
-use crate::models::{MODEL_TYPES, ModelType};
-
-/// The model whose instantiation token (or FMI 2 GUID) is `token`.
-pub fn model_for_token(version: Version, token: &str) -> Option<&'static ModelType> {
-    MODEL_TYPES
-        .iter()
-        .copied()
-        .find(|m| description::token(m, version) == token)
-}
+pub use description::model_for_token;
 
 fn panic_message(p: &(dyn Any + Send)) -> &str {
     if let Some(s) = p.downcast_ref::<&str>() {
@@ -150,14 +142,13 @@ pub fn resource_dir_from_uri(uri: &str) -> Result<PathBuf, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::models::eps_plant::MODEL_TYPE;
 
     #[test]
     fn a_panic_becomes_fatal_and_stays_fatal() {
         let logger = logger::Logger::new(logger::Callback::None, c"p".into(), false);
         let inst = Box::into_raw(Box::new(Instance::new(
             Version::Fmi2,
-            &MODEL_TYPE,
+            crate::models::model_type("EpsPlant").unwrap(),
             logger,
             None,
         )));

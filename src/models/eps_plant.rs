@@ -23,9 +23,9 @@ use std::f64::consts::PI;
 
 use nalgebra::{SMatrix, SVector};
 
-use super::units::*;
+use super::contract::units::*;
 use super::load_drive::{BELT_RATIO, SCREW_LEAD};
-use super::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
 
 pub static RACK_LOAD: EnumType = EnumType {
     name: "RackLoad",
@@ -183,7 +183,6 @@ pub static MODEL_TYPE: ModelType = ModelType {
         <p>rackForce is positive when it resists +rackPosition; a positive loadCurrent \
         pushes the rack towards +rackPosition (negative rackForce).</p>",
     defaults_need_resources: false,
-    create,
     resources: &[],
 };
 
@@ -453,8 +452,9 @@ pub fn zoh(a: &Mat4, b: &Mat43, h: f64) -> (Mat4, Mat43) {
     )
 }
 
-fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
-    Ok(EpsPlant::new(cfg.values)?.into())
+/// Builds an instance from validated parameters (the `models!` list calls this).
+pub fn create(cfg: &Config<'_>) -> Result<EpsPlant, String> {
+    EpsPlant::new(cfg.values)
 }
 
 impl EpsPlant {
@@ -571,7 +571,7 @@ impl EpsPlant {
     #[inline(never)]
     fn advance(&mut self, u: &Vec3, h_total: f64) {
         // whole internal steps, then a shorter remainder
-        let (full, rem) = super::internal_steps(h_total, self.h);
+        let (full, rem) = super::contract::internal_steps(h_total, self.h);
         for _ in 0..full {
             if self.rk4 {
                 self.rk4_step(u, self.h);

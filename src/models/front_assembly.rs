@@ -24,8 +24,8 @@
 
 use super::front_geometry::{HardPoints, Pose, Side, V3};
 use super::tire::{Pac2002, TireFile};
-use super::units::*;
-use super::{Config, Log, Model, ModelType, Severity, StepError, Var, smoothstep};
+use super::contract::units::*;
+use super::contract::{Config, Log, Model, ModelType, Severity, StepError, Var, smoothstep};
 
 const ALL_INPUTS: &[&str] = &[
     "rackPosition",
@@ -127,7 +127,6 @@ pub static MODEL_TYPE: ModelType = ModelType {
         beside it).</p>",
     // the default tyreFile is a file of the resources folder
     defaults_need_resources: true,
-    create,
     resources: &[
         (
             "tires/Sedan_Pac02Tire.tir",
@@ -184,8 +183,9 @@ pub struct FrontAssembly {
     warned: u32,
 }
 
-fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
-    Ok(FrontAssembly::new(cfg)?.into())
+/// Builds an instance from validated parameters (the `models!` list calls this).
+pub fn create(cfg: &Config<'_>) -> Result<FrontAssembly, String> {
+    FrontAssembly::new(cfg)
 }
 
 impl FrontAssembly {

@@ -14,8 +14,8 @@
 //! would drive it further (conditional integration, anti-windup). The controller samples
 //! its inputs every `controllerStep` (paper: 1 ms) on its own grid and holds its output.
 
-use super::units::*;
-use super::{Config, Grid, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::units::*;
+use super::contract::{Config, Grid, Log, Model, ModelType, Severity, StepError, Var};
 
 const NONE: &[&str] = &[];
 
@@ -53,7 +53,6 @@ pub static MODEL_TYPE: ModelType = ModelType {
         fade in over estimateFadeIn. Limited to ±currentLimit with conditional \
         integration. Sampled every controllerStep.</p>",
     defaults_need_resources: false,
-    create,
     resources: &[],
 };
 
@@ -78,8 +77,9 @@ pub struct LoadController {
     grid: Grid,
 }
 
-fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
-    Ok(LoadController::new(cfg.values)?.into())
+/// Builds an instance from validated parameters (the `models!` list calls this).
+pub fn create(cfg: &Config<'_>) -> Result<LoadController, String> {
+    LoadController::new(cfg.values)
 }
 
 impl LoadController {
@@ -122,7 +122,7 @@ impl LoadController {
         self.accel += self.alpha * ((speed - self.speed) / period - self.accel);
         self.speed = speed;
         let w = if self.fade_samples > 0.0 {
-            super::smoothstep(self.grid.k as f64 / self.fade_samples)
+            super::contract::smoothstep(self.grid.k as f64 / self.fade_samples)
         } else {
             1.0
         };

@@ -3,8 +3,8 @@
 //! position from the load-motor encoder through it. Declared once here, so that the two
 //! blocks' parameters are the same variable (name, default, range, unit).
 
-use super::Var;
-use super::units::M_PER_REV;
+use super::contract::Var;
+use super::contract::units::M_PER_REV;
 
 /// The belt between load motor and screw (θl = Nl θs).
 pub const BELT_RATIO: Var =

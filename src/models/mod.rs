@@ -7,18 +7,15 @@
 //! layer, the packaging and the tests need.
 #![forbid(unsafe_code)]
 
-use std::path::Path;
-
 #[macro_use]
 mod any;
+pub mod contract;
 pub mod front_geometry;
 pub mod load_drive;
 mod sampling;
 pub mod tire;
 
-pub use crate::variables::units;
-pub use crate::variables::{Causality, EnumItem, EnumType, Unit, Var, VarType, Variability};
-pub use sampling::{Grid, internal_steps, smoothstep};
+pub use contract::*;
 
 /// Declares the models exported as FMUs, once: each one's module (a file or folder here)
 /// and its type. It makes the modules, [`MODEL_TYPES`] and [`AnyModel`]; the packaging
@@ -29,7 +26,10 @@ macro_rules! models {
         $(pub mod $module;)*
 
         /// Every model that is exported as an FMU.
-        pub static MODEL_TYPES: &[&ModelType] = &[$(&$module::MODEL_TYPE),*];
+        pub static MODEL_TYPES: &[&Exported] = &[$(&Exported {
+            model: &$module::MODEL_TYPE,
+            create: |cfg| $module::create(cfg).map(AnyModel::from),
+        }),*];
 
         any_model!($($module::$model),*);
     };
@@ -46,131 +46,24 @@ models! {
     assist_controller::AssistController,
 }
 
-/// Looks a model up by its FMI model identifier.
-pub fn model_type(name: &str) -> Option<&'static ModelType> {
-    MODEL_TYPES.iter().copied().find(|m| m.name == name)
-}
-
-// the models' messages: defined in a leaf module the rig's session uses too
-pub use crate::log::{Log, Severity};
-
-/// A failed step: the model has logged why.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StepError {
-    /// The step could not be completed; the master may retry with other inputs/steps.
-    Discard,
-    /// The model state is no longer usable.
-    Error,
-}
-
-/// Parameter values and resources a model is configured from.
-pub struct Config<'a> {
-    pub values: &'a [f64],
-    pub strings: &'a [String],
-    pub resources: Option<&'a Path>,
-}
-
-impl Config<'_> {
-    /// A file named by a parameter: absolute, or relative to the FMU's resources folder.
-    pub fn resource_path(
-        &self,
-        parameter: &str,
-        value: &str,
-    ) -> Result<std::path::PathBuf, String> {
-        let p = Path::new(value);
-        if p.is_absolute() {
-            return Ok(p.to_path_buf());
-        }
-        match self.resources {
-            Some(dir) => Ok(dir.join(p)),
-            None => Err(format!(
-                "{parameter} = '{value}' is relative, but the importer gave no resource location; give an absolute path"
-            )),
-        }
-    }
-}
-
-/// A running model instance.
-pub trait Model: Send {
-    /// Advances the model from `t` by `h` using the inputs in `values`, then writes its
-    /// outputs into `values`. Must not allocate.
-    fn step(
-        &mut self,
-        values: &mut [f64],
-        t: f64,
-        h: f64,
-        log: &mut dyn Log,
-    ) -> Result<(), StepError>;
-
-    /// Like [`Model::step`], but may leave the outputs for [`Model::update_outputs`] to
-    /// compute when they are read; returns whether it wrote them. The FMI layer calls this.
-    fn step_state(
-        &mut self,
-        values: &mut [f64],
-        t: f64,
-        h: f64,
-        log: &mut dyn Log,
-    ) -> Result<bool, StepError> {
-        self.step(values, t, h, log).map(|()| true)
-    }
-
-    /// Writes the outputs computed from the current state and the inputs in `values`
-    /// (needed after an input is set, for outputs with direct feedthrough).
-    fn update_outputs(&self, values: &mut [f64]);
-
-    /// The internal state (beyond the variable values) for FMU-state save/restore.
-    fn save_state(&self, out: &mut Vec<f64>);
-
-    /// Restores what `save_state` wrote; the length has been checked by the caller.
-    fn restore_state(&mut self, data: &[f64]) -> Result<(), String>;
-
-    /// Number of values `save_state` writes.
-    fn state_len(&self) -> usize;
-
-    /// The simulation ends (fmi2Terminate / fmi3Terminate): put hardware in a safe state.
-    fn terminate(&mut self, _log: &mut dyn Log) {}
-
-    /// Why this instance cannot take a saved state at all (hardware in the loop cannot be
-    /// rewound); asked before a state is decoded or a model built from it.
-    fn restore_refusal(&self) -> Option<String> {
-        None
-    }
-}
-
-/// A model as the FMI layer and the packaging see it.
-pub struct ModelType {
-    /// FMI model identifier (also the FMU file name).
-    pub name: &'static str,
-    pub description: &'static str,
-    pub variables: &'static [Var],
-    /// start, stop, step size
-    pub default_experiment: (f64, f64, f64),
-    /// Extra documentation (HTML fragment) for the FMU's documentation page.
-    pub documentation: &'static str,
+/// A model exported as an FMU: its declaration and its constructor, the one piece of the
+/// list that knows [`AnyModel`].
+pub struct Exported {
+    pub model: &'static ModelType,
     /// Builds an instance from validated parameters; errors name the parameter and value.
     pub create: fn(&Config<'_>) -> Result<AnyModel, String>,
-    /// Files shipped in the FMU's `resources/` folder: (relative path, contents).
-    pub resources: &'static [(&'static str, &'static [u8])],
-    /// Whether the default parameters name files of the resources folder, so that an
-    /// instance cannot work without it (FMI 3.0 §2.3.1: instantiation then returns NULL).
-    pub defaults_need_resources: bool,
 }
 
-impl ModelType {
-    pub fn var_index(&self, name: &str) -> Option<usize> {
-        self.variables.iter().position(|v| v.name == name)
+impl std::ops::Deref for Exported {
+    type Target = ModelType;
+    fn deref(&self) -> &ModelType {
+        self.model
     }
+}
 
-    pub fn start_values(&self) -> Vec<f64> {
-        self.variables.iter().map(|v| v.start).collect()
-    }
-
-    pub fn start_strings(&self) -> Vec<String> {
-        self.variables
-            .iter()
-            .map(|v| v.start_string.to_string())
-            .collect()
-    }
+/// Looks a model up by its FMI model identifier.
+pub fn model_type(name: &str) -> Option<&'static Exported> {
+    MODEL_TYPES.iter().copied().find(|m| m.name == name)
 }
 
 #[cfg(test)]

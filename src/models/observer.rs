@@ -22,8 +22,8 @@ use super::eps_plant::{
     COLUMN_DAMPING, COLUMN_INERTIA, PINION_RADIUS, Params, RACK_DAMPING, RACK_MASS,
     TORSION_BAR_STIFFNESS, zoh,
 };
-use super::units::*;
-use super::{Config, Grid, Log, Model, ModelType, StepError, Var};
+use super::contract::units::*;
+use super::contract::{Config, Grid, Log, Model, ModelType, StepError, Var};
 
 const NO_FEEDTHROUGH: &[&str] = &[];
 
@@ -78,7 +78,6 @@ pub static MODEL_TYPE: ModelType = ModelType {
         §6.2 corrects eqs 26 and 29). The outputs change at the internal step \
         <code>observerStep</code>.</p>",
     defaults_need_resources: false,
-    create,
     resources: &[],
 };
 
@@ -207,8 +206,9 @@ pub struct Observer {
     rp: f64,
 }
 
-fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
-    Ok(Observer::new(cfg.values)?.into())
+/// Builds an instance from validated parameters (the `models!` list calls this).
+pub fn create(cfg: &Config<'_>) -> Result<Observer, String> {
+    Observer::new(cfg.values)
 }
 
 impl Observer {
@@ -311,7 +311,7 @@ impl Model for Observer {
         }
         if !self.estimate.iter().all(|x| x.is_finite()) {
             log.log(
-                super::Severity::Error,
+                super::contract::Severity::Error,
                 format_args!("the observer diverged (non-finite estimate) at t = {end} s"),
             );
             return Err(StepError::Error);

@@ -6,7 +6,7 @@ use std::ffi::CString;
 use std::fmt;
 use std::path::PathBuf;
 
-use crate::models::{AnyModel, Config, Log, Model, ModelType, Severity, StepError};
+use crate::models::{AnyModel, Config, Exported, Log, Model, Severity, StepError};
 
 use super::logger::Logger;
 use super::phase::{Phase, Version};
@@ -23,7 +23,7 @@ const MAGIC: u64 = 0x4550_535f_494e_5354; // "EPS_INST"
 pub struct Instance {
     magic: u64,
     pub version: Version,
-    pub model_type: &'static ModelType,
+    pub model_type: &'static Exported,
     pub logger: Logger,
     pub phase: Phase,
     pub values: Vec<f64>,
@@ -74,7 +74,7 @@ fn time_tolerance(t: f64) -> f64 {
 impl Instance {
     pub fn new(
         version: Version,
-        model_type: &'static ModelType,
+        model_type: &'static Exported,
         logger: Logger,
         resources: Option<PathBuf>,
     ) -> Instance {

@@ -21,8 +21,8 @@
 
 pub mod boost;
 
-use super::units::*;
-use super::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::units::*;
+use super::contract::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StepError, Var};
 use boost::BoostCurve;
 
 pub static TORQUE_SOURCE: EnumType = EnumType {
@@ -99,7 +99,6 @@ pub static MODEL_TYPE: ModelType = ModelType {
         controllerStep; the output is held between samples.</p>",
     // the default boostTable is a file of the resources folder
     defaults_need_resources: true,
-    create,
     resources: &[(
         "assist/boost_curve.csv",
         include_bytes!("../../../resources/assist/boost_curve.csv"),
@@ -170,8 +169,9 @@ pub struct AssistController {
     grid: Grid,
 }
 
-fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
-    Ok(AssistController::new(cfg)?.into())
+/// Builds an instance from validated parameters (the `models!` list calls this).
+pub fn create(cfg: &Config<'_>) -> Result<AssistController, String> {
+    AssistController::new(cfg)
 }
 
 impl AssistController {
@@ -257,7 +257,7 @@ impl AssistController {
             0.0
         };
         self.fade += (target - self.fade).clamp(-self.fade_per_sample, self.fade_per_sample);
-        let wanted = super::smoothstep(self.fade) * torque / self.torque_per_amp;
+        let wanted = super::contract::smoothstep(self.fade) * torque / self.torque_per_amp;
         let bounded = wanted.clamp(-self.limit, self.limit);
         let out = bounded.clamp(self.output - self.max_change, self.output + self.max_change);
         self.limited = out != wanted;
@@ -292,7 +292,7 @@ impl Model for AssistController {
         v[Vr::AssistCurrentReference as usize] = self.output;
         v[Vr::AssistTorque as usize] = self.output * self.torque_per_amp;
         v[Vr::BoostInputTorque as usize] = self.input;
-        v[Vr::AssistWeight as usize] = super::smoothstep(self.fade);
+        v[Vr::AssistWeight as usize] = super::contract::smoothstep(self.fade);
         v[Vr::AssistCurrentLimited as usize] = if self.limited { 1.0 } else { 0.0 };
     }
 

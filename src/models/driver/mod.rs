@@ -22,6 +22,7 @@
 //! every `armStep` (1 ms): step the Driver at that rate.
 
 pub mod arm;
+mod csv;
 pub mod delay;
 pub mod neuromuscular;
 pub mod path;
@@ -30,8 +31,8 @@ pub mod track;
 
 use std::f64::consts::PI;
 
-use super::units::*;
-use super::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::units::*;
+use super::contract::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StepError, Var};
 
 pub static DRIVER_MODE: EnumType = EnumType {
     name: "DriverMode",
@@ -150,7 +151,6 @@ pub static MODEL_TYPE: ModelType = ModelType {
         Bg(θ̇a − θ̇c). The eyes sample every driverStep, the arm every armStep (1 ms): step \
         the Driver at armStep.</p>",
     defaults_need_resources: false,
-    create,
     resources: &[(
         "tracks/synthetic_track.csv",
         include_bytes!("../../../resources/tracks/synthetic_track.csv"),
@@ -164,83 +164,9 @@ pub struct Table {
     pub angle: Vec<f64>,
 }
 
-/// The numeric rows of a small CSV file, with their line numbers: `#` comments and blank
-/// lines skipped, a header line before the first row allowed, fields separated by `,` or
-/// `;`. Every row has N finite numbers, the first column strictly increasing (`first`:
-/// its name and unit), passes `check` (which says what is wrong), and there are at least
-/// two rows. Errors name the file (`what name`), the line and what was expected
-/// (`columns`).
-fn numeric_rows<const N: usize>(
-    what: &str,
-    name: &str,
-    text: &str,
-    columns: &str,
-    first: (&str, &str),
-    check: impl Fn(&[f64; N]) -> Option<String>,
-) -> Result<Vec<(usize, [f64; N])>, String> {
-    let count = match N {
-        2 => "two",
-        3 => "three",
-        _ => "all",
-    };
-    let mut rows: Vec<(usize, [f64; N])> = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let line = raw.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split([',', ';']).map(str::trim).collect();
-        let nums: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
-        let nums = match nums {
-            Ok(n) => n,
-            // a header line before any data
-            Err(_) if rows.is_empty() && fields.iter().all(|f| f.parse::<f64>().is_err()) => {
-                continue;
-            }
-            Err(_) => {
-                return Err(format!(
-                    "{what} {name}, line {}: expected {count} numbers '{columns}', found '{line}'",
-                    i + 1
-                ));
-            }
-        };
-        let row: [f64; N] = match <[f64; N]>::try_from(nums) {
-            Ok(r) if r.iter().all(|x| x.is_finite()) => r,
-            _ => {
-                return Err(format!(
-                    "{what} {name}, line {}: expected {count} finite numbers '{columns}', found '{line}'",
-                    i + 1
-                ));
-            }
-        };
-        if let Some((_, last)) = rows.last()
-            && row[0] <= last[0]
-        {
-            let (label, unit) = first;
-            return Err(format!(
-                "{what} {name}, line {}: {label} {} {unit} is not after the previous {} {unit}",
-                i + 1,
-                row[0],
-                last[0]
-            ));
-        }
-        if let Some(why) = check(&row) {
-            return Err(format!("{what} {name}, line {}: {why}", i + 1));
-        }
-        rows.push((i + 1, row));
-    }
-    if rows.len() < 2 {
-        return Err(format!(
-            "{what} {name}: needs at least two rows, found {}",
-            rows.len()
-        ));
-    }
-    Ok(rows)
-}
-
 impl Table {
     pub fn parse(name: &str, text: &str) -> Result<Table, String> {
-        let rows = numeric_rows::<2>(
+        let rows = csv::numeric_rows::<2>(
             "reference table",
             name,
             text,
@@ -321,8 +247,9 @@ pub struct Driver {
     warned_step: bool,
 }
 
-fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
-    Ok(Driver::new(cfg)?.into())
+/// Builds an instance from validated parameters (the `models!` list calls this).
+pub fn create(cfg: &Config<'_>) -> Result<Driver, String> {
+    Driver::new(cfg)
 }
 
 impl Driver {
@@ -617,7 +544,7 @@ mod tests {
 
     struct NoLog;
     impl Log for NoLog {
-        fn log(&mut self, _: super::super::Severity, _: std::fmt::Arguments<'_>) {}
+        fn log(&mut self, _: super::super::contract::Severity, _: std::fmt::Arguments<'_>) {}
     }
 
     fn path_driver(mode: i64) -> (Driver, Vec<f64>) {

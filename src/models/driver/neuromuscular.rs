@@ -14,7 +14,7 @@ use super::arm::{Arm, ArmSettings};
 use super::path::{Eyes, VisualDelay};
 use super::preview::PreviewSettings;
 use super::track::Track;
-use crate::models::Grid;
+use crate::models::contract::Grid;
 
 #[derive(Clone, Debug)]
 pub struct NeuromuscularDriver {

@@ -35,7 +35,7 @@ impl Track {
     /// Rows `arcLength, curvature, speed` (m, 1/m, m/s); `#` comments and a header line
     /// allowed; arc length strictly increasing, speed ≥ 0.
     pub fn parse(name: &str, text: &str) -> Result<Track, String> {
-        let rows = super::numeric_rows::<3>(
+        let rows = super::csv::numeric_rows::<3>(
             "track",
             name,
             text,

@@ -29,8 +29,8 @@ use std::cell::{Cell, RefCell};
 use std::f64::consts::PI;
 
 use super::load_drive::{BELT_RATIO, SCREW_LEAD};
-use super::units::*;
-use super::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::units::*;
+use super::contract::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
 use crate::rig::codec::{Analog, Command, Encoders, RIG_DBC, RigCodec};
 use crate::rig::session::{Failure, Session};
 use crate::rig::{Link, socketcan, udp};
@@ -128,7 +128,6 @@ pub static MODEL_TYPE: ModelType = ModelType {
         terminate, reset and freeInstance disable it too.</p>",
     // the default dbcFile is a file of the resources folder
     defaults_need_resources: true,
-    create,
     resources: &[("rig/eps_rig.dbc", RIG_DBC.as_bytes())],
 };
 
@@ -200,8 +199,9 @@ pub struct HardwareAdapter {
     generation: u64,
 }
 
-fn create(cfg: &Config<'_>) -> Result<crate::models::AnyModel, String> {
-    Ok(HardwareAdapter::new(cfg)?.into())
+/// Builds an instance from validated parameters (the `models!` list calls this).
+pub fn create(cfg: &Config<'_>) -> Result<HardwareAdapter, String> {
+    HardwareAdapter::new(cfg)
 }
 
 /// A transport built by the caller (tests put an in-memory rig here).

@@ -35,8 +35,8 @@
 //!   which is split into whole internal steps and a shorter remainder.
 
 use super::tire::{Compiled, Pac2002, TireFile};
-use super::units::*;
-use super::{Config, Log, Model, ModelType, Severity, StepError, Var, smoothstep};
+use super::contract::units::*;
+use super::contract::{Config, Log, Model, ModelType, Severity, StepError, Var, smoothstep};
 
 #[cfg(test)]
 mod tests;
@@ -127,7 +127,6 @@ pub static MODEL_TYPE: ModelType = ModelType {
         (speedControl = false: coast). RK4 at integrationStep.</p>",
     // the default tyreFile is a file of the resources folder
     defaults_need_resources: true,
-    create,
     resources: &[
         (
             "tires/Sedan_Pac02Tire.tir",
@@ -285,8 +284,9 @@ pub struct Vehicle {
     last: Eval,
 }
 
-fn create(cfg: &Config<'_>) -> Result<super::AnyModel, String> {
-    Ok(Vehicle::new(cfg)?.into())
+/// Builds an instance from validated parameters (the `models!` list calls this).
+pub fn create(cfg: &Config<'_>) -> Result<Vehicle, String> {
+    Vehicle::new(cfg)
 }
 
 impl Vehicle {
@@ -471,7 +471,7 @@ impl Model for Vehicle {
     ) -> Result<(), StepError> {
         let reference = self.read_inputs(values);
         // whole internal steps, then a shorter remainder
-        let (full, rem) = super::internal_steps(h_total, self.h);
+        let (full, rem) = super::contract::internal_steps(h_total, self.h);
         for _ in 0..full {
             self.rk4(reference, self.h);
         }
