@@ -1,21 +1,26 @@
-//! The checked-in model descriptions are what the code generates (regenerate them with
-//! `cargo run --release --bin package`).
+//! The checked-in model descriptions (each in its model's folder) are what the code
+//! generates (regenerate them with `scripts/package.sh` or `cargo run --release --bin
+//! package`).
 
 use eps_testbed::fmi::Version;
 use eps_testbed::fmi::description::{model_description, token};
 use eps_testbed::models::MODEL_TYPES;
 
+const VERSIONS: [(Version, &str); 2] = [(Version::Fmi2, "fmi2"), (Version::Fmi3, "fmi3")];
+
 #[test]
 fn checked_in_model_descriptions_are_current() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     for m in MODEL_TYPES {
-        for (v, dir) in [(Version::Fmi2, "fmi2"), (Version::Fmi3, "fmi3")] {
-            let path = root.join(format!("modelDescription/{dir}/{}.xml", m.name));
+        for (v, dir) in VERSIONS {
+            let path = root
+                .join(m.folder)
+                .join(format!("modelDescription-{dir}.xml"));
             let on_disk = std::fs::read_to_string(&path)
                 .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             assert!(
                 on_disk == model_description(m, v),
-                "{} is stale: run `cargo run --release --bin package` and commit it",
+                "{} is stale: run `scripts/package.sh` and commit it",
                 path.display()
             );
         }
@@ -24,24 +29,29 @@ fn checked_in_model_descriptions_are_current() {
 
 #[test]
 fn the_checked_in_descriptions_are_those_of_the_models_and_no_other() {
-    // the Python tests take their list of models from this folder (python/eps/__init__.py)
+    // the Python tests find the models by these files (python/eps/__init__.py, models())
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut want: Vec<String> = MODEL_TYPES
         .iter()
-        .map(|m| format!("{}.xml", m.name))
+        .flat_map(|m| VERSIONS.map(|(_, dir)| format!("{}/modelDescription-{dir}.xml", m.folder)))
         .collect();
     want.sort();
-    for dir in ["fmi2", "fmi3"] {
-        let mut got: Vec<String> = std::fs::read_dir(root.join("modelDescription").join(dir))
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        got.sort();
-        assert_eq!(
-            got, want,
-            "modelDescription/{dir} holds other files than the models' descriptions"
-        );
+    let mut got = Vec::new();
+    for dir in std::fs::read_dir(root.join("src/models")).unwrap() {
+        let dir = dir.unwrap().path();
+        for f in std::fs::read_dir(&dir).into_iter().flatten() {
+            let name = f.unwrap().file_name().to_string_lossy().into_owned();
+            if name.starts_with("modelDescription") {
+                let folder = dir.file_name().unwrap().to_string_lossy();
+                got.push(format!("src/models/{folder}/{name}"));
+            }
+        }
     }
+    got.sort();
+    assert_eq!(
+        got, want,
+        "src/models holds descriptions of no model of the list, or a model lacks its own"
+    );
 }
 
 #[test]

@@ -20,15 +20,23 @@ ROOT = Path(__file__).resolve().parents[2]
 FMUS = ROOT / "fmus"
 
 
-def models() -> list[str]:
-    """The models exported as FMUs: the packaging writes a description of each entry of
-    the library's `models!` list (src/models/mod.rs), and tests/model_description.rs checks
-    that the folder holds those and no other. (A Monte Carlo worker's copy of the scenarios
-    has no such folder, and needs no list.)"""
-    found = sorted(p.stem for p in (ROOT / "modelDescription" / "fmi2").glob("*.xml"))
+def model_folders() -> dict[str, Path]:
+    """The models exported as FMUs, by name, and their folders: the packaging writes the
+    descriptions of each entry of the library's `models!` list (src/models/mod.rs) into its
+    folder, and tests/model_description.rs checks that those and no others are there. (A
+    Monte Carlo worker's copy of the package has no src/, and needs no list.)"""
+    import xml.etree.ElementTree as ET
+
+    found = {ET.parse(p).getroot().get("modelName"): p.parent
+             for p in (ROOT / "src" / "models").glob("*/modelDescription-fmi2.xml")}
     if not found:
-        raise FileNotFoundError(f"{ROOT / 'modelDescription' / 'fmi2'} holds no model description")
-    return found
+        raise FileNotFoundError(f"no src/models/*/modelDescription-fmi2.xml under {ROOT}")
+    return dict(sorted(found.items()))
+
+
+def models() -> list[str]:
+    """The names of the models exported as FMUs (model_folders)."""
+    return list(model_folders())
 
 
 def fmu_path(name: str, version: int) -> Path:
@@ -483,7 +491,7 @@ def env_flag(name: str) -> bool:
 
 
 def signal_table(model: str) -> list[str]:
-    """The variable table of one FMU's page (docs/blocks/<model>.md, from its FMI 2 model description), one
+    """The variable table of one FMU's page (block_page, from its FMI 2 model description), one
     markdown row per variable. An enumeration (Integer with a declared type in FMI 2, an
     Enumeration in FMI 3) lists its items from the FMI 3 description."""
     from fmpy import read_model_description
@@ -509,7 +517,8 @@ def signal_table(model: str) -> list[str]:
 
 
 def block_page(model: str) -> Path:
-    return ROOT / "docs" / "blocks" / f"{model}.md"
+    """A model's page: the README.md of its folder."""
+    return model_folders()[model] / "README.md"
 
 
 def update_block_page(model: str) -> None:

@@ -1,10 +1,11 @@
-//! The simulator blocks as plain Rust models: the [`Model`] trait, the [`ModelType`] the FMI
-//! layer and the packaging see, and the list of models.
+//! The simulator blocks as plain Rust models, and the list of those exported as FMUs.
 //!
-//! A model module declares its variables once with [`declare_variables!`] (the vocabulary
-//! of [`crate::variables`], re-exported here), implements [`Model`] and exposes a
-//! [`ModelType`] as `MODEL_TYPE`; one line in the `models!` list below is all the FMI
-//! layer, the packaging and the tests need.
+//! A model is a folder here: its module (`mod.rs` and its parts) declares its variables
+//! once with [`declare_variables!`], implements the [`contract`] ([`Model`], a `MODEL_TYPE:
+//! ModelType` and a `create` function), and holds its page (`README.md`) and its checked-in
+//! descriptions (`modelDescription-fmi2.xml`, `-fmi3.xml`, written by the packaging). One
+//! line in the `models!` list below is all the FMI layer, the packaging and the tests need
+//! (docs/architecture.md; `tests/python/test_add_a_model.py` does it).
 #![forbid(unsafe_code)]
 
 #[macro_use]
@@ -17,10 +18,10 @@ pub mod tire;
 
 pub use contract::*;
 
-/// Declares the models exported as FMUs, once: each one's module (a file or folder here)
-/// and its type. It makes the modules, [`MODEL_TYPES`] and [`AnyModel`]; the packaging
-/// writes `fmus/` and `modelDescription/` from MODEL_TYPES, and the Python tests read the
-/// list of models there.
+/// Declares the models exported as FMUs, once: each one's module (a folder here) and its
+/// type. It makes the modules, [`MODEL_TYPES`] and [`AnyModel`]; the packaging writes
+/// `fmus/` and each model's descriptions into its folder from MODEL_TYPES, and the Python
+/// tests find the models by those descriptions.
 macro_rules! models {
     ($($module:ident :: $model:ident),* $(,)?) => {
         $(pub mod $module;)*
@@ -28,6 +29,7 @@ macro_rules! models {
         /// Every model that is exported as an FMU.
         pub static MODEL_TYPES: &[&Exported] = &[$(&Exported {
             model: &$module::MODEL_TYPE,
+            folder: concat!("src/models/", stringify!($module)),
             create: |cfg| $module::create(cfg).map(AnyModel::from),
         }),*];
 
@@ -50,6 +52,9 @@ models! {
 /// list that knows [`AnyModel`].
 pub struct Exported {
     pub model: &'static ModelType,
+    /// The model's folder, from the repository's root: its code, its page (`README.md`) and
+    /// its checked-in descriptions (`modelDescription-fmi2.xml`, `-fmi3.xml`).
+    pub folder: &'static str,
     /// Builds an instance from validated parameters; errors name the parameter and value.
     pub create: fn(&Config<'_>) -> Result<AnyModel, String>,
 }

@@ -12,7 +12,10 @@ from eps import ROOT, block_page, models, signal_table
 MODELS = models()
 
 README = (ROOT / "README.md").read_text()
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+DOCS = sorted((ROOT / "docs").rglob("*.md"))
+# the block pages live in their models' folders
+BLOCK_PAGES = sorted((ROOT / "src" / "models").glob("*/README.md"))
+PAGES = [ROOT / "README.md", *DOCS, *BLOCK_PAGES]
 LINK = re.compile(r"!?\[(?:[^\]\[]|\[[^\]]*\])*\]\(([^)\s]+)\)")
 
 
@@ -77,7 +80,7 @@ def test_every_relative_link_resolves(page):
 def test_every_page_of_the_manual_is_linked():
     """Every page of docs/ is reached from the README or another page."""
     linked = {(page.parent / t.partition("#")[0]).resolve() for page in PAGES for t in links(page)}
-    orphans = [p.relative_to(ROOT).as_posix() for p in PAGES[1:] if p.resolve() not in linked]
+    orphans = [p.relative_to(ROOT).as_posix() for p in DOCS if p.resolve() not in linked]
     assert not orphans, f"pages no link reaches: {orphans}"
 
 
@@ -90,10 +93,14 @@ def test_signal_tables_match_the_model_descriptions(model):
 
 
 def test_fmus_readme_lists_every_packaged_fmu():
-    """fmus/README.md (tracked) names every FMU and system file a build writes there."""
+    """fmus/README.md (tracked) says what every file a build writes there is: the FMUs by
+    their pattern, one per model and FMI version, and each rig's system files by name."""
     text = (ROOT / "fmus" / "README.md").read_text()
-    built = sorted(p.relative_to(ROOT / "fmus").as_posix()
-                   for pattern in ("fmi*/*.fmu", "*.ssp", "osp/*.ssp", "osp/*/*.xml") for p in (ROOT / "fmus").glob(pattern))
-    assert built, "no FMUs: run the packaging first"
-    for name in built:
+    fmus = sorted(p.relative_to(ROOT / "fmus").as_posix() for p in (ROOT / "fmus").glob("fmi*/*.fmu"))
+    assert fmus == sorted(f"fmi{v}/{m}.fmu" for m in MODELS for v in (2, 3)), "the FMUs are not one per model and version"
+    assert "`fmi2/<Name>.fmu`, `fmi3/<Name>.fmu`" in text
+    systems = sorted(p.relative_to(ROOT / "fmus").as_posix()
+                     for pattern in ("*.ssp", "osp/*.ssp", "osp/*/*.xml") for p in (ROOT / "fmus").glob(pattern))
+    assert systems, "no system files: run the packaging first"
+    for name in systems:
         assert f"`{name}`" in text, f"fmus/README.md does not list {name}"

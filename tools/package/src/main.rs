@@ -1,5 +1,6 @@
 //! Builds the shared library and writes `fmus/fmi2/<Name>.fmu` and `fmus/fmi3/<Name>.fmu`
-//! for every model, plus the generated model descriptions under `modelDescription/`, and
+//! for every model, plus the checked-in copy of its descriptions in its folder
+//! (`src/models/<module>/modelDescription-fmi2.xml`, `-fmi3.xml`), and
 //! the rigs of `systems/*.toml` as SSP packages and OSP system structures beside them.
 //!
 //! The library is linked against glibc 2.17 symbol versions with cargo-zigbuild (installed
@@ -88,9 +89,11 @@ fn run() -> Result<(), String> {
             (Version::Fmi3, "fmi3", "x86_64-linux"),
         ] {
             let xml = model_description(m, version);
-            let md_dir = root.join("modelDescription").join(dir);
-            fs::create_dir_all(&md_dir).map_err(|e| e.to_string())?;
-            fs::write(md_dir.join(format!("{}.xml", m.name)), &xml).map_err(|e| e.to_string())?;
+            // the checked-in copy, in the model's folder
+            let md = root
+                .join(m.folder)
+                .join(format!("modelDescription-{dir}.xml"));
+            fs::write(&md, &xml).map_err(|e| format!("{}: {e}", md.display()))?;
 
             let fmu_dir = out.join(dir);
             fs::create_dir_all(&fmu_dir).map_err(|e| e.to_string())?;

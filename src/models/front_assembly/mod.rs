@@ -130,11 +130,11 @@ pub static MODEL_TYPE: ModelType = ModelType {
     resources: &[
         (
             "tires/Sedan_Pac02Tire.tir",
-            include_bytes!("../../resources/tires/Sedan_Pac02Tire.tir"),
+            include_bytes!("../../../resources/tires/Sedan_Pac02Tire.tir"),
         ),
         (
             "tires/LICENSE-Sedan_Pac02Tire.txt",
-            include_bytes!("../../resources/tires/LICENSE-Sedan_Pac02Tire.txt"),
+            include_bytes!("../../../resources/tires/LICENSE-Sedan_Pac02Tire.txt"),
         ),
     ],
 };
