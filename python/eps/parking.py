@@ -42,7 +42,7 @@ import numpy as np
 
 
 from eps import ROOT
-from eps import Slave
+from eps import Slave, start_values
 from eps.system import Component, System, add_fmu_option, fmus_of
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
@@ -82,9 +82,15 @@ def plant_parameters(variant: str, nominal: dict[str, float]) -> dict[str, float
     return {}
 
 
-# rack travel per load-motor radian, screwLead / beltRatio / 2π (the defaults), computed
-# as the HardwareAdapter does: the rig measures the rack through the load-motor encoder
-RACK_PER_RADIAN = 0.005 / 3.0 / (2.0 * math.pi)
+def rack_per_radian(version: int = 2) -> float:
+    """Rack travel per load-motor radian, screwLead / beltRatio / 2π, as the HardwareAdapter
+    converts it (the rig measures the rack through the load-motor encoder): the drive's
+    constants (src/models/load_drive.rs), read from EpsPlant's description, whose
+    parameters default to them."""
+    p = start_values("EpsPlant", version)
+    return p["screwLead"] / p["beltRatio"] / (2.0 * math.pi)
+
+
 ADAPTER_OUT = ["loadCurrent", "assistCurrent", "steeringWheelAngleMeasured", "steeringWheelSpeedMeasured",
                "rackPositionMeasured", "rackSpeedMeasured", "torsionBarTorqueMeasured",
                "loadCurrentMeasured", "assistCurrentMeasured"]
@@ -214,13 +220,14 @@ def run_ideal(variant, version, seed, stop, driver, params, limits, limits_from,
         # the virtual torque sensor, read only for the assist (Case 1's columns stay)
         tcc_est = obs.get("torsionBarTorqueEstimated")[0] if asc else 0.0
         meas = [0.0] * len(ADAPTER_OUT)
+        rack_per_rad = rack_per_radian(version)
         wall = time.perf_counter()
         for k in range(n + 1):
             t = k * H
             y = dict(zip(PLANT_OUT, plant.get(*PLANT_OUT)))
             # an ideal rack sensor on the rig's load motor, as the adapter converts it
             theta_l, = plant.get("loadMotorAngle")
-            theta_m, rack_m = y["steeringWheelAngle"], theta_l * RACK_PER_RADIAN
+            theta_m, rack_m = y["steeringWheelAngle"], theta_l * rack_per_rad
             if variant == "noise":
                 theta_m += NOISE["angle"] * rng.standard_normal()
                 rack_m += NOISE["rack"] * rng.standard_normal()
