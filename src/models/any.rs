@@ -56,15 +56,9 @@ macro_rules! any_model {
                 }
             }
 
-            fn restore_state(&mut self, data: &[f64]) -> Result<(), String> {
+            fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
                 match self {
-                    $(AnyModel::$variant(m) => m.restore_state(data)),*
-                }
-            }
-
-            fn state_len(&self) -> usize {
-                match self {
-                    $(AnyModel::$variant(m) => m.state_len()),*
+                    $(AnyModel::$variant(m) => m.restore_state(saved)),*
                 }
             }
 

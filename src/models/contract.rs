@@ -6,6 +6,7 @@
 use std::path::Path;
 
 pub use super::sampling::{Grid, internal_steps, smoothstep};
+pub use super::state::StateReader;
 pub use crate::log::{Log, Severity};
 pub use crate::variables::units;
 pub use crate::variables::{Causality, EnumItem, EnumType, Unit, Var, VarType, Variability};
@@ -77,11 +78,9 @@ pub trait Model: Send {
     /// The internal state (beyond the variable values) for FMU-state save/restore.
     fn save_state(&self, out: &mut Vec<f64>);
 
-    /// Restores what `save_state` wrote; the length has been checked by the caller.
-    fn restore_state(&mut self, data: &[f64]) -> Result<(), String>;
-
-    /// Number of values `save_state` writes.
-    fn state_len(&self) -> usize;
+    /// Restores what `save_state` wrote, taking the values in the same order; the caller
+    /// checks that every saved value was taken ([`StateReader::finish`]).
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String>;
 
     /// The simulation ends (fmi2Terminate / fmi3Terminate): put hardware in a safe state.
     fn terminate(&mut self, _log: &mut dyn Log) {}

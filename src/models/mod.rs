@@ -14,6 +14,7 @@ pub mod contract;
 pub mod front_geometry;
 pub mod load_drive;
 mod sampling;
+mod state;
 pub mod tire;
 
 pub use contract::*;

@@ -1,6 +1,8 @@
 //! Time-stepping helpers the models share: a communication step in internal steps, a
 //! sampled block's own grid, a smooth blend weight.
 
+use super::state::StateReader;
+
 /// A communication step `total` split into whole internal steps of `step` and the
 /// remainder after them, when it is more than a rounding error (a relative tolerance of
 /// 1e-9 against the rounding of total/step).
@@ -46,9 +48,14 @@ impl Grid {
         [self.start.unwrap_or(f64::NAN), self.k as f64]
     }
 
-    pub fn restore(&mut self, s: &[f64]) {
-        self.start = (!s[0].is_nan()).then_some(s[0]);
-        self.k = s[1] as u64;
+    pub fn restore(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        let [start, k] = saved.array()?;
+        if !k.is_finite() || start.is_infinite() {
+            return Err("state holds non-finite values".into());
+        }
+        self.start = (!start.is_nan()).then_some(start);
+        self.k = k as u64;
+        Ok(())
     }
 }
 

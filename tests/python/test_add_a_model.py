@@ -28,7 +28,7 @@ MODEL = r'''//! `Throwaway`: the model tests/python/test_add_a_model.py adds to 
 //! a first-order lag `y' = (gain·u − y)/timeConstant`, stepped exactly.
 
 use super::contract::units::*;
-use super::contract::{Config, Log, Model, ModelType, StepError, Var};
+use super::contract::{Config, Log, Model, ModelType, StateReader, StepError, Var};
 
 const NONE: &[&str] = &[];
 
@@ -81,13 +81,9 @@ impl Model for Throwaway {
         out.push(self.y);
     }
 
-    fn restore_state(&mut self, data: &[f64]) -> Result<(), String> {
-        self.y = data[0];
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        self.y = saved.value()?;
         Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        1
     }
 }
 '''

@@ -1,7 +1,7 @@
 //! FMU state: everything that determines future behaviour, serialized in a versioned,
 //! length- and checksum-verified format.
 
-use crate::models::{Config, Model, ModelType};
+use crate::models::{Config, Model, ModelType, StateReader};
 
 use super::super::phase::Phase;
 use super::super::status::Status;
@@ -67,14 +67,8 @@ impl Instance {
                             ));
                         }
                     };
-                    if m.state_len() != st.model_state.len() {
-                        return self.error(format_args!(
-                            "{func}: saved model state has {} values, the model expects {}",
-                            st.model_state.len(),
-                            m.state_len()
-                        ));
-                    }
-                    if let Err(e) = m.restore_state(&st.model_state) {
+                    let mut saved = StateReader::new(&st.model_state);
+                    if let Err(e) = m.restore_state(&mut saved).and_then(|()| saved.finish()) {
                         return self.error(format_args!("{func}: {e}"));
                     }
                     Some(m)
@@ -224,5 +218,71 @@ impl Instance {
     /// Validates a serialized state without applying it.
     pub fn check_state(&self, bytes: &[u8]) -> Result<(), String> {
         self.decode(bytes).map(|_| ())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::logger::{Callback, Logger};
+    use crate::fmi::phase::Version;
+
+    /// A saved EpsPlant state with `change` applied to its model values, checksummed again
+    /// (as a state made by another build of the model would be).
+    fn resealed(inst: &mut Instance, change: impl Fn(&mut Vec<f64>)) -> Vec<u8> {
+        let bytes = inst.save();
+        let body = &bytes[..bytes.len() - 8];
+        let n = inst.scratch.len();
+        let model_at = body.len() - 8 * n;
+        let mut values: Vec<f64> = body[model_at..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        change(&mut values);
+        let mut out = body[..model_at - 4].to_vec();
+        out.extend_from_slice(&(values.len() as u32).to_le_bytes());
+        for x in &values {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        let sum = fnv1a(&out);
+        out.extend_from_slice(&sum.to_le_bytes());
+        out
+    }
+
+    #[test]
+    fn a_saved_model_state_of_another_length_is_refused_with_both_counts() {
+        let logger = Logger::new(Callback::None, c"p".into(), false);
+        let plant = crate::models::model_type("EpsPlant").unwrap();
+        let mut inst = Instance::new(Version::Fmi2, plant, logger, None);
+        assert_eq!(inst.enter_initialization("t"), Status::Ok);
+        assert_eq!(inst.exit_initialization("t"), Status::Ok);
+        let same = resealed(&mut inst, |_| {});
+        assert_eq!(inst.restore("t", &same), Status::Ok);
+
+        let short = resealed(&mut inst, |v| {
+            v.pop();
+        });
+        assert_eq!(inst.restore("t", &short), Status::Error);
+        let why = inst.logger.last_error.borrow().clone();
+        assert!(
+            why.contains("the saved model state ends after 4 values; the model reads more"),
+            "{why}"
+        );
+
+        let mut inst = Instance::new(
+            Version::Fmi2,
+            plant,
+            Logger::new(Callback::None, c"p".into(), false),
+            None,
+        );
+        assert_eq!(inst.enter_initialization("t"), Status::Ok);
+        assert_eq!(inst.exit_initialization("t"), Status::Ok);
+        let long = resealed(&mut inst, |v| v.push(0.0));
+        assert_eq!(inst.restore("t", &long), Status::Error);
+        let why = inst.logger.last_error.borrow().clone();
+        assert!(
+            why.contains("the saved model state has 6 values; the model reads 5"),
+            "{why}"
+        );
     }
 }

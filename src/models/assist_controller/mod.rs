@@ -22,7 +22,7 @@
 pub mod boost;
 
 use super::contract::units::*;
-use super::contract::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 use boost::BoostCurve;
 
 pub static TORQUE_SOURCE: EnumType = EnumType {
@@ -312,22 +312,16 @@ impl Model for AssistController {
         out.extend_from_slice(&self.grid.save());
     }
 
-    fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        // the lead filter's values are saved (as zeros) also when it is off
+        let [u, y] = saved.array()?;
+        let started = saved.flag()?;
         if let Some(lead) = &mut self.lead {
-            lead.u = s[0];
-            lead.y = s[1];
-            lead.started = s[2] != 0.0;
+            (lead.u, lead.y, lead.started) = (u, y, started);
         }
-        self.fade = s[3];
-        self.input = s[4];
-        self.output = s[5];
-        self.limited = s[6] != 0.0;
-        self.grid.restore(&s[7..9]);
-        Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        9
+        [self.fade, self.input, self.output] = saved.array()?;
+        self.limited = saved.flag()?;
+        self.grid.restore(saved)
     }
 }
 

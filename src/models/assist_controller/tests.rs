@@ -203,7 +203,6 @@ fn one_sample_per_step_and_a_restored_state_replays() {
         assert_eq!(c.grid.k, k as u64 + 1);
         if k == 999 {
             c.save_state(&mut saved);
-            assert_eq!(saved.len(), c.state_len());
         }
         if k >= 1000 {
             first.push(v[Vr::AssistCurrentReference as usize]);
@@ -211,7 +210,9 @@ fn one_sample_per_step_and_a_restored_state_replays() {
         t += 1e-3;
     }
     let mut d = shipped(&[]);
-    d.restore_state(&saved).unwrap();
+    let mut reader = StateReader::new(&saved);
+    d.restore_state(&mut reader).unwrap();
+    reader.finish().unwrap();
     let mut t = 1.0;
     for (i, k) in (1000..2000).enumerate() {
         v[Vr::TorsionBarTorqueMeasured as usize] = drive(k);

@@ -29,6 +29,7 @@
 //! the speed it had at the sample.
 
 use super::delay::Delay;
+use crate::models::contract::StateReader;
 
 /// The reflex delay's ring: at most 511 samples (0.5 s at 1 ms).
 type ReflexDelay = Delay<512>;
@@ -160,7 +161,6 @@ impl Arm {
         self.torque
     }
 
-    pub const STATE_LEN: usize = 4 + ReflexDelay::STATE_LEN;
 
     pub fn save(&self, out: &mut Vec<f64>) {
         let x = self.state.unwrap_or([f64::NAN; 3]);
@@ -169,10 +169,11 @@ impl Arm {
         self.reflex.save(out);
     }
 
-    pub fn restore(&mut self, s: &[f64]) {
-        self.state = (!s[0].is_nan()).then_some([s[0], s[1], s[2]]);
-        self.torque = s[3];
-        self.reflex.restore(&s[4..]);
+    pub fn restore(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        let x: [f64; 3] = saved.array()?;
+        self.state = (!x[0].is_nan()).then_some(x);
+        self.torque = saved.value()?;
+        self.reflex.restore(saved)
     }
 }
 
@@ -318,12 +319,13 @@ mod tests {
         }
         let mut s = Vec::new();
         a.save(&mut s);
-        assert_eq!(s.len(), Arm::STATE_LEN);
         let next: Vec<f64> = (0..10)
             .map(|k| a.sample(0.2, 0.001 * k as f64, 0.0))
             .collect();
         let mut b = Arm::new(settings(), 0.01).unwrap();
-        b.restore(&s);
+        let mut saved = StateReader::new(&s);
+        b.restore(&mut saved).unwrap();
+        saved.finish().unwrap();
         let again: Vec<f64> = (0..10)
             .map(|k| b.sample(0.2, 0.001 * k as f64, 0.0))
             .collect();

@@ -2,6 +2,8 @@
 //! the arm's reflex delay). No allocation: the ring is `N` values long, so at most `N − 1`
 //! samples of delay.
 
+use crate::models::contract::StateReader;
+
 #[derive(Clone, Debug)]
 pub struct Delay<const N: usize> {
     ring: [f64; N],
@@ -40,16 +42,16 @@ impl<const N: usize> Delay<N> {
         out
     }
 
-    pub const STATE_LEN: usize = 1 + N;
 
     pub fn save(&self, out: &mut Vec<f64>) {
         out.push(self.head as f64);
         out.extend_from_slice(&self.ring);
     }
 
-    pub fn restore(&mut self, s: &[f64]) {
-        self.head = (s[0] as usize) % N;
-        self.ring.copy_from_slice(&s[1..1 + N]);
+    pub fn restore(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        self.head = (saved.value()? as usize) % N;
+        self.ring.copy_from_slice(saved.slice(N)?);
+        Ok(())
     }
 }
 

@@ -32,7 +32,7 @@ pub mod track;
 use std::f64::consts::PI;
 
 use super::contract::units::*;
-use super::contract::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 
 pub static DRIVER_MODE: EnumType = EnumType {
     name: "DriverMode",
@@ -220,13 +220,6 @@ impl Follower {
         match self {
             Follower::TwoPoint(f) => &f.eyes.looked,
             Follower::Neuromuscular(f) => &f.eyes.looked,
-        }
-    }
-
-    fn state_len(&self) -> usize {
-        match self {
-            Follower::TwoPoint(_) => path::PathFollower::STATE_LEN,
-            Follower::Neuromuscular(_) => neuromuscular::NeuromuscularDriver::STATE_LEN,
         }
     }
 }
@@ -496,23 +489,16 @@ impl Model for Driver {
         }
     }
 
-    fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
-        self.time = s[0];
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        self.time = saved.value()?;
         if let Some(p) = self.path.as_mut() {
-            p.grid.restore(&s[1..3]);
+            p.grid.restore(saved)?;
             match &mut p.follower {
-                Follower::TwoPoint(f) => f.restore(&s[3..]),
-                Follower::Neuromuscular(f) => f.restore(&s[3..]),
+                Follower::TwoPoint(f) => f.restore(saved)?,
+                Follower::Neuromuscular(f) => f.restore(saved)?,
             }
         }
         Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        match &self.path {
-            Some(p) => 3 + p.follower.state_len(),
-            None => 1,
-        }
     }
 }
 

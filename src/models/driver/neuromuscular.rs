@@ -14,7 +14,7 @@ use super::arm::{Arm, ArmSettings};
 use super::path::{Eyes, VisualDelay};
 use super::preview::PreviewSettings;
 use super::track::Track;
-use crate::models::contract::Grid;
+use crate::models::contract::{Grid, StateReader};
 
 #[derive(Clone, Debug)]
 pub struct NeuromuscularDriver {
@@ -69,7 +69,6 @@ impl NeuromuscularDriver {
         self.demand = demand;
     }
 
-    pub const STATE_LEN: usize = 5 + Eyes::STATE_LEN + VisualDelay::STATE_LEN + Arm::STATE_LEN;
 
     pub fn save(&self, out: &mut Vec<f64>) {
         out.extend_from_slice(&[
@@ -83,15 +82,12 @@ impl NeuromuscularDriver {
         self.arm.save(out);
     }
 
-    pub fn restore(&mut self, s: &[f64]) {
-        self.demand = s[0];
-        self.demand_rate = s[1];
-        self.started = s[2] != 0.0;
-        self.arm_grid.restore(&s[3..5]);
-        let s = &s[5..];
-        self.eyes.restore(s);
-        self.delay.restore(&s[Eyes::STATE_LEN..]);
-        self.arm
-            .restore(&s[Eyes::STATE_LEN + VisualDelay::STATE_LEN..]);
+    pub fn restore(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        [self.demand, self.demand_rate] = saved.array()?;
+        self.started = saved.flag()?;
+        self.arm_grid.restore(saved)?;
+        self.eyes.restore(saved)?;
+        self.delay.restore(saved)?;
+        self.arm.restore(saved)
     }
 }

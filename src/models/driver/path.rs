@@ -16,6 +16,7 @@
 //! transform, the delay as round(τ/T) samples, the lag exactly for a held input.
 
 use super::delay::Delay;
+use crate::models::contract::StateReader;
 use super::track::{Projection, Track};
 
 /// The reaction delay's ring: at most 255 samples.
@@ -58,8 +59,6 @@ impl Eyes {
         p
     }
 
-    pub const STATE_LEN: usize = 5;
-
     pub fn save(&self, out: &mut Vec<f64>) {
         let l = &self.looked;
         out.extend_from_slice(&[
@@ -71,14 +70,16 @@ impl Eyes {
         ]);
     }
 
-    pub fn restore(&mut self, s: &[f64]) {
-        self.hint = (s[0] as usize).min(self.track.s.len().saturating_sub(2));
+    pub fn restore(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        let [hint, lateral_error, heading_error, distance, speed_reference] = saved.array()?;
+        self.hint = (hint as usize).min(self.track.s.len().saturating_sub(2));
         self.looked = Looked {
-            lateral_error: s[1],
-            heading_error: s[2],
-            distance: s[3],
-            speed_reference: s[4],
+            lateral_error,
+            heading_error,
+            distance,
+            speed_reference,
         };
+        Ok(())
     }
 }
 
@@ -175,13 +176,12 @@ impl PathFollower {
         self.delay.save(out);
     }
 
-    pub const STATE_LEN: usize = 3 + Eyes::STATE_LEN + VisualDelay::STATE_LEN;
-
-    pub fn restore(&mut self, s: &[f64]) {
-        self.lead_lag = (!s[0].is_nan()).then_some((s[0], s[1]));
-        self.torque = s[2];
-        self.eyes.restore(&s[3..]);
-        self.delay.restore(&s[3 + Eyes::STATE_LEN..]);
+    pub fn restore(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        let [x, y, torque] = saved.array()?;
+        self.lead_lag = (!x.is_nan()).then_some((x, y));
+        self.torque = torque;
+        self.eyes.restore(saved)?;
+        self.delay.restore(saved)
     }
 }
 

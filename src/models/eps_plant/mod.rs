@@ -25,7 +25,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::contract::units::*;
 use super::load_drive::{BELT_RATIO, SCREW_LEAD};
-use super::contract::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 
 pub static RACK_LOAD: EnumType = EnumType {
     name: "RackLoad",
@@ -698,17 +698,14 @@ impl Model for EpsPlant {
         out.push(if self.at_end_stop { 1.0 } else { 0.0 });
     }
 
-    fn restore_state(&mut self, data: &[f64]) -> Result<(), String> {
-        if data[..4].iter().any(|x| !x.is_finite()) {
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        let x = saved.slice(4)?;
+        if x.iter().any(|x| !x.is_finite()) {
             return Err("state holds non-finite values".into());
         }
-        self.x = Vec4::from_column_slice(&data[..4]);
-        self.at_end_stop = data[4] != 0.0;
+        self.x = Vec4::from_column_slice(x);
+        self.at_end_stop = saved.flag()?;
         Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        5
     }
 }
 

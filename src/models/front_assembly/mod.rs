@@ -25,7 +25,7 @@
 use super::front_geometry::{HardPoints, Pose, Side, V3};
 use super::tire::{Pac2002, TireFile};
 use super::contract::units::*;
-use super::contract::{Config, Log, Model, ModelType, Severity, StepError, Var, smoothstep};
+use super::contract::{Config, Log, Model, ModelType, Severity, StateReader, StepError, Var, smoothstep};
 
 const ALL_INPUTS: &[&str] = &[
     "rackPosition",
@@ -488,7 +488,8 @@ impl Model for FrontAssembly {
         out.push(f64::from(self.warned));
     }
 
-    fn restore_state(&mut self, data: &[f64]) -> Result<(), String> {
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        let data = saved.slice(5)?;
         if data.iter().any(|x| !x.is_finite()) {
             return Err("state holds non-finite values".into());
         }
@@ -496,10 +497,6 @@ impl Model for FrontAssembly {
         self.delta = [data[2], data[3]];
         self.warned = data[4] as u32;
         Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        5
     }
 }
 

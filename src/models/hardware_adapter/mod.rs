@@ -30,7 +30,7 @@ use std::f64::consts::PI;
 
 use super::load_drive::{BELT_RATIO, SCREW_LEAD};
 use super::contract::units::*;
-use super::contract::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 use crate::rig::codec::{Analog, Command, Encoders, RIG_DBC, RigCodec};
 use crate::rig::session::{Failure, Session};
 use crate::rig::{Link, socketcan, udp};
@@ -693,10 +693,11 @@ impl Model for HardwareAdapter {
         }
     }
 
-    fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
         if let Some(why) = self.restore_refusal() {
             return Err(why);
         }
+        let s = saved.slice(18)?;
         self.k = s[0] as u64;
         self.previous = (!s[1].is_nan()).then_some((s[1], s[2]));
         self.out = Outputs {
@@ -717,17 +718,10 @@ impl Model for HardwareAdapter {
         self.late_logged = s[16] != 0.0;
         self.overrun_logged = s[17] != 0.0;
         if let Backend::Simulated(rig) = &mut self.backend {
-            rig.restore(&s[18..]);
+            rig.restore(saved)?;
         }
         self.generation += 1;
         Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        18 + match self.backend {
-            Backend::Simulated(_) => SimRig::STATE_LEN,
-            Backend::Rig(_) => 0,
-        }
     }
 
     fn terminate(&mut self, log: &mut dyn Log) {

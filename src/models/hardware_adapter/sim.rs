@@ -11,6 +11,7 @@
 //!   at 1 mA, optional seeded white noise before quantisation, and a delay of whole
 //!   periods.
 
+use crate::models::contract::StateReader;
 use crate::rig::CanFrame;
 use crate::rig::codec::{Analog, Encoders, RigCodec};
 
@@ -258,21 +259,20 @@ impl SimRig {
         }
     }
 
-    pub const STATE_LEN: usize = 4 + 3 * (RING + 1);
-
-    pub fn restore(&mut self, s: &[f64]) {
-        self.load.current = s[0];
-        self.assist.current = s[1];
-        self.rng = Rng(((s[2] as u64) << 32) | (s[3] as u64));
-        let mut it = s[4..].chunks_exact(3).map(|c| Sample {
-            column_angle: c[0],
-            load_motor_angle: c[1],
-            torque: c[2],
-        });
-        self.first = it.next().unwrap_or_default();
-        for (slot, v) in self.ring.iter_mut().zip(it) {
-            *slot = v;
+    pub fn restore(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        let [load, assist, high, low] = saved.array()?;
+        self.load.current = load;
+        self.assist.current = assist;
+        self.rng = Rng(((high as u64) << 32) | (low as u64));
+        for slot in std::iter::once(&mut self.first).chain(self.ring.iter_mut()) {
+            let [column_angle, load_motor_angle, torque] = saved.array()?;
+            *slot = Sample {
+                column_angle,
+                load_motor_angle,
+                torque,
+            };
         }
+        Ok(())
     }
 }
 

@@ -536,9 +536,10 @@ fn fmu_state_of_the_simulated_rig_round_trips() {
     drive(&mut a, &mut v, 0, 10);
     let mut saved = Vec::new();
     a.save_state(&mut saved);
-    assert_eq!(saved.len(), a.state_len());
     let first = drive(&mut a, &mut v, 10, 30);
-    a.restore_state(&saved).unwrap();
+    let mut reader = StateReader::new(&saved);
+    a.restore_state(&mut reader).unwrap();
+    reader.finish().unwrap();
     let again = drive(&mut a, &mut v, 10, 30);
     assert_eq!(first, again);
     let _ = a.step(&mut v, 30.0 * T, T, &mut log);

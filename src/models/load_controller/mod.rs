@@ -15,7 +15,7 @@
 //! its inputs every `controllerStep` (paper: 1 ms) on its own grid and holds its output.
 
 use super::contract::units::*;
-use super::contract::{Config, Grid, Log, Model, ModelType, Severity, StepError, Var};
+use super::contract::{Config, Grid, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 
 const NONE: &[&str] = &[];
 
@@ -190,20 +190,11 @@ impl Model for LoadController {
         out.extend_from_slice(&self.grid.save());
     }
 
-    fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
-        self.integral = s[0];
-        self.output = s[1];
-        self.error = s[2];
-        self.saturated = s[3] != 0.0;
-        self.speed = s[4];
-        self.accel = s[5];
-        self.compensation = s[6];
-        self.grid.restore(&s[7..9]);
-        Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        9
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        [self.integral, self.output, self.error] = saved.array()?;
+        self.saturated = saved.flag()?;
+        [self.speed, self.accel, self.compensation] = saved.array()?;
+        self.grid.restore(saved)
     }
 }
 

@@ -23,7 +23,7 @@ use super::eps_plant::{
     TORSION_BAR_STIFFNESS, zoh,
 };
 use super::contract::units::*;
-use super::contract::{Config, Grid, Log, Model, ModelType, StepError, Var};
+use super::contract::{Config, Grid, Log, Model, ModelType, StateReader, StepError, Var};
 
 const NO_FEEDTHROUGH: &[&str] = &[];
 
@@ -341,20 +341,18 @@ impl Model for Observer {
         out.extend_from_slice(&self.grid.save());
     }
 
-    fn restore_state(&mut self, s: &[f64]) -> Result<(), String> {
-        if s[..18].iter().chain(&s[19..]).any(|x| !x.is_finite()) {
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        // the estimates and the differentiators' states; then the grid (whose start is NaN
+        // before the first sample)
+        let s = saved.slice(18)?;
+        if s.iter().any(|x| !x.is_finite()) {
             return Err("state holds non-finite values".into());
         }
         self.z = Vec4::from_column_slice(&s[0..4]);
         self.diff[0].v.copy_from_slice(&s[4..8]);
         self.diff[1].v.copy_from_slice(&s[8..12]);
         self.estimate.copy_from_slice(&s[12..18]);
-        self.grid.restore(&s[18..20]);
-        Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        20
+        self.grid.restore(saved)
     }
 }
 

@@ -36,7 +36,7 @@
 
 use super::tire::{Compiled, Pac2002, TireFile};
 use super::contract::units::*;
-use super::contract::{Config, Log, Model, ModelType, Severity, StepError, Var, smoothstep};
+use super::contract::{Config, Log, Model, ModelType, Severity, StateReader, StepError, Var, smoothstep};
 
 #[cfg(test)]
 mod tests;
@@ -522,23 +522,23 @@ impl Model for Vehicle {
         out.extend_from_slice(&e.rear_slip);
     }
 
-    fn restore_state(&mut self, d: &[f64]) -> Result<(), String> {
-        if d.iter().any(|x| !x.is_finite()) {
+    fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
+        let x = saved.slice(N_X)?;
+        let [integral, drive, held_ay, ax, ay] = saved.array()?;
+        let loads = saved.array()?;
+        let rear_slip = saved.array()?;
+        let scalars = [integral, drive, held_ay, ax, ay];
+        let mut all = x.iter().chain(&scalars).chain(&loads).chain(&rear_slip);
+        if all.any(|v| !v.is_finite()) {
             return Err("state holds non-finite values".into());
         }
-        self.x.copy_from_slice(&d[..N_X]);
-        self.integral = d[N_X];
-        self.held.drive = d[N_X + 1];
-        self.held.ay = d[N_X + 2];
-        self.last.ax = d[N_X + 3];
-        self.last.ay = d[N_X + 4];
-        self.last.loads.copy_from_slice(&d[N_X + 5..N_X + 9]);
-        self.last.rear_slip.copy_from_slice(&d[N_X + 9..N_X + 11]);
+        self.x.copy_from_slice(x);
+        self.integral = integral;
+        (self.held.drive, self.held.ay) = (drive, held_ay);
+        (self.last.ax, self.last.ay) = (ax, ay);
+        self.last.loads = loads;
+        self.last.rear_slip = rear_slip;
         Ok(())
-    }
-
-    fn state_len(&self) -> usize {
-        N_X + 11
     }
 }
 

@@ -1,0 +1,81 @@
+//! A saved model state read back in the order the model wrote it (`Model::save_state`):
+//! each part takes its values with [`StateReader`], and the reader, not a count kept by
+//! hand, says whether the saved state had as many values as the model reads.
+
+/// The values of a saved model state, taken in order.
+pub struct StateReader<'a> {
+    data: &'a [f64],
+    read: usize,
+}
+
+impl<'a> StateReader<'a> {
+    pub fn new(data: &'a [f64]) -> StateReader<'a> {
+        StateReader { data, read: 0 }
+    }
+
+    /// The next `n` values.
+    pub fn slice(&mut self, n: usize) -> Result<&'a [f64], String> {
+        let end = self.read + n;
+        if end > self.data.len() {
+            return Err(format!(
+                "the saved model state ends after {} values; the model reads more",
+                self.data.len()
+            ));
+        }
+        let s = &self.data[self.read..end];
+        self.read = end;
+        Ok(s)
+    }
+
+    /// The next `N` values.
+    pub fn array<const N: usize>(&mut self) -> Result<[f64; N], String> {
+        Ok(self.slice(N)?.try_into().expect("N values"))
+    }
+
+    /// The next value.
+    pub fn value(&mut self) -> Result<f64, String> {
+        Ok(self.slice(1)?[0])
+    }
+
+    /// The next value, as a flag (saved as 0 or 1).
+    pub fn flag(&mut self) -> Result<bool, String> {
+        Ok(self.value()? != 0.0)
+    }
+
+    /// Checks that the model read every saved value.
+    pub fn finish(self) -> Result<(), String> {
+        if self.read == self.data.len() {
+            Ok(())
+        } else {
+            Err(format!(
+                "the saved model state has {} values; the model reads {}",
+                self.data.len(),
+                self.read
+            ))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_come_in_order_and_the_count_is_checked() {
+        let data = [1.0, 2.0, 3.0, 0.0, 5.0];
+        let mut r = StateReader::new(&data);
+        assert_eq!(r.value(), Ok(1.0));
+        assert_eq!(r.array::<2>(), Ok([2.0, 3.0]));
+        assert_eq!(r.flag(), Ok(false));
+        assert_eq!(
+            StateReader::new(&data).finish(),
+            Err("the saved model state has 5 values; the model reads 0".into())
+        );
+        assert_eq!(
+            r.slice(2),
+            Err("the saved model state ends after 5 values; the model reads more".into())
+        );
+        assert_eq!(r.value(), Ok(5.0));
+        assert_eq!(r.finish(), Ok(()));
+    }
+}
