@@ -235,9 +235,16 @@ fn fmi2_misuse_returns_error_with_reason() {
             |b, c| unsafe { b.fmi2DoStep(c, 0.0, f64::NAN, 1) },
         ),
         // unsupported functions
-        (Start::Stepping, "not supported", |b, c| unsafe {
-            b.fmi2GetDerivatives(c, &mut 0.0, 1)
-        }),
+        (
+            Start::Stepping,
+            "fmi2GetDerivatives is not supported: this FMU implements FMI 2.0 Co-Simulation only",
+            |b, c| unsafe { b.fmi2GetDerivatives(c, &mut 0.0, 1) },
+        ),
+        (
+            Start::Stepping,
+            "fmi2CancelStep is not supported: doStep never returns fmi2Pending",
+            |b, c| unsafe { b.fmi2CancelStep(c) },
+        ),
         (
             Start::Stepping,
             "unknown log category 'noSuchCategory'",
@@ -487,9 +494,16 @@ fn fmi3_misuse_returns_error_with_reason() {
                 &mut last,
             )
         }),
-        (Start::Stepping, "not supported", |b, c| unsafe {
-            b.fmi3EnterEventMode(c)
-        }),
+        (
+            Start::Stepping,
+            "fmi3EnterEventMode is not supported: hasEventMode is false and there are no clocks",
+            |b, c| unsafe { b.fmi3EnterEventMode(c) },
+        ),
+        (
+            Start::Stepping,
+            "fmi3GetClock is not supported: this FMU has no clocks",
+            |b, c| unsafe { b.fmi3GetClock(c, null(), 0, null_mut()) },
+        ),
         (Start::Stepping, "not supported", |b, c| unsafe {
             b.fmi3UpdateDiscreteStates(
                 c,

@@ -386,134 +386,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     })
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: fmi2Component,
-    _vUnknown_ref: *const fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const fmi2Real,
-    _dvUnknown: *mut fmi2Real,
-) -> fmi2Status {
-    unsupported(
-        c,
-        "fmi2GetDirectionalDerivative",
-        "providesDirectionalDerivative is false",
-    )
-}
-
-// ---- Model Exchange (not supported) -------------------------------------------------
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    unsupported(c, "fmi2EnterEventMode", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2NewDiscreteStates(
-    c: fmi2Component,
-    _info: *mut fmi2EventInfo,
-) -> fmi2Status {
-    unsupported(c, "fmi2NewDiscreteStates", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-    unsupported(c, "fmi2EnterContinuousTimeMode", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-    c: fmi2Component,
-    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
-    _enterEventMode: *mut fmi2Boolean,
-    _terminateSimulation: *mut fmi2Boolean,
-) -> fmi2Status {
-    unsupported(c, "fmi2CompletedIntegratorStep", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2Status {
-    unsupported(c, "fmi2SetTime", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetContinuousStates(
-    c: fmi2Component,
-    _x: *const fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    unsupported(c, "fmi2SetContinuousStates", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDerivatives(
-    c: fmi2Component,
-    _dx: *mut fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    unsupported(c, "fmi2GetDerivatives", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetEventIndicators(
-    c: fmi2Component,
-    _ind: *mut fmi2Real,
-    _ni: usize,
-) -> fmi2Status {
-    unsupported(c, "fmi2GetEventIndicators", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetContinuousStates(
-    c: fmi2Component,
-    _x: *mut fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    unsupported(c, "fmi2GetContinuousStates", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-    c: fmi2Component,
-    _x_nominal: *mut fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    unsupported(c, "fmi2GetNominalsOfContinuousStates", CS_ONLY)
-}
-
 // ---- Co-Simulation ------------------------------------------------------------------
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-    c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *const fmi2Real,
-) -> fmi2Status {
-    unsupported(
-        c,
-        "fmi2SetRealInputDerivatives",
-        "canInterpolateInputs is false",
-    )
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-    c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
-) -> fmi2Status {
-    unsupported(
-        c,
-        "fmi2GetRealOutputDerivatives",
-        "maxOutputDerivativeOrder is 0",
-    )
-}
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DoStep(
@@ -529,11 +402,6 @@ pub unsafe extern "C" fn fmi2DoStep(
             inst.do_step(F, currentCommunicationPoint, communicationStepSize)
         })
     })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    unsupported(c, "fmi2CancelStep", "doStep never returns fmi2Pending")
 }
 
 /// # Safety
@@ -640,6 +508,63 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 
 // The signatures above must match the standard's headers exactly: checked against
 // fmi-sys's bindings of them, which the tests build with its fmi2 feature.
+// ---- What this FMU does not support -------------------------------------------------
+// One table: the reason each function logs (and returns Error with) and its C signature;
+// `unsupported_functions!` (src/fmi/mod.rs) writes the entry points.
+
+unsupported_functions! {
+    fmi2Status;
+    "providesDirectionalDerivative is false" => {
+        fmi2GetDirectionalDerivative(
+            c: fmi2Component,
+            _vUnknown_ref: *const fmi2ValueReference,
+            _nUnknown: usize,
+            _vKnown_ref: *const fmi2ValueReference,
+            _nKnown: usize,
+            _dvKnown: *const fmi2Real,
+            _dvUnknown: *mut fmi2Real,
+        );
+    }
+    CS_ONLY => {
+        fmi2EnterEventMode(c: fmi2Component);
+        fmi2NewDiscreteStates(c: fmi2Component, _info: *mut fmi2EventInfo);
+        fmi2EnterContinuousTimeMode(c: fmi2Component);
+        fmi2CompletedIntegratorStep(
+            c: fmi2Component,
+            _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+            _enterEventMode: *mut fmi2Boolean,
+            _terminateSimulation: *mut fmi2Boolean,
+        );
+        fmi2SetTime(c: fmi2Component, _time: fmi2Real);
+        fmi2SetContinuousStates(c: fmi2Component, _x: *const fmi2Real, _nx: usize);
+        fmi2GetDerivatives(c: fmi2Component, _dx: *mut fmi2Real, _nx: usize);
+        fmi2GetEventIndicators(c: fmi2Component, _ind: *mut fmi2Real, _ni: usize);
+        fmi2GetContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _nx: usize);
+        fmi2GetNominalsOfContinuousStates(c: fmi2Component, _x_nominal: *mut fmi2Real, _nx: usize);
+    }
+    "canInterpolateInputs is false" => {
+        fmi2SetRealInputDerivatives(
+            c: fmi2Component,
+            _vr: *const fmi2ValueReference,
+            _nvr: usize,
+            _order: *const fmi2Integer,
+            _value: *const fmi2Real,
+        );
+    }
+    "maxOutputDerivativeOrder is 0" => {
+        fmi2GetRealOutputDerivatives(
+            c: fmi2Component,
+            _vr: *const fmi2ValueReference,
+            _nvr: usize,
+            _order: *const fmi2Integer,
+            _value: *mut fmi2Real,
+        );
+    }
+    "doStep never returns fmi2Pending" => {
+        fmi2CancelStep(c: fmi2Component);
+    }
+}
+
 #[cfg(test)]
 mod signatures {
     use super::*;

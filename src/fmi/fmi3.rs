@@ -227,11 +227,6 @@ pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> f
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    unsupported(instance, "fmi3EnterEventMode", NO_EVENT_MODE)
-}
-
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3Terminate";
     // SAFETY: see `with_instance`.
@@ -561,26 +556,6 @@ pub unsafe extern "C" fn fmi3SetBinary(
     })
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetClock(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _values: *mut fmi3Clock,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetClock", "this FMU has no clocks")
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetClock(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _values: *const fmi3Clock,
-) -> fmi3Status {
-    unsupported(instance, "fmi3SetClock", "this FMU has no clocks")
-}
-
 /// The declared direct dependencies of an output, as value references.
 fn output_dependencies(
     inst: &Instance,
@@ -751,279 +726,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     })
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-    instance: fmi3Instance,
-    _unknowns: *const fmi3ValueReference,
-    _nUnknowns: usize,
-    _knowns: *const fmi3ValueReference,
-    _nKnowns: usize,
-    _seed: *const fmi3Float64,
-    _nSeed: usize,
-    _sensitivity: *mut fmi3Float64,
-    _nSensitivity: usize,
-) -> fmi3Status {
-    unsupported(
-        instance,
-        "fmi3GetDirectionalDerivative",
-        "providesDirectionalDerivatives is false",
-    )
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetAdjointDerivative(
-    instance: fmi3Instance,
-    _unknowns: *const fmi3ValueReference,
-    _nUnknowns: usize,
-    _knowns: *const fmi3ValueReference,
-    _nKnowns: usize,
-    _seed: *const fmi3Float64,
-    _nSeed: usize,
-    _sensitivity: *mut fmi3Float64,
-    _nSensitivity: usize,
-) -> fmi3Status {
-    unsupported(
-        instance,
-        "fmi3GetAdjointDerivative",
-        "providesAdjointDerivatives is false",
-    )
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
-    unsupported(
-        instance,
-        "fmi3EnterConfigurationMode",
-        "this FMU has no structural parameters",
-    )
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
-    unsupported(
-        instance,
-        "fmi3ExitConfigurationMode",
-        "this FMU has no structural parameters",
-    )
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetIntervalDecimal(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _intervals: *mut fmi3Float64,
-    _qualifiers: *mut fmi3IntervalQualifier,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetIntervalDecimal", "this FMU has no clocks")
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetIntervalFraction(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _counters: *mut fmi3UInt64,
-    _resolutions: *mut fmi3UInt64,
-    _qualifiers: *mut fmi3IntervalQualifier,
-) -> fmi3Status {
-    unsupported(
-        instance,
-        "fmi3GetIntervalFraction",
-        "this FMU has no clocks",
-    )
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetShiftDecimal(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _shifts: *mut fmi3Float64,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetShiftDecimal", "this FMU has no clocks")
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetShiftFraction(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _counters: *mut fmi3UInt64,
-    _resolutions: *mut fmi3UInt64,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetShiftFraction", "this FMU has no clocks")
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetIntervalDecimal(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _intervals: *const fmi3Float64,
-) -> fmi3Status {
-    unsupported(instance, "fmi3SetIntervalDecimal", "this FMU has no clocks")
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetIntervalFraction(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _counters: *const fmi3UInt64,
-    _resolutions: *const fmi3UInt64,
-) -> fmi3Status {
-    unsupported(
-        instance,
-        "fmi3SetIntervalFraction",
-        "this FMU has no clocks",
-    )
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetShiftDecimal(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _shifts: *const fmi3Float64,
-) -> fmi3Status {
-    unsupported(instance, "fmi3SetShiftDecimal", "this FMU has no clocks")
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetShiftFraction(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _counters: *const fmi3UInt64,
-    _resolutions: *const fmi3UInt64,
-) -> fmi3Status {
-    unsupported(instance, "fmi3SetShiftFraction", "this FMU has no clocks")
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
-    unsupported(instance, "fmi3EvaluateDiscreteStates", NO_EVENT_MODE)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-    instance: fmi3Instance,
-    _discreteStatesNeedUpdate: *mut fmi3Boolean,
-    _terminateSimulation: *mut fmi3Boolean,
-    _nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
-    _valuesOfContinuousStatesChanged: *mut fmi3Boolean,
-    _nextEventTimeDefined: *mut fmi3Boolean,
-    _nextEventTime: *mut fmi3Float64,
-) -> fmi3Status {
-    unsupported(instance, "fmi3UpdateDiscreteStates", NO_EVENT_MODE)
-}
-
-// ---- Model Exchange (not supported) -------------------------------------------------
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
-    unsupported(instance, "fmi3EnterContinuousTimeMode", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-    instance: fmi3Instance,
-    _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
-    _enterEventMode: *mut fmi3Boolean,
-    _terminateSimulation: *mut fmi3Boolean,
-) -> fmi3Status {
-    unsupported(instance, "fmi3CompletedIntegratorStep", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, _time: fmi3Float64) -> fmi3Status {
-    unsupported(instance, "fmi3SetTime", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetContinuousStates(
-    instance: fmi3Instance,
-    _continuousStates: *const fmi3Float64,
-    _nContinuousStates: usize,
-) -> fmi3Status {
-    unsupported(instance, "fmi3SetContinuousStates", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-    instance: fmi3Instance,
-    _derivatives: *mut fmi3Float64,
-    _nContinuousStates: usize,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetContinuousStateDerivatives", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetEventIndicators(
-    instance: fmi3Instance,
-    _eventIndicators: *mut fmi3Float64,
-    _nEventIndicators: usize,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetEventIndicators", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStates(
-    instance: fmi3Instance,
-    _continuousStates: *mut fmi3Float64,
-    _nContinuousStates: usize,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetContinuousStates", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-    instance: fmi3Instance,
-    _nominals: *mut fmi3Float64,
-    _nContinuousStates: usize,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetNominalsOfContinuousStates", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
-    instance: fmi3Instance,
-    _nEventIndicators: *mut usize,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetNumberOfEventIndicators", CS_ONLY)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
-    instance: fmi3Instance,
-    _nContinuousStates: *mut usize,
-) -> fmi3Status {
-    unsupported(instance, "fmi3GetNumberOfContinuousStates", CS_ONLY)
-}
-
 // ---- Co-Simulation ------------------------------------------------------------------
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
-    unsupported(instance, "fmi3EnterStepMode", NO_EVENT_MODE)
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetOutputDerivatives(
-    instance: fmi3Instance,
-    _valueReferences: *const fmi3ValueReference,
-    _nValueReferences: usize,
-    _orders: *const fmi3Int32,
-    _values: *mut fmi3Float64,
-    _nValues: usize,
-) -> fmi3Status {
-    unsupported(
-        instance,
-        "fmi3GetOutputDerivatives",
-        "maxOutputDerivativeOrder is 0",
-    )
-}
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3DoStep(
@@ -1061,19 +764,180 @@ pub unsafe extern "C" fn fmi3DoStep(
     })
 }
 
-// ---- Scheduled Execution (not supported) ---------------------------------------------
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3ActivateModelPartition(
-    instance: fmi3Instance,
-    _clockReference: fmi3ValueReference,
-    _activationTime: fmi3Float64,
-) -> fmi3Status {
-    unsupported(instance, "fmi3ActivateModelPartition", CS_ONLY)
-}
-
 // The signatures above and the types of fmi3_types.rs must match the standard's headers
 // exactly: checked against fmi-sys's bindings of them, which the tests build.
+// ---- What this FMU does not support -------------------------------------------------
+// One table: the reason each function logs (and returns Error with) and its C signature;
+// `unsupported_functions!` (src/fmi/mod.rs) writes the entry points.
+
+unsupported_functions! {
+    fmi3Status;
+    NO_EVENT_MODE => {
+        fmi3EnterEventMode(instance: fmi3Instance);
+        fmi3EvaluateDiscreteStates(instance: fmi3Instance);
+        fmi3UpdateDiscreteStates(
+            instance: fmi3Instance,
+            _discreteStatesNeedUpdate: *mut fmi3Boolean,
+            _terminateSimulation: *mut fmi3Boolean,
+            _nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
+            _valuesOfContinuousStatesChanged: *mut fmi3Boolean,
+            _nextEventTimeDefined: *mut fmi3Boolean,
+            _nextEventTime: *mut fmi3Float64,
+        );
+        fmi3EnterStepMode(instance: fmi3Instance);
+    }
+    "this FMU has no clocks" => {
+        fmi3GetClock(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _values: *mut fmi3Clock,
+        );
+        fmi3SetClock(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _values: *const fmi3Clock,
+        );
+        fmi3GetIntervalDecimal(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _intervals: *mut fmi3Float64,
+            _qualifiers: *mut fmi3IntervalQualifier,
+        );
+        fmi3GetIntervalFraction(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _counters: *mut fmi3UInt64,
+            _resolutions: *mut fmi3UInt64,
+            _qualifiers: *mut fmi3IntervalQualifier,
+        );
+        fmi3GetShiftDecimal(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _shifts: *mut fmi3Float64,
+        );
+        fmi3GetShiftFraction(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _counters: *mut fmi3UInt64,
+            _resolutions: *mut fmi3UInt64,
+        );
+        fmi3SetIntervalDecimal(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _intervals: *const fmi3Float64,
+        );
+        fmi3SetIntervalFraction(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _counters: *const fmi3UInt64,
+            _resolutions: *const fmi3UInt64,
+        );
+        fmi3SetShiftDecimal(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _shifts: *const fmi3Float64,
+        );
+        fmi3SetShiftFraction(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _counters: *const fmi3UInt64,
+            _resolutions: *const fmi3UInt64,
+        );
+    }
+    "providesDirectionalDerivatives is false" => {
+        fmi3GetDirectionalDerivative(
+            instance: fmi3Instance,
+            _unknowns: *const fmi3ValueReference,
+            _nUnknowns: usize,
+            _knowns: *const fmi3ValueReference,
+            _nKnowns: usize,
+            _seed: *const fmi3Float64,
+            _nSeed: usize,
+            _sensitivity: *mut fmi3Float64,
+            _nSensitivity: usize,
+        );
+    }
+    "providesAdjointDerivatives is false" => {
+        fmi3GetAdjointDerivative(
+            instance: fmi3Instance,
+            _unknowns: *const fmi3ValueReference,
+            _nUnknowns: usize,
+            _knowns: *const fmi3ValueReference,
+            _nKnowns: usize,
+            _seed: *const fmi3Float64,
+            _nSeed: usize,
+            _sensitivity: *mut fmi3Float64,
+            _nSensitivity: usize,
+        );
+    }
+    "this FMU has no structural parameters" => {
+        fmi3EnterConfigurationMode(instance: fmi3Instance);
+        fmi3ExitConfigurationMode(instance: fmi3Instance);
+    }
+    CS_ONLY => {
+        fmi3EnterContinuousTimeMode(instance: fmi3Instance);
+        fmi3CompletedIntegratorStep(
+            instance: fmi3Instance,
+            _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+            _enterEventMode: *mut fmi3Boolean,
+            _terminateSimulation: *mut fmi3Boolean,
+        );
+        fmi3SetTime(instance: fmi3Instance, _time: fmi3Float64);
+        fmi3SetContinuousStates(
+            instance: fmi3Instance,
+            _continuousStates: *const fmi3Float64,
+            _nContinuousStates: usize,
+        );
+        fmi3GetContinuousStateDerivatives(
+            instance: fmi3Instance,
+            _derivatives: *mut fmi3Float64,
+            _nContinuousStates: usize,
+        );
+        fmi3GetEventIndicators(
+            instance: fmi3Instance,
+            _eventIndicators: *mut fmi3Float64,
+            _nEventIndicators: usize,
+        );
+        fmi3GetContinuousStates(
+            instance: fmi3Instance,
+            _continuousStates: *mut fmi3Float64,
+            _nContinuousStates: usize,
+        );
+        fmi3GetNominalsOfContinuousStates(
+            instance: fmi3Instance,
+            _nominals: *mut fmi3Float64,
+            _nContinuousStates: usize,
+        );
+        fmi3GetNumberOfEventIndicators(instance: fmi3Instance, _nEventIndicators: *mut usize);
+        fmi3GetNumberOfContinuousStates(instance: fmi3Instance, _nContinuousStates: *mut usize);
+        fmi3ActivateModelPartition(
+            instance: fmi3Instance,
+            _clockReference: fmi3ValueReference,
+            _activationTime: fmi3Float64,
+        );
+    }
+    "maxOutputDerivativeOrder is 0" => {
+        fmi3GetOutputDerivatives(
+            instance: fmi3Instance,
+            _valueReferences: *const fmi3ValueReference,
+            _nValueReferences: usize,
+            _orders: *const fmi3Int32,
+            _values: *mut fmi3Float64,
+            _nValues: usize,
+        );
+    }
+}
+
 #[cfg(test)]
 mod signatures {
     use super::*;

@@ -9,6 +9,28 @@ use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 
+/// The entry points of functions this FMU does not support, from one table per FMI version:
+/// `STATUS; REASON => { NAME(PARAMETERS); ... } ...`. Each logs that it is not supported
+/// and why (through the calling module's `unsupported`) and returns Error; the C name is
+/// written once, as the function's name.
+macro_rules! unsupported_functions {
+    ($status:ty; $($why:expr => { $($name:ident($($arg:ident: $ty:ty),* $(,)?);)* })*) => {
+        $($(
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) -> $status {
+                unsupported(first!($($arg),*), stringify!($name), $why)
+            }
+        )*)*
+    };
+}
+
+/// The first of a list of identifiers (the instance argument of an entry point).
+macro_rules! first {
+    ($head:ident $(, $rest:ident)*) => {
+        $head
+    };
+}
+
 pub mod description;
 mod ffi;
 pub mod fmi2;
