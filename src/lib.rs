@@ -64,7 +64,12 @@ mod tests {
                     .chars()
                     .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
                     .collect();
-                if name != layer && !name.is_empty() && name != "declare_variables" {
+                // the variables layer's macros are exported at the crate root
+                let name = match name.as_str() {
+                    "declare_variables" | "declare_enum" => "variables".to_string(),
+                    _ => name,
+                };
+                if name != layer && !name.is_empty() {
                     named.insert(name);
                 }
             }

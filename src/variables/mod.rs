@@ -339,6 +339,51 @@ impl Var {
 }
 
 /// Generates `enum Vr` (variable indices = value references) and `VARIABLES` from one list.
+/// Declares an enumeration parameter's type once, from one list of items (the Rust name,
+/// the value, the FMI name, the description): a Rust enum of those values, and `STATIC`,
+/// the `EnumType` of the model descriptions. `Enum::from_value(parameter, x)` gives the
+/// item of a value, or an error naming the parameter, the value and the items allowed.
+#[macro_export]
+macro_rules! declare_enum {
+    ($(#[$meta:meta])* pub enum $rust:ident as $static:ident = $fmi:literal {
+        $($variant:ident = $value:literal, $name:literal, $description:literal;)+
+    }) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum $rust {
+            $($variant = $value),+
+        }
+
+        pub static $static: $crate::variables::EnumType = $crate::variables::EnumType {
+            name: $fmi,
+            items: &[$($crate::variables::EnumItem {
+                name: $name,
+                value: $value,
+                description: $description,
+            }),+],
+        };
+
+        impl $rust {
+            /// The item whose value `x` is (the parameter `parameter`'s value).
+            pub fn from_value(parameter: &str, x: f64) -> Result<$rust, String> {
+                let v = x as i64;
+                $(if v == $value {
+                    return Ok($rust::$variant);
+                })+
+                Err(format!(
+                    "{parameter} = {v} is not allowed; allowed: {}",
+                    $static.allowed()
+                ))
+            }
+
+            /// The item's value, as a value vector holds it.
+            pub const fn value(self) -> f64 {
+                self as i32 as f64
+            }
+        }
+    };
+}
+
 #[macro_export]
 macro_rules! declare_variables {
     ($($id:ident = $decl:expr),* $(,)?) => {
@@ -351,5 +396,37 @@ macro_rules! declare_variables {
         /// How many variables the model has (the length of its value vector).
         #[allow(dead_code)]
         pub const N_VARS: usize = [$(stringify!($id)),*].len();
+
+        impl Vr {
+            /// The variable's name, as the model description has it.
+            #[allow(dead_code)]
+            pub fn name(self) -> &'static str {
+                VARIABLES[self as usize].name
+            }
+        }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    crate::declare_enum! {
+        /// A test enumeration.
+        pub enum Load as LOAD = "Load" {
+            Motor = 1, "motor", "The motor";
+            External = 3, "external", "An outside force";
+        }
+    }
+
+    #[test]
+    fn an_enumeration_is_declared_once_for_rust_and_the_descriptions() {
+        let items: Vec<_> = LOAD.items.iter().map(|i| (i.name, i.value)).collect();
+        assert_eq!(items, [("motor", 1), ("external", 3)]);
+        assert_eq!(LOAD.name, "Load");
+        assert_eq!(Load::from_value("load", 3.0), Ok(Load::External));
+        assert_eq!(Load::External.value(), 3.0);
+        assert_eq!(
+            Load::from_value("load", 2.0),
+            Err("load = 2 is not allowed; allowed: 1 (motor), 3 (external)".into())
+        );
+    }
 }

@@ -22,33 +22,16 @@
 pub mod boost;
 
 use super::contract::units::*;
-use super::contract::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StateReader, StepError, Var};
+use super::contract::{Config, Grid, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 use boost::BoostCurve;
 
-pub static TORQUE_SOURCE: EnumType = EnumType {
-    name: "TorqueSource",
-    items: &[
-        EnumItem {
-            name: "torqueSensor",
-            value: 1,
-            description: "The measured torsion-bar torque (torsionBarTorqueMeasured), as a production EPS",
-        },
-        EnumItem {
-            name: "driverTorqueEstimate",
-            value: 2,
-            description: "The Observer's driver-torque estimate (driverTorqueEstimated)",
-        },
-        EnumItem {
-            name: "torsionBarTorqueEstimate",
-            value: 3,
-            description: "A virtual torque sensor: the torsion-bar torque of the Observer's state estimate (torsionBarTorqueEstimated), free of the column's inertial torque",
-        },
-    ],
-};
-
-pub const TORQUE_SENSOR: i64 = 1;
-pub const DRIVER_TORQUE_ESTIMATE: i64 = 2;
-pub const TORSION_BAR_TORQUE_ESTIMATE: i64 = 3;
+crate::declare_enum! {
+    pub enum TorqueSource as TORQUE_SOURCE = "TorqueSource" {
+        TorqueSensor = 1, "torqueSensor", "The measured torsion-bar torque (torsionBarTorqueMeasured), as a production EPS";
+        DriverTorqueEstimate = 2, "driverTorqueEstimate", "The Observer's driver-torque estimate (driverTorqueEstimated)";
+        TorsionBarTorqueEstimate = 3, "torsionBarTorqueEstimate", "A virtual torque sensor: the torsion-bar torque of the Observer's state estimate (torsionBarTorqueEstimated), free of the column's inertial torque";
+    }
+}
 
 const NONE: &[&str] = &[];
 
@@ -150,7 +133,7 @@ impl Lead {
 
 pub struct AssistController {
     curve: BoostCurve,
-    source: i64,
+    source: TorqueSource,
     scale: f64,
     lead: Option<Lead>,
     damping: f64,
@@ -190,13 +173,10 @@ impl AssistController {
 
     /// The controller on a parsed curve, with the parameter values `v`.
     pub fn with_curve(v: &[f64], curve: BoostCurve) -> Result<AssistController, String> {
-        let source = v[Vr::TorqueSourceParameter as usize] as i64;
-        if TORQUE_SOURCE.item(source).is_none() {
-            return Err(format!(
-                "torqueSource = {source} is not allowed; allowed: {}",
-                TORQUE_SOURCE.allowed()
-            ));
-        }
+        let source = TorqueSource::from_value(
+            Vr::TorqueSourceParameter.name(),
+            v[Vr::TorqueSourceParameter as usize],
+        )?;
         let period = v[Vr::ControllerStep as usize];
         let (fz, fp) = (
             v[Vr::LeadZeroFrequency as usize],
@@ -238,9 +218,9 @@ impl AssistController {
     /// One controller sample from the inputs in `v`; returns the current reference.
     pub fn sample(&mut self, v: &[f64]) -> f64 {
         let raw = match self.source {
-            TORQUE_SENSOR => v[Vr::TorsionBarTorqueMeasured as usize],
-            DRIVER_TORQUE_ESTIMATE => v[Vr::DriverTorqueEstimated as usize],
-            _ => v[Vr::TorsionBarTorqueEstimated as usize],
+            TorqueSource::TorqueSensor => v[Vr::TorsionBarTorqueMeasured as usize],
+            TorqueSource::DriverTorqueEstimate => v[Vr::DriverTorqueEstimated as usize],
+            TorqueSource::TorsionBarTorqueEstimate => v[Vr::TorsionBarTorqueEstimated as usize],
         };
         self.input = match &mut self.lead {
             Some(f) => f.apply(raw),

@@ -32,48 +32,22 @@ pub mod track;
 use std::f64::consts::PI;
 
 use super::contract::units::*;
-use super::contract::{Config, EnumItem, EnumType, Grid, Log, Model, ModelType, Severity, StateReader, StepError, Var};
+use super::contract::{Config, Grid, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 
-pub static DRIVER_MODE: EnumType = EnumType {
-    name: "DriverMode",
-    items: &[
-        EnumItem {
-            name: "angleTracking",
-            value: 1,
-            description: "Track a steering-wheel angle reference with an arm impedance (parking manoeuvre)",
-        },
-        EnumItem {
-            name: "pathFollowing",
-            value: 2,
-            description: "Follow the track of trackFile with the two-point visual driver (cornering manoeuvre)",
-        },
-        EnumItem {
-            name: "pathFollowingNeuromuscular",
-            value: 3,
-            description: "Follow the track of trackFile with a preview path controller giving a steering-wheel angle demand to a neuromuscular arm (the same parameters under any assistance law)",
-        },
-    ],
-};
+crate::declare_enum! {
+    pub enum DriverMode as DRIVER_MODE = "DriverMode" {
+        AngleTracking = 1, "angleTracking", "Track a steering-wheel angle reference with an arm impedance (parking manoeuvre)";
+        PathFollowing = 2, "pathFollowing", "Follow the track of trackFile with the two-point visual driver (cornering manoeuvre)";
+        PathFollowingNeuromuscular = 3, "pathFollowingNeuromuscular", "Follow the track of trackFile with a preview path controller giving a steering-wheel angle demand to a neuromuscular arm (the same parameters under any assistance law)";
+    }
+}
 
-pub const ANGLE_TRACKING: i64 = 1;
-pub const PATH_FOLLOWING: i64 = 2;
-pub const PATH_FOLLOWING_NEUROMUSCULAR: i64 = 3;
-
-pub static REFERENCE_PROFILE: EnumType = EnumType {
-    name: "ReferenceProfile",
-    items: &[
-        EnumItem {
-            name: "sine",
-            value: 1,
-            description: "θref = referenceAmplitude·sin(2π t / referencePeriod)",
-        },
-        EnumItem {
-            name: "table",
-            value: 2,
-            description: "θref interpolated linearly in the CSV file referenceTable (time [s], angle [rad])",
-        },
-    ],
-};
+crate::declare_enum! {
+    pub enum ReferenceProfile as REFERENCE_PROFILE = "ReferenceProfile" {
+        Sine = 1, "sine", "θref = referenceAmplitude·sin(2π t / referencePeriod)";
+        Table = 2, "table", "θref interpolated linearly in the CSV file referenceTable (time [s], angle [rad])";
+    }
+}
 
 const FEEDTHROUGH: &[&str] = &["steeringWheelAngle", "steeringWheelSpeed"];
 const NONE: &[&str] = &[];
@@ -248,25 +222,26 @@ pub fn create(cfg: &Config<'_>) -> Result<Driver, String> {
 impl Driver {
     pub fn new(cfg: &Config<'_>) -> Result<Driver, String> {
         let v = cfg.values;
-        let mode = v[Vr::DriverModeParameter as usize] as i64;
+        let mode = DriverMode::from_value(
+            Vr::DriverModeParameter.name(),
+            v[Vr::DriverModeParameter as usize],
+        )?;
         let path = match mode {
-            ANGLE_TRACKING => None,
-            PATH_FOLLOWING | PATH_FOLLOWING_NEUROMUSCULAR => {
+            DriverMode::AngleTracking => None,
+            DriverMode::PathFollowing | DriverMode::PathFollowingNeuromuscular => {
                 Some(Box::new(Driver::path(cfg, mode)?))
             }
-            _ => {
-                return Err(format!(
-                    "driverMode = {mode} is not allowed; allowed: {}",
-                    DRIVER_MODE.allowed()
-                ));
-            }
         };
-        let reference = match v[Vr::ReferenceProfileParameter as usize] as i64 {
-            1 => Reference::Sine {
+        let profile = ReferenceProfile::from_value(
+            Vr::ReferenceProfileParameter.name(),
+            v[Vr::ReferenceProfileParameter as usize],
+        )?;
+        let reference = match profile {
+            ReferenceProfile::Sine => Reference::Sine {
                 amplitude: v[Vr::ReferenceAmplitude as usize],
                 omega: 2.0 * PI / v[Vr::ReferencePeriod as usize],
             },
-            2 => {
+            ReferenceProfile::Table => {
                 let name = &cfg.strings[Vr::ReferenceTable as usize];
                 if name.is_empty() {
                     return Err(
@@ -277,12 +252,6 @@ impl Driver {
                 let text = std::fs::read_to_string(&path)
                     .map_err(|e| format!("reference table {}: cannot read: {e}", path.display()))?;
                 Reference::Table(Table::parse(&path.display().to_string(), &text)?)
-            }
-            p => {
-                return Err(format!(
-                    "referenceProfile = {p} is not allowed; allowed: {}",
-                    REFERENCE_PROFILE.allowed()
-                ));
             }
         };
         Ok(Driver {
@@ -295,14 +264,15 @@ impl Driver {
         })
     }
 
-    fn path(cfg: &Config<'_>, mode: i64) -> Result<Path, String> {
+    fn path(cfg: &Config<'_>, mode: DriverMode) -> Result<Path, String> {
         let v = cfg.values;
         let g = |vr: Vr| v[vr as usize];
         let name = &cfg.strings[Vr::TrackFile as usize];
         if name.is_empty() {
             return Err(format!(
-                "driverMode = {mode} ({}) needs trackFile, a CSV file",
-                DRIVER_MODE.item(mode).map_or("?", |i| i.name)
+                "driverMode = {} ({}) needs trackFile, a CSV file",
+                mode as i32,
+                DRIVER_MODE.item(mode as i64).map_or("?", |i| i.name)
             ));
         }
         let file = cfg.resource_path("trackFile", name)?;
@@ -314,7 +284,7 @@ impl Driver {
         })?;
         let track = track::Track::parse(&file.display().to_string(), &text)?;
         let ts = g(Vr::DriverStep);
-        if mode == PATH_FOLLOWING_NEUROMUSCULAR {
+        if mode == DriverMode::PathFollowingNeuromuscular {
             let preview = preview::PreviewSettings {
                 near_time: g(Vr::PreviewNearTime),
                 far_time: g(Vr::PreviewFarTime),
@@ -533,9 +503,9 @@ mod tests {
         fn log(&mut self, _: super::super::contract::Severity, _: std::fmt::Arguments<'_>) {}
     }
 
-    fn path_driver(mode: i64) -> (Driver, Vec<f64>) {
+    fn path_driver(mode: DriverMode) -> (Driver, Vec<f64>) {
         let mut v = MODEL_TYPE.start_values();
-        v[Vr::DriverModeParameter as usize] = mode as f64;
+        v[Vr::DriverModeParameter as usize] = mode.value();
         let strings = MODEL_TYPE.start_strings();
         let res = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources");
         let cfg = Config {
@@ -564,11 +534,11 @@ mod tests {
     /// the driver stepped every `every` ms, along the whole synthetic track. `boost`: an
     /// assist of `boost` times the torsion-bar torque (a linear law on an ideal sensor, one
     /// sample late); errors from 2 s on.
-    fn drive(mode: i64, every: usize, boost: f64) -> Drive {
-        use crate::models::eps_plant::{self, EpsPlant, RACK_LOAD_EXTERNAL};
+    fn drive(mode: DriverMode, every: usize, boost: f64) -> Drive {
+        use crate::models::eps_plant::{self, EpsPlant, RackLoad};
         let (mut driver, mut dv) = path_driver(mode);
         let mut pv = eps_plant::MODEL_TYPE.start_values();
-        pv[eps_plant::Vr::RackLoad as usize] = RACK_LOAD_EXTERNAL as f64;
+        pv[eps_plant::Vr::RackLoad as usize] = RackLoad::External.value();
         let per_amp = pv[eps_plant::Vr::AssistGearRatio as usize]
             * pv[eps_plant::Vr::AssistMotorTorqueConstant as usize];
         let mut plant = EpsPlant::new(&pv).unwrap();
@@ -647,7 +617,7 @@ mod tests {
     /// continuous-form driver.
     #[test]
     fn the_path_driver_follows_the_synthetic_track() {
-        let d = drive(PATH_FOLLOWING, 10, 0.0);
+        let d = drive(DriverMode::PathFollowing, 10, 0.0);
         println!("path driver on the synthetic track: {d:?}");
         assert!(d.distance >= 2049.0, "did not finish: {d:?}");
         assert!(d.worst <= 0.6 && d.rms <= 0.3, "{d:?}");
@@ -662,7 +632,7 @@ mod tests {
     fn the_neuromuscular_driver_takes_the_track_under_any_boost() {
         let runs: Vec<(f64, Drive)> = [0.0, 1.0, 3.0]
             .into_iter()
-            .map(|g| (g, drive(PATH_FOLLOWING_NEUROMUSCULAR, 1, g)))
+            .map(|g| (g, drive(DriverMode::PathFollowingNeuromuscular, 1, g)))
             .collect();
         for (g, d) in &runs {
             println!("neuromuscular driver, boost {g}: {d:?}");

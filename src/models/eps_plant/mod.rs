@@ -25,44 +25,22 @@ use nalgebra::{SMatrix, SVector};
 
 use super::contract::units::*;
 use super::load_drive::{BELT_RATIO, SCREW_LEAD};
-use super::contract::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StateReader, StepError, Var};
+use super::contract::{Config, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 
-pub static RACK_LOAD: EnumType = EnumType {
-    name: "RackLoad",
-    items: &[
-        EnumItem {
-            name: "loadMotor",
-            value: 1,
-            description: "Load motor, belt and ball screw on the rack (eq 24); rackForce is computed",
-        },
-        EnumItem {
-            name: "external",
-            value: 2,
-            description: "No load motor; the rack load is the input rackForceExternal (eq 20)",
-        },
-    ],
-};
+crate::declare_enum! {
+    pub enum RackLoad as RACK_LOAD = "RackLoad" {
+        LoadMotor = 1, "loadMotor", "Load motor, belt and ball screw on the rack (eq 24); rackForce is computed";
+        External = 2, "external", "No load motor; the rack load is the input rackForceExternal (eq 20)";
+    }
+}
 
-pub static INTEGRATION_METHOD: EnumType = EnumType {
-    name: "IntegrationMethod",
-    items: &[
-        EnumItem {
-            name: "exactZeroOrderHold",
-            value: 1,
-            description: "Exact discretisation for inputs held over the step (matrix exponential)",
-        },
-        EnumItem {
-            name: "rungeKutta4",
-            value: 2,
-            description: "Classical Runge-Kutta 4 at integrationStep, as in the paper",
-        },
-    ],
-};
+crate::declare_enum! {
+    pub enum IntegrationMethod as INTEGRATION_METHOD = "IntegrationMethod" {
+        ExactZeroOrderHold = 1, "exactZeroOrderHold", "Exact discretisation for inputs held over the step (matrix exponential)";
+        RungeKutta4 = 2, "rungeKutta4", "Classical Runge-Kutta 4 at integrationStep, as in the paper";
+    }
+}
 
-pub const RACK_LOAD_MOTOR: i64 = 1;
-pub const RACK_LOAD_EXTERNAL: i64 = 2;
-pub const METHOD_ZOH: i64 = 1;
-pub const METHOD_RK4: i64 = 2;
 
 /// Parameters of the column and rack side (DOMAIN.md §1.4 set A), shared by the models of
 /// eq (20) (EpsPlant, Observer) so that a master can set both from one parameter set.
@@ -462,28 +440,13 @@ impl EpsPlant {
     /// declared ranges by the caller; enumerations are checked here).
     pub fn new(v: &[f64]) -> Result<EpsPlant, String> {
         let params = Params::from_values(v);
-        let load = v[Vr::RackLoad as usize] as i64;
-        let method = v[Vr::IntegrationMethod as usize] as i64;
-        let external = match load {
-            RACK_LOAD_MOTOR => false,
-            RACK_LOAD_EXTERNAL => true,
-            _ => {
-                return Err(format!(
-                    "rackLoad = {load} is not allowed; allowed: {}",
-                    RACK_LOAD.allowed()
-                ));
-            }
-        };
-        let rk4 = match method {
-            METHOD_ZOH => false,
-            METHOD_RK4 => true,
-            _ => {
-                return Err(format!(
-                    "integrationMethod = {method} is not allowed; allowed: {}",
-                    INTEGRATION_METHOD.allowed()
-                ));
-            }
-        };
+        let load = RackLoad::from_value(Vr::RackLoad.name(), v[Vr::RackLoad as usize])?;
+        let method = IntegrationMethod::from_value(
+            Vr::IntegrationMethod.name(),
+            v[Vr::IntegrationMethod as usize],
+        )?;
+        let external = load == RackLoad::External;
+        let rk4 = method == IntegrationMethod::RungeKutta4;
         let (a, b) = if external {
             let (a, bia, d) = params.matrices_eq20();
             let mut b = Mat43::zeros();
@@ -801,9 +764,12 @@ mod tests {
     /// Step response against an independent Euler integration with a tiny step.
     #[test]
     fn zoh_and_rk4_agree_with_fine_euler() {
-        for method in [METHOD_ZOH, METHOD_RK4] {
+        for method in [
+            IntegrationMethod::ExactZeroOrderHold,
+            IntegrationMethod::RungeKutta4,
+        ] {
             let mut v = MODEL_TYPE.start_values();
-            v[Vr::IntegrationMethod as usize] = method as f64;
+            v[Vr::IntegrationMethod as usize] = method.value();
             v[Vr::DriverTorque as usize] = 2.0;
             v[Vr::LoadCurrent as usize] = 0.5;
             let mut plant = EpsPlant::new(&v).unwrap();
@@ -821,7 +787,7 @@ mod tests {
             for i in 0..4 {
                 assert!(
                     (got[i] - x[i]).abs() <= 1e-4 * x[i].abs() + 1e-9,
-                    "method {method} state {i}: {} vs {}",
+                    "method {method:?} state {i}: {} vs {}",
                     got[i],
                     x[i]
                 );
@@ -832,7 +798,7 @@ mod tests {
     #[test]
     fn external_mode_uses_eq20() {
         let mut v = MODEL_TYPE.start_values();
-        v[Vr::RackLoad as usize] = RACK_LOAD_EXTERNAL as f64;
+        v[Vr::RackLoad as usize] = RackLoad::External.value();
         v[Vr::RackForceExternal as usize] = 1000.0;
         let plant = EpsPlant::new(&v).unwrap();
         plant.update_outputs(&mut v);
@@ -855,7 +821,7 @@ mod tests {
     #[test]
     fn end_stop_is_reported_once_per_excursion() {
         let mut v = MODEL_TYPE.start_values();
-        v[Vr::RackLoad as usize] = RACK_LOAD_EXTERNAL as f64;
+        v[Vr::RackLoad as usize] = RackLoad::External.value();
         // rack near the limit and moving outwards, column at zero twist
         v[Vr::RackPositionInitial as usize] = 0.079;
         v[Vr::RackSpeedInitial as usize] = 0.01;

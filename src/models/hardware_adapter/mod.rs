@@ -30,36 +30,19 @@ use std::f64::consts::PI;
 
 use super::load_drive::{BELT_RATIO, SCREW_LEAD};
 use super::contract::units::*;
-use super::contract::{Config, EnumItem, EnumType, Log, Model, ModelType, Severity, StateReader, StepError, Var};
+use super::contract::{Config, Log, Model, ModelType, Severity, StateReader, StepError, Var};
 use crate::rig::codec::{Analog, Command, Encoders, RIG_DBC, RigCodec};
 use crate::rig::session::{Failure, Session};
 use crate::rig::{Link, socketcan, udp};
 use sim::{Drive, Noise, Sample, SimRig};
 
-pub const BACKEND_SIMULATED: i64 = 1;
-pub const BACKEND_UDP: i64 = 2;
-pub const BACKEND_SOCKETCAN: i64 = 3;
-
-pub static BACKEND: EnumType = EnumType {
-    name: "Backend",
-    items: &[
-        EnumItem {
-            name: "simulated",
-            value: 1,
-            description: "In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; values through the DBC frames' signals",
-        },
-        EnumItem {
-            name: "udp",
-            value: 2,
-            description: "The physical rig (or rig-emulator) over UDP in the cannelloni format, lockstep",
-        },
-        EnumItem {
-            name: "socketcan",
-            value: 3,
-            description: "The physical rig on a SocketCAN interface, lockstep",
-        },
-    ],
-};
+crate::declare_enum! {
+    pub enum BackendKind as BACKEND = "Backend" {
+        Simulated = 1, "simulated", "In-process rig between the controllers and EpsPlant: current loops, encoders, torque sensor, noise, delay; values through the DBC frames' signals";
+        Udp = 2, "udp", "The physical rig (or rig-emulator) over UDP in the cannelloni format, lockstep";
+        SocketCan = 3, "socketcan", "The physical rig on a SocketCAN interface, lockstep";
+    }
+}
 
 const LOAD_REF: &[&str] = &["loadCurrentReference"];
 const ASSIST_REF: &[&str] = &["assistCurrentReference"];
@@ -223,11 +206,15 @@ impl HardwareAdapter {
         }
         let codec = RigCodec::load(&cfg.resource_path("dbcFile", dbc)?)?;
         let ts = v[Vr::AdapterStep as usize];
-        let backend_id = v[Vr::BackendParameter as usize] as i64;
+        let kind = BackendKind::from_value(
+            Vr::BackendParameter.name(),
+            v[Vr::BackendParameter as usize],
+        )?;
         let quantize = v[Vr::Quantization as usize] != 0.0;
-        if !quantize && backend_id != BACKEND_SIMULATED {
+        if !quantize && kind != BackendKind::Simulated {
             return Err(format!(
-                "quantization = false is possible only with backend = simulated ({BACKEND_SIMULATED}); a real rig's frames are quantised"
+                "quantization = false is possible only with backend = simulated ({}); a real rig's frames are quantised",
+                BackendKind::Simulated as i32
             ));
         }
         let pacing = v[Vr::RealTimePacing as usize] != 0.0;
@@ -241,8 +228,8 @@ impl HardwareAdapter {
                 pacing,
             )))
         };
-        let backend = match (backend_id, link) {
-            (BACKEND_SIMULATED, None) => {
+        let backend = match (kind, link) {
+            (BackendKind::Simulated, None) => {
                 let fc = v[Vr::CurrentLoopBandwidth as usize];
                 let limit = v[Vr::CurrentLimit as usize];
                 Backend::Simulated(Box::new(SimRig::new(
@@ -259,20 +246,14 @@ impl HardwareAdapter {
                 )))
             }
             (_, Some(link)) => session(link),
-            (BACKEND_UDP, None) => {
+            (BackendKind::Udp, None) => {
                 let remote = udp::parse_address("udpRemote", s(Vr::UdpRemote))?;
                 let local = udp::parse_address("udpLocal", s(Vr::UdpLocal))?;
                 session(Box::new(udp::UdpLink::open(local, remote)?))
             }
-            (BACKEND_SOCKETCAN, None) => session(Box::new(socketcan::SocketCanLink::open(s(
-                Vr::CanInterface,
-            ))?)),
-            (b, None) => {
-                return Err(format!(
-                    "backend = {b} is not allowed; allowed: {}",
-                    BACKEND.allowed()
-                ));
-            }
+            (BackendKind::SocketCan, None) => session(Box::new(socketcan::SocketCanLink::open(
+                s(Vr::CanInterface),
+            )?)),
         };
         // the reading before the first period: the real rig's encoders read zero at
         // power-up (the rig starts centred); the simulated one's first reading is its own
