@@ -1,10 +1,12 @@
 //! The FMI 2 step cost of every model, for one or more sets of packaged FMUs measured in
 //! one run, interleaved (so that two builds can be compared on a shared machine): per
 //! model, set all real inputs + doStep (the model's rate in Case 1) + get all real outputs,
-//! through the C ABI. Each figure is the minimum over the rounds of the median of 7 runs.
+//! through the C ABI. Each figure is the minimum over the rounds of the median of 7 runs;
+//! the builds take turns at going first, round by round (the first of a pair ran up to 5 %
+//! slower or faster on this machine).
 //!
 //! ```text
-//! cargo bench --bench models [-- FMU_DIR...]     (default: fmus/)
+//! cargo bench --bench models [-- FMU_DIR...]     (default: fmus/; MODELS_ROUNDS, default 6)
 //! ```
 
 #[path = "../tests/common/mod.rs"]
@@ -20,7 +22,7 @@ use fmi_sys::fmi2::{Fmi2Binding, fmi2CallbackFunctions, fmi2Type_fmi2CoSimulatio
 
 const STEPS: usize = 20_000;
 const RUNS: usize = 7;
-const ROUNDS: usize = 5;
+const ROUNDS: usize = 6;
 
 /// The communication step of each model in Case 1.
 fn step_of(model: &str) -> f64 {
@@ -145,17 +147,30 @@ fn main() {
         .iter()
         .map(|d| models.iter().map(|m| load(d, m)).collect())
         .collect();
+    let rounds = match std::env::var("MODELS_ROUNDS") {
+        Ok(s) => s
+            .parse::<usize>()
+            .ok()
+            .filter(|&n| n > 0)
+            .unwrap_or_else(|| panic!("MODELS_ROUNDS = '{s}': a number of rounds, at least 1")),
+        Err(_) => ROUNDS,
+    };
     let mut best = vec![vec![f64::INFINITY; models.len()]; dirs.len()];
-    for _ in 0..ROUNDS {
+    for round in 0..rounds {
         for (mi, m) in models.iter().enumerate() {
-            for (di, l) in loaded.iter().enumerate() {
-                best[di][mi] = best[di][mi].min(measure(&l[mi], m));
+            let mut order: Vec<usize> = (0..loaded.len()).collect();
+            if round % 2 == 1 {
+                order.reverse();
+            }
+            for di in order {
+                best[di][mi] = best[di][mi].min(measure(&loaded[di][mi], m));
             }
         }
     }
     println!(
         "FMI 2 C ABI, set all real inputs + doStep + get all real outputs, ns per step \
-         (min over {ROUNDS} interleaved rounds of the median of {RUNS} x {STEPS}):"
+         (min over {rounds} interleaved rounds, each build first in turn, of the median of \
+         {RUNS} x {STEPS}):"
     );
     let head: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
     println!("| model, step | {} |", head.join(" | "));
