@@ -14,20 +14,15 @@ use std::path::PathBuf;
 /// and why (through the calling module's `unsupported`) and returns Error; the C name is
 /// written once, as the function's name.
 macro_rules! unsupported_functions {
-    ($status:ty; $($why:expr => { $($name:ident($($arg:ident: $ty:ty),* $(,)?);)* })*) => {
+    ($status:ty; $($why:expr => {
+        $($name:ident($instance:ident: $it:ty $(, $arg:ident: $ty:ty)* $(,)?);)*
+    })*) => {
         $($(
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn $name($($arg: $ty),*) -> $status {
-                unsupported(first!($($arg),*), stringify!($name), $why)
+            pub unsafe extern "C" fn $name($instance: $it $(, $arg: $ty)*) -> $status {
+                unsupported($instance, stringify!($name), $why)
             }
         )*)*
-    };
-}
-
-/// The first of a list of identifiers (the instance argument of an entry point).
-macro_rules! first {
-    ($head:ident $(, $rest:ident)*) => {
-        $head
     };
 }
 
