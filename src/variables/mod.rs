@@ -380,6 +380,13 @@ macro_rules! declare_enum {
             pub const fn value(self) -> f64 {
                 self as i32 as f64
             }
+
+            /// The item's name in the model descriptions.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $($rust::$variant => $name),+
+                }
+            }
         }
     };
 }
@@ -424,6 +431,7 @@ mod tests {
         assert_eq!(LOAD.name, "Load");
         assert_eq!(Load::from_value("load", 3.0), Ok(Load::External));
         assert_eq!(Load::External.value(), 3.0);
+        assert_eq!(Load::External.name(), "external");
         assert_eq!(
             Load::from_value("load", 2.0),
             Err("load = 2 is not allowed; allowed: 1 (motor), 3 (external)".into())

@@ -272,7 +272,7 @@ impl Driver {
             return Err(format!(
                 "driverMode = {} ({}) needs trackFile, a CSV file",
                 mode as i32,
-                DRIVER_MODE.item(mode as i64).map_or("?", |i| i.name)
+                mode.name()
             ));
         }
         let file = cfg.resource_path("trackFile", name)?;
