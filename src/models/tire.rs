@@ -7,6 +7,19 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 /// Sections a PAC2002/MF 5.x property file may contain.
+/// The tyre file the FrontAssembly and the Vehicle ship in their FMUs' resources folder
+/// (their `tyreFile` default), with its licence beside it: (relative path, contents).
+pub const SHIPPED_TYRE: &[(&str, &[u8])] = &[
+    (
+        "tires/Sedan_Pac02Tire.tir",
+        include_bytes!("../../resources/tires/Sedan_Pac02Tire.tir"),
+    ),
+    (
+        "tires/LICENSE-Sedan_Pac02Tire.txt",
+        include_bytes!("../../resources/tires/LICENSE-Sedan_Pac02Tire.txt"),
+    ),
+];
+
 const KNOWN_SECTIONS: &[&str] = &[
     "UNITS",
     "MODEL",

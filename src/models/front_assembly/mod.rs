@@ -23,7 +23,7 @@
 //! there is no internal step parameter.
 
 use super::front_geometry::{HardPoints, Pose, Side, V3};
-use super::tire::{Pac2002, TireFile};
+use super::tire::{Pac2002, SHIPPED_TYRE, TireFile};
 use super::contract::units::*;
 use super::contract::{Config, Log, Model, ModelType, Severity, StateReader, StepError, Var, smoothstep};
 
@@ -127,16 +127,7 @@ pub static MODEL_TYPE: ModelType = ModelType {
         beside it).</p>",
     // the default tyreFile is a file of the resources folder
     defaults_need_resources: true,
-    resources: &[
-        (
-            "tires/Sedan_Pac02Tire.tir",
-            include_bytes!("../../../resources/tires/Sedan_Pac02Tire.tir"),
-        ),
-        (
-            "tires/LICENSE-Sedan_Pac02Tire.txt",
-            include_bytes!("../../../resources/tires/LICENSE-Sedan_Pac02Tire.txt"),
-        ),
-    ],
+    resources: SHIPPED_TYRE,
 };
 
 /// Warnings reported once per excursion (bit flags).

@@ -34,7 +34,7 @@
 //! * RK4 at `integrationStep` (paper: 10 ms), inputs held over a communication step,
 //!   which is split into whole internal steps and a shorter remainder.
 
-use super::tire::{Compiled, Pac2002, TireFile};
+use super::tire::{Compiled, Pac2002, SHIPPED_TYRE, TireFile};
 use super::contract::units::*;
 use super::contract::{Config, Log, Model, ModelType, Severity, StateReader, StepError, Var, smoothstep};
 
@@ -127,16 +127,7 @@ pub static MODEL_TYPE: ModelType = ModelType {
         (speedControl = false: coast). RK4 at integrationStep.</p>",
     // the default tyreFile is a file of the resources folder
     defaults_need_resources: true,
-    resources: &[
-        (
-            "tires/Sedan_Pac02Tire.tir",
-            include_bytes!("../../../resources/tires/Sedan_Pac02Tire.tir"),
-        ),
-        (
-            "tires/LICENSE-Sedan_Pac02Tire.txt",
-            include_bytes!("../../../resources/tires/LICENSE-Sedan_Pac02Tire.txt"),
-        ),
-    ],
+    resources: SHIPPED_TYRE,
 };
 
 /// State indices.
