@@ -1,48 +1,14 @@
 //! A rig described in `systems/<name>.toml` (FMUs, rates, connections, parameter sets),
-//! checked against the models' variable declarations and written out for other masters:
+//! read by crates/system (the compiled master's reader too), checked against the models'
+//! variable declarations and written out for other masters:
 //! an SSP 1.0 package (`SystemStructure.ssd`, the FMI 2 FMUs, one `.ssv` per parameter
 //! set) and OSP libcosim system structures (one per parameter set, a step size per FMU).
 //! The fmpy masters of `python/eps/system.py` read the same file.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+use eps_system::{Description, Interface};
 use eps_testbed::models::{Causality, ModelType, Var, VarType, model_type};
-use serde::Deserialize;
-
-#[derive(Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
-struct SystemFile {
-    name: String,
-    description: String,
-    base_step: f64,
-    stop_time: f64,
-    connections: Vec<String>,
-    components: Vec<ComponentFile>,
-    #[serde(default)]
-    parameter_sets: BTreeMap<String, SetFile>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ComponentFile {
-    name: String,
-    model: String,
-    step: f64,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SetFile {
-    #[serde(default)]
-    description: String,
-    base: Option<String>,
-    #[serde(default)]
-    values: BTreeMap<String, toml::Value>,
-    scale: Option<f64>,
-    #[serde(default)]
-    scaled: Vec<String>,
-}
 
 pub struct Component {
     pub name: String,
@@ -103,120 +69,73 @@ pub struct System {
 }
 
 impl System {
-    /// Parses and checks a description; errors name the file's entry and what is allowed.
+    /// Parses and checks a description (with the reader the compiled master uses too,
+    /// crates/system), against the models' declarations; errors name the file's entry and
+    /// what is allowed.
     pub fn parse(text: &str) -> Result<System, String> {
-        let f: SystemFile = toml::from_str(text).map_err(|e| e.to_string())?;
-        if !(f.base_step.is_finite() && f.base_step > 0.0) {
-            return Err(format!("baseStep = {}: expected a step > 0 s", f.base_step));
-        }
-        if !(f.stop_time.is_finite() && f.stop_time > 0.0) {
-            return Err(format!("stopTime = {}: expected a time > 0 s", f.stop_time));
-        }
-        let mut components: Vec<Component> = Vec::new();
-        for c in &f.components {
-            let model = model_type(&c.model).ok_or_else(|| {
+        let d = Description::parse(text)?;
+        let mut models: Vec<&'static ModelType> = Vec::new();
+        for c in &d.components {
+            models.push(model_type(&c.model).map(|e| &**e).ok_or_else(|| {
                 format!(
                     "component '{}': no model '{}' (there are {})",
                     c.name,
                     c.model,
                     model_names()
                 )
-            })?;
-            if components.iter().any(|x| x.name == c.name) {
-                return Err(format!("component '{}' is declared twice", c.name));
+            })?);
+        }
+        let sets = d.resolve(&Declarations(&models))?;
+        let var = |c: usize, name: &str| -> &'static Var {
+            let vars: &'static [Var] = models[c].variables;
+            &vars[models[c].var_index(name).expect("resolved")]
+        };
+        let mut parameter_sets = Vec::new();
+        for s in sets {
+            let mut values = Vec::new();
+            for (c, name, value) in s.values {
+                let v = match value {
+                    eps_system::Value::Real(x) => Value::Real(x),
+                    eps_system::Value::Integer(n) => Value::Integer(n),
+                    // Declarations gives no other type a set can hold
+                    other => return Err(format!("parameter set '{}': {name} = {other:?}", s.name)),
+                };
+                values.push((c, var(c, &name), v));
             }
-            let ratio = c.step / f.base_step;
-            if !(ratio >= 1.0 && (ratio - ratio.round()).abs() <= 1e-9 * ratio) {
-                return Err(format!(
-                    "component '{}': step {} s is not a whole multiple of baseStep {} s",
-                    c.name, c.step, f.base_step
-                ));
-            }
-            components.push(Component {
-                name: c.name.clone(),
+            parameter_sets.push(ParameterSet {
+                name: s.name,
+                description: s.description,
+                values,
+            });
+        }
+        let connections = d
+            .connections
+            .iter()
+            .map(|k| Connection {
+                source: k.source,
+                output: var(k.source, &k.output),
+                target: k.target,
+                input: var(k.target, &k.input),
+            })
+            .collect();
+        let components = d
+            .components
+            .into_iter()
+            .zip(models)
+            .map(|(c, model)| Component {
+                name: c.name,
                 model,
                 step: c.step,
-            });
-        }
-        let find = |name: &str, what: &str| -> Result<usize, String> {
-            components
-                .iter()
-                .position(|c| c.name == name)
-                .ok_or_else(|| format!("{what}: no component '{name}'"))
-        };
-        let mut connections: Vec<Connection> = Vec::new();
-        for text in &f.connections {
-            let what = format!("connection '{text}'");
-            let (src, dst) = text
-                .split_once("->")
-                .ok_or_else(|| format!("{what}: expected 'source.output -> target.input'"))?;
-            let endpoint = |s: &str| -> Result<(usize, &'static Var), String> {
-                let (c, v) = s
-                    .trim()
-                    .split_once('.')
-                    .ok_or_else(|| format!("{what}: '{}' is not 'component.variable'", s.trim()))?;
-                let i = find(c, &what)?;
-                Ok((i, variable(&components[i], v, &what)?))
-            };
-            let (source, output) = endpoint(src)?;
-            let (target, input) = endpoint(dst)?;
-            if output.causality != Causality::Output {
-                return Err(format!("{what}: {} is not an output", output.name));
-            }
-            if input.causality != Causality::Input {
-                return Err(format!("{what}: {} is not an input", input.name));
-            }
-            if !matches!(output.ty, VarType::Real) || !matches!(input.ty, VarType::Real) {
-                return Err(format!("{what}: connections carry Real variables"));
-            }
-            if connections
-                .iter()
-                .any(|c| c.target == target && std::ptr::eq(c.input, input))
-            {
-                return Err(format!("{what}: the input already has a source"));
-            }
-            connections.push(Connection {
-                source,
-                output,
-                target,
-                input,
-            });
-        }
-        let mut sets: Vec<ParameterSet> = Vec::new();
-        let mut pending: Vec<(&String, &SetFile)> = f.parameter_sets.iter().collect();
-        // a set may start from another one: resolve bases first
-        while !pending.is_empty() {
-            let before = pending.len();
-            let mut i = 0;
-            while i < pending.len() {
-                let (name, s) = pending[i];
-                let base = match &s.base {
-                    None => None,
-                    Some(b) => match sets.iter().find(|x| &x.name == b) {
-                        Some(x) => Some(x),
-                        None if f.parameter_sets.contains_key(b) => {
-                            i += 1;
-                            continue;
-                        }
-                        None => return Err(format!("parameter set '{name}': no base set '{b}'")),
-                    },
-                };
-                let set = parameter_set(name, s, base, &components, &find)?;
-                sets.push(set);
-                pending.remove(i);
-            }
-            if pending.len() == before {
-                return Err("parameter sets: their bases form a cycle".into());
-            }
-        }
+            })
+            .collect();
         Ok(System {
-            name: f.name,
-            description: f.description,
-            base_step: f.base_step,
-            stop_time: f.stop_time,
+            name: d.name,
+            description: d.description,
+            base_step: d.base_step,
+            stop_time: d.stop_time,
             components,
             connections,
-            parameter_sets: sets,
+            parameter_sets,
         })
     }
 
@@ -483,118 +402,38 @@ fn model_names() -> String {
     names.join(", ")
 }
 
-fn variable(c: &Component, name: &str, what: &str) -> Result<&'static Var, String> {
-    let vars: &'static [Var] = c.model.variables;
-    c.model.var_index(name).map(|i| &vars[i]).ok_or_else(|| {
-        format!(
-            "{what}: {} ({}) has no variable '{name}'",
-            c.name, c.model.name
-        )
-    })
-}
+/// The models' declarations as the description reader sees them. The SSP and OSP files
+/// carry Real and Integer (enumeration) parameters, so a set holds no other type.
+struct Declarations<'a>(&'a [&'static ModelType]);
 
-fn parameter_set(
-    name: &str,
-    s: &SetFile,
-    base: Option<&ParameterSet>,
-    components: &[Component],
-    find: &dyn Fn(&str, &str) -> Result<usize, String>,
-) -> Result<ParameterSet, String> {
-    let what = format!("parameter set '{name}'");
-    let mut values: Vec<(usize, &'static Var, Value)> =
-        base.map(|b| b.values.clone()).unwrap_or_default();
-    let mut put = |c: usize, v: &'static Var, value: Value| match values
-        .iter_mut()
-        .find(|(k, x, _)| *k == c && std::ptr::eq(*x, v))
-    {
-        Some(e) => e.2 = value,
-        None => values.push((c, v, value)),
-    };
-    let lookup = |key: &str| -> Result<(usize, &'static Var), String> {
-        let (c, v) = key
-            .split_once('.')
-            .ok_or_else(|| format!("{what}: '{key}' is not 'component.parameter'"))?;
-        let i = find(c, &what)?;
-        let var = variable(&components[i], v, &what)?;
-        if var.causality != Causality::Parameter {
-            return Err(format!("{what}: {key} is not a parameter"));
-        }
-        Ok((i, var))
-    };
-    for (key, raw) in &s.values {
-        let (i, var) = lookup(key)?;
-        put(
-            i,
-            var,
-            value(var, raw).map_err(|e| format!("{what}: {key} = {raw}: {e}"))?,
-        );
-    }
-    if !s.scaled.is_empty() {
-        let k = s
-            .scale
-            .filter(|k| k.is_finite() && *k > 0.0)
-            .ok_or_else(|| format!("{what}: `scaled` needs a `scale` > 0"))?;
-        for key in &s.scaled {
-            let (i, var) = lookup(key)?;
-            if !matches!(var.ty, VarType::Real) {
-                return Err(format!(
-                    "{what}: {key} is scaled but is not a Real parameter"
-                ));
-            }
-            let raw = toml::Value::Float(k * var.start);
-            put(
-                i,
-                var,
-                value(var, &raw).map_err(|e| format!("{what}: {key} scaled by {k}: {e}"))?,
-            );
-        }
-    }
-    values.sort_by_key(|(c, v, _)| {
-        let pos = components[*c]
-            .model
-            .variables
-            .iter()
-            .position(|x| std::ptr::eq(x, *v));
-        (*c, pos)
-    });
-    Ok(ParameterSet {
-        name: name.to_string(),
-        description: s.description.clone(),
-        values,
-    })
-}
-
-/// A value of the parameter's type within its declared range (an enumeration's items).
-fn value(var: &Var, raw: &toml::Value) -> Result<Value, String> {
-    match var.ty {
-        VarType::Real => {
-            let x = match raw {
-                toml::Value::Float(x) => *x,
-                toml::Value::Integer(n) => *n as f64,
-                _ => return Err("expected a number".into()),
-            };
-            let low = var.min.unwrap_or(f64::NEG_INFINITY);
-            let high = var.max.unwrap_or(f64::INFINITY);
-            if !(x.is_finite() && x >= low && x <= high) {
-                return Err(format!("expected a finite value in [{low}, {high}]"));
-            }
-            Ok(Value::Real(x))
-        }
-        VarType::Integer | VarType::Enumeration(_) => {
-            let toml::Value::Integer(n) = raw else {
-                return Err("expected an integer".into());
-            };
-            if let VarType::Enumeration(e) = var.ty
-                && e.item(*n).is_none()
-            {
-                return Err(format!("expected one of {}", e.allowed()));
-            }
-            Ok(Value::Integer(*n))
-        }
-        _ => Err(format!(
-            "{} parameters are not supported in parameter sets",
-            var.ty.name()
-        )),
+impl Interface for Declarations<'_> {
+    fn variable(&self, component: usize, name: &str) -> Option<eps_system::Variable> {
+        let model = self.0[component];
+        let index = model.var_index(name)?;
+        let v = &model.variables[index];
+        Some(eps_system::Variable {
+            causality: match v.causality {
+                Causality::Parameter => eps_system::Causality::Parameter,
+                Causality::Input => eps_system::Causality::Input,
+                Causality::Output => eps_system::Causality::Output,
+                other => eps_system::Causality::Other(format!("{other:?}")),
+            },
+            ty: match v.ty {
+                VarType::Real => eps_system::Type::Real,
+                VarType::Integer => eps_system::Type::Integer,
+                VarType::Enumeration(e) => eps_system::Type::Enumeration(
+                    e.items
+                        .iter()
+                        .map(|i| (i.name.to_string(), i64::from(i.value)))
+                        .collect(),
+                ),
+                other => eps_system::Type::Other(other.name().to_string()),
+            },
+            start: Some(v.start),
+            min: v.min,
+            max: v.max,
+            index,
+        })
     }
 }
 
@@ -616,13 +455,10 @@ fn comment(s: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    // unused where benches/rig.rs includes this file without a test harness
-    #[allow(unused_imports)]
     use super::*;
 
     fn cornering() -> String {
-        // the repository's root: this crate's, two folders up (benches/rig.rs compiles this
-        // file in the root crate, whose folder it is)
+        // the repository's root, above this crate's folder
         let here = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let root = here
             .ancestors()
