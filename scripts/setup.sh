@@ -6,7 +6,8 @@
 #   of requirements-build.txt (cargo-zigbuild and zig: FMU binaries for glibc 2.17; sccache)
 #   in a venv under ~/.cache/eps_testbed that .venv/build-tools points at,
 # - the scenario layer (pyproject.toml: the `eps` package of python/ and its commands,
-#   eps-parking and the others) into .venv, editable.
+#   eps-parking and the others) into .venv, editable,
+# - the compiled master (tools/run), built and linked as .venv/bin/eps-run.
 # Safe to run repeatedly: it only installs what is missing or changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -87,3 +88,13 @@ if [ "$(cat .venv/.package.sha 2>/dev/null)" != "$want" ] || [ ! -x .venv/bin/ep
   fi
   echo "$want" > .venv/.package.sha
 fi
+
+# The compiled master (tools/run) as a command beside the scenarios': `eps-run`, which the
+# scenarios' and studies' native runs start (eps.native). A link to cargo's build, so that a
+# rebuild is what runs; cargo builds nothing when it is up to date. Built through the
+# compiler cache when there is one (scripts/caches.sh).
+(
+  source scripts/caches.sh
+  cargo build --release --quiet -p eps_run --bin eps-run
+)
+ln -sfn "$(readlink -f "${CARGO_TARGET_DIR:-target}/release/eps-run")" .venv/bin/eps-run

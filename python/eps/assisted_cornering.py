@@ -17,7 +17,8 @@ table (table.md), and plots of the lateral error and the driver's torque along t
 each law.
 
     eps-assisted-cornering [--drivers paper,neuromuscular]
-        [--laws off,curve,...] [--friction 0.02,0.002] [--fmi 2|3] [--workers N] [--out DIR]
+        [--laws off,curve,...] [--friction 0.02,0.002] [--fmi 2|3] [--master native|fmpy]
+        [--workers N] [--out DIR]
 """
 
 from __future__ import annotations
@@ -30,7 +31,8 @@ from pathlib import Path
 
 from eps import ROOT
 from eps import cornering
-from eps.parking import VIRTUAL_SENSOR_OBSERVER, Diverged
+from eps.parking import VIRTUAL_SENSOR_OBSERVER
+from eps.system import Diverged, add_master_option
 
 # law: (label, AssistController parameters or a linear gain, the Observer's)
 LAWS = {
@@ -49,6 +51,7 @@ BOUNDS = {"lateralErrorMax": 0.5, "lateralErrorRms": 0.2, "weaveRms": 1.5}
 def one(task: dict) -> dict:
     """One run to its row (and the traces the plots need)."""
     driver_name, law, friction, version, folder = (task[k] for k in ("driver", "law", "friction", "fmi", "out"))
+    master = task.get("master", "native")
     label, assist, observer = LAWS[law]
     if isinstance(assist, float):
         # a folder of the run's own: runs in parallel must not rewrite each other's table
@@ -65,7 +68,7 @@ def one(task: dict) -> dict:
     try:
         r, wall = cornering.run("nominal", version, driver={"driverMode": cornering.DRIVERS[driver_name]},
                                 assist=assist, observer=observer, front={"rackFrictionSpeed": friction},
-                                limits={"lateralError": 1.5}, log=log)
+                                limits={"lateralError": 1.5}, log=log, master=master)
     except Diverged as d:
         return {**row, "completed": False, "lost": str(d), "lostAt": d.time}
     except Exception as x:  # noqa: BLE001 - a run that fails is a row with the FMU's reason
@@ -82,8 +85,8 @@ def one(task: dict) -> dict:
     return row
 
 
-def study(drivers, laws, frictions, version=2, workers=2, out: Path = Path(".")) -> list[dict]:
-    tasks = [{"driver": d, "law": law, "friction": f, "fmi": version, "out": str(out)}
+def study(drivers, laws, frictions, version=2, workers=2, out: Path = Path("."), master: str = "native") -> list[dict]:
+    tasks = [{"driver": d, "law": law, "friction": f, "fmi": version, "out": str(out), "master": master}
              for d in drivers for f in frictions for law in laws]
     if workers > 1:
         with multiprocessing.get_context("spawn").Pool(workers) as pool:
@@ -145,7 +148,9 @@ def main(argv=None):
     ap.add_argument("--laws", default=",".join(LAWS))
     ap.add_argument("--friction", default="0.02,0.002")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=None,
+                    help="processes running the runs (default: 1 with the native master, 2 with fmpy)")
+    add_master_option(ap, default="native")
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "assisted_cornering")
     args = ap.parse_args(argv)
     drivers = [d.strip() for d in args.drivers.split(",")]
@@ -163,10 +168,11 @@ def main(argv=None):
     for f in frictions:
         if f not in FRICTION:
             ap.error(f"--friction: {f} is not one of {', '.join(map(str, FRICTION))}")
-    if args.workers < 1:
+    workers = args.workers if args.workers is not None else (1 if args.master == "native" else 2)
+    if workers < 1:
         ap.error("--workers: at least 1")
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = study(drivers, laws, frictions, args.fmi, args.workers, args.out)
+    rows = study(drivers, laws, frictions, args.fmi, workers, args.out, args.master)
     text = table(rows)
     print(text)
     for r in rows:

@@ -15,7 +15,7 @@ without its phase-lead filter.
   independent model), the drive's lag, the controller's sample delay and the filter: the
   oscillatory closed-loop eigenvalues, and the largest stable gain.
 
-    eps-assisted-parking [--fmi 2|3] [--out DIR]
+    eps-assisted-parking [--fmi 2|3] [--master fmpy|native] [--out DIR]
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ import numpy as np
 
 from eps import ROOT
 from eps import parking
+from eps.system import add_master_option
 
 H = parking.H
 # the runs of the comparison: name, AssistController parameters (None: assist off) and
@@ -73,12 +74,12 @@ def summary(r) -> dict:
     }
 
 
-def compare(version: int = 2, runs=RUNS):
+def compare(version: int = 2, runs=RUNS, master: str = "fmpy"):
     """{name: (record, summary)} of the parking runs."""
     out = {}
     for name, assist, observer in runs:
         params = {"observer": observer} if observer else None
-        r, _ = parking.run("nominal", version, assist=assist, params=params, log=quiet)
+        r, _ = parking.run("nominal", version, assist=assist, params=params, log=quiet, master=master)
         out[name] = (r, summary(r))
     return out
 
@@ -266,10 +267,11 @@ def plot(results: dict, free: dict, out: Path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "assist")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    results = compare(args.fmi)
+    results = compare(args.fmi, master=args.master)
     names = list(results)
     print(f"Parking at standstill, FMI {args.fmi}, simulated rig, default boost curve (figures after {AFTER} s):")
     short = ["off", "sensor", "estimate", "estimate ×0.2", "estimate ×0.1", "virtual"]

@@ -55,7 +55,6 @@ python/eps/assisted_cornering.py compares both drivers under the laws.
 from __future__ import annotations
 
 import argparse
-import itertools
 from pathlib import Path
 
 import numpy as np
@@ -64,8 +63,8 @@ import numpy as np
 from eps import ROOT
 from eps.parking import ASSIST as CASE_1_ASSIST
 from eps.parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,
-                     Diverged, check_limits, estimation_errors, observer_instants, rms, write_csv)
-from eps.system import System, add_fmu_option, close, fmus_of, gauss_seidel, initialise, jacobi, open_slaves
+                     estimation_errors, observer_instants, rms, write_csv)
+from eps.system import Diverged, Limit, System, Until, add_fmu_option, add_master_option, fmus_of, simulate
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -139,7 +138,7 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
         front: dict | None = None, scheme: str = "gauss-seidel", sample: int = 1,
         observer: dict | None = None, params: dict[str, dict] | None = None,
         limits: dict[str, float] | None = None, limits_from: float = 2.0, log=None,
-        assist: dict | None = None, fmus: dict[str, Path] | None = None):
+        assist: dict | None = None, fmus: dict[str, Path] | None = None, master: str = "fmpy"):
     """`variant` is a parameter set of the system (nominal, uncertain); `load`: "motor"
     (the described rig: the load motor tracks FrontAssembly's reference through the
     observer and the PI, as in the paper) or "direct" (EpsPlant's external rack load is
@@ -156,7 +155,8 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
     holds the wheel); an `observerStep` for the observer sets the observer's rate too.
     `fmus`: FMU files of one's own in components' places ({component: path};
     docs/swap_a_block.md); an own assistController adds the assist's place to the rig, with
-    `assist` or no parameters of its own."""
+    `assist` or no parameters of its own. `master`: "fmpy" or "native" (the compiled
+    master: the same numbers)."""
     if assist is None and "assistController" in (params or {}):
         # an assist given through params (the Monte Carlo study's --set): the controller
         # with those values
@@ -187,43 +187,33 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
         steps["observer"] = extra["observer"]["observerStep"]
     if steps:
         sys_ = sys_.variant(steps=steps)
-    watch = _limit_signals(limits or {}, record)
-    slaves = open_slaves(sys_, version, log)
-    try:
-        initialise(sys_, slaves, variant, extra)
-        if scheme == "jacobi":
-            if limits:
-                raise ValueError("limits are checked in the Gauss-Seidel schedule")
-            return jacobi(sys_, slaves, stop, record, sample)
-        if scheme != "gauss-seidel":
-            raise ValueError(f"scheme '{scheme}': expected gauss-seidel or jacobi")
-        steps = itertools.count()
-        first = round(limits_from / sys_.base_step)
-
-        def until(v):
-            k = next(steps)
-            if watch and k >= first:
-                check_limits(k * sys_.base_step, {name: f(v) for name, f in watch.items()}, limits)
-            return v[("driver", "trackDistance")] >= TRACK_LENGTH - 1.0
-
-        return gauss_seidel(sys_, slaves, stop, record, until=until)
-    finally:
-        close(slaves)
+    bounds = limit_list(limits or {}, record)
+    if scheme == "jacobi":
+        if bounds:
+            raise ValueError("limits are checked in the Gauss-Seidel schedule")
+        return simulate(sys_, version, variant, extra, stop=stop, record=record, scheme="jacobi", sample=sample,
+                        log=log, master=master)
+    if scheme != "gauss-seidel":
+        raise ValueError(f"scheme '{scheme}': expected gauss-seidel or jacobi")
+    return simulate(sys_, version, variant, extra, stop=stop, record=record, limits=bounds,
+                    limits_from=limits_from, until=Until(("driver", "trackDistance"), TRACK_LENGTH - 1.0),
+                    log=log, master=master)
 
 
-def _limit_signals(limits: dict[str, float], record: dict[str, list[str]]) -> dict:
-    """How to read each bounded signal from the master's {(component, output): value}."""
+def limit_list(limits: dict[str, float], record: dict[str, list[str]]) -> list[Limit]:
+    """Bounds ({name: bound}) on recorded signals, and rackForceError (rackForce −
+    rackForceReference), as the masters check them."""
     where = {name: (comp, name) for comp, names in record.items() for name in names}
-    watch = {}
-    for name in limits:
+    out = []
+    for name, bound in limits.items():
         if name == "rackForceError":
-            watch[name] = lambda v: v[("plant", "rackForce")] - v[("frontAssembly", "rackForceReference")]
+            out.append(Limit(name, ("plant", "rackForce"), bound, minus=("frontAssembly", "rackForceReference")))
         elif name in where:
-            watch[name] = lambda v, key=where[name]: v[key]
+            out.append(Limit(name, where[name], bound))
         else:
             raise ValueError(f"limit on '{name}': not a recorded signal (allowed rackForceError, "
                              f"{', '.join(sorted(where))})")
-    return watch
+    return out
 
 
 def band_passed(t, x, low=0.3, high=1.5):
@@ -345,6 +335,7 @@ def main(argv=None):
                     help="FrontAssembly's rackFrictionSpeed [m/s] (the nominal set's 0.02 if not given; "
                          "the FMU's default is 0.002)")
     add_fmu_option(ap)
+    add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "cornering")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
@@ -387,7 +378,7 @@ def main(argv=None):
         front["rackFrictionSpeed"] = args.friction_speed
     try:
         r, wall = run(args.variant, args.fmi, args.stop, args.load, driver=driver, assist=assist,
-                      limits=limits, front=front, observer=observer, fmus=fmus)
+                      limits=limits, front=front, observer=observer, fmus=fmus, master=args.master)
     except Diverged as d:
         print(f"diverged: {d}")
         return None, None, None
@@ -395,7 +386,8 @@ def main(argv=None):
     plot(r, args.out, label)
     e = errors(r, load=args.load)
     sim = float(r["time"][-1])
-    print(f"Cornering on the synthetic track, {args.variant}, FMI {args.fmi}, simulated rig, {args.load} rack load: {sim:.1f} s "
+    print(f"Cornering on the synthetic track, {args.variant}, FMI {args.fmi}, simulated rig, {args.load} rack load"
+          f"{', compiled master' if args.master == 'native' else ''}: {sim:.1f} s "
           f"simulated in {wall:.2f} s (wall/simulated = {wall / sim:.3f})")
     print(f"{'quantity (after 2 s)':34s} {'value':>12s}")
     for k, v in e.items():

@@ -20,12 +20,19 @@ worker plugin), so a worker needs only the Python packages of requirements.txt; 
 worker process unzips each FMU once. Rows are appended to DIR/runs.csv as they complete;
 `--resume` continues an interrupted study, skipping the rows already there. A run that
 leaves its bounds (`LIMITS`) is a row with outcome `diverged` and the reason; one that
-fails (an FMU refusing a drawn value, a lost worker) is a row with outcome `error`.
+fails (an FMU refusing a drawn value, a lost worker) is a row with outcome `error`; one
+whose FMU kills the compiled master's process (a segfault in an FMU of one's own) is a row
+with outcome `crashed`, naming the component, and the study goes on.
+
+The runs go to the compiled master (`--master native`, the default: `eps-run`, the same
+numbers bit for bit at the FMUs' own speed) or to the fmpy master (`--master fmpy`). The
+master is not a setting of the study: its rows are the same with either.
 
     eps-montecarlo [--case 1|2|on-centre] [--runs N] [--workers W] [--spread S]
         [--sampling uniform|lhs] [--seed K] [--noise on|off] [--vary C.P=LO:HI ...]
-        [--set C.P=V ...] [--override R:C.P=V ...] [--fmi 2|3] [--scheduler ADDRESS]
-        [--resume] [--out DIR] [--rerun R]
+        [--set C.P=V ...] [--override R:C.P=V ...] [--fmu COMPONENT=PATH ...] [--fmi 2|3]
+        [--master native|fmpy]
+        [--scheduler ADDRESS] [--resume] [--out DIR] [--rerun R]
 """
 
 from __future__ import annotations
@@ -45,6 +52,7 @@ import numpy as np
 
 from eps import ROOT
 from eps import parking
+from eps.system import MASTERS
 
 # the paper's uncertain plant parameters (DOMAIN.md §6.4), by their EpsPlant names
 PLANT = parking.UNCERTAIN
@@ -80,7 +88,7 @@ LABELS = {"driverTorqueEstimateRms": "rms(T̂d − Td) [N·m]", "rackForceEstima
           "rackForceTrackingRms": "rms(Fr − Fr,ref) / peak [%]",
           "torqueGradientAtOne": "torque gradient at 1 m/s² [N·m/(m/s²)]", "torqueAtZero": "torque at 0 [N·m]",
           "angleHysteresis": "angle hysteresis [deg]"}
-SETTINGS = ["case", "fmi", "runs", "seed", "spread", "sampling", "noise", "vary", "set", "override"]
+SETTINGS = ["case", "fmi", "runs", "seed", "spread", "sampling", "noise", "vary", "set", "override", "own"]
 
 
 @dataclass
@@ -96,6 +104,7 @@ class Study:
     vary: dict = field(default_factory=dict)       # "comp.param" -> [low, high]
     set: dict = field(default_factory=dict)        # "comp.param" -> value, every row
     override: dict = field(default_factory=dict)   # "run" -> {"comp.param": value}
+    own: dict = field(default_factory=dict)        # "comp" -> an FMU file of one's own in its place
     fmus: str = ""                                 # digest of the FMU files used
 
     def metrics(self) -> dict[str, str]:
@@ -110,9 +119,12 @@ class Study:
                  "outcome", "diverged", "divergedAt", "reason", "warnings", "wallTime"])
 
 
-def instances(case: int) -> dict[str, str]:
+def instances(case: int, own: dict | None = None) -> dict[str, str]:
+    """The study's instances and their models; an own assistController puts the assist's
+    place into Case 1."""
     if case == 1:
-        return parking.INSTANCES
+        return {**parking.INSTANCES, **({"assistController": "AssistController"}
+                                       if "assistController" in (own or {}) else {})}
     if case == 3:
         from eps import on_centre
 
@@ -123,21 +135,34 @@ def instances(case: int) -> dict[str, str]:
     return {c.name: c.model for c in cornering.system(assisted=True).components.values()}
 
 
-def starts(case: int, version: int) -> dict[str, dict]:
+def fmu_files(case: int, version: int, own: dict | None = None) -> dict[str, Path]:
+    """Each instance's FMU file: the project's, or one's own in its place."""
+    import eps
+
+    return {inst: Path(own[inst]) if inst in (own or {}) else eps.fmu_path(model, version)
+            for inst, model in instances(case, own).items()}
+
+
+def starts(case: int, version: int, own: dict | None = None) -> dict[str, dict]:
     """Every instance's variables with their declarations (fmpy's), from the FMU files."""
     import eps
 
-    return {inst: {v.name: v for v in eps.unzipped(eps.fmu_path(model, version))[0].modelVariables}
-            for inst, model in instances(case).items()}
+    return {inst: {v.name: v for v in eps.unzipped(path)[0].modelVariables}
+            for inst, path in fmu_files(case, version, own).items()}
 
 
-def fmu_digest(case: int, version: int) -> str:
-    import eps
-
+def fmu_digest(case: int, version: int, own: dict | None = None) -> str:
     h = hashlib.sha256()
-    for model in sorted(set(instances(case).values())):
-        h.update(eps.fmu_path(model, version).read_bytes())
+    for path in sorted(set(fmu_files(case, version, own).values())):
+        h.update(path.read_bytes())
     return h.hexdigest()[:16]
+
+
+def own_file(component: str, path: str) -> Path:
+    """An own FMU as a task names it: the file where it is, or the copy a study shipped to its
+    worker (fmus/own/<component>/)."""
+    p = Path(path)
+    return p if p.is_file() else ROOT / "fmus" / "own" / component / p.name
 
 
 def check_parameter(study: Study, decl: dict, key: str, values) -> None:
@@ -167,7 +192,14 @@ def validate(study: Study) -> None:
         raise ValueError(f"sampling '{study.sampling}': allowed uniform, lhs")
     if study.noise not in ("on", "off"):
         raise ValueError(f"noise '{study.noise}': allowed on, off")
-    decl = starts(study.case, study.fmi)
+    places = instances(study.case, study.own)
+    for comp, path in study.own.items():
+        if comp not in places:
+            raise ValueError(f"--fmu {comp}={path}: no instance '{comp}' in {CASE_NAMES[study.case]} "
+                             f"(allowed {', '.join(places)})")
+        if not Path(path).is_file():
+            raise ValueError(f"--fmu {comp}={path}: not a file")
+    decl = starts(study.case, study.fmi, study.own)
     for key, (lo, hi) in study.vary.items():
         if key.startswith("plant.") and key[len("plant."):] in PLANT:
             raise ValueError(f"--vary {key}: drawn within --spread already")
@@ -202,8 +234,9 @@ def draws(study: Study) -> np.ndarray:
     return (strata + rng.random((study.runs, dims))) / study.runs
 
 
-def plan(study: Study, nominal: dict[str, float]) -> list[dict]:
-    """One task per run: its seed and every start value it sets, by instance."""
+def plan(study: Study, nominal: dict[str, float], master: str = "native") -> list[dict]:
+    """One task per run: its seed and every start value it sets, by instance, and the
+    master that runs it."""
     u = draws(study)
     tasks = []
     for r in range(study.runs):
@@ -221,8 +254,8 @@ def plan(study: Study, nominal: dict[str, float]) -> list[dict]:
         # the columns show what the run used, an override included
         columns = {**{n: params["plant"][n] for n in PLANT},
                    **{k: params[k.split(".")[0]][k.split(".", 1)[1]] for k in study.vary}}
-        tasks.append({"run": r, "seed": seed, "case": study.case, "fmi": study.fmi,
-                      "columns": columns, "params": params, "metrics": study.metrics()})
+        tasks.append({"run": r, "seed": seed, "case": study.case, "fmi": study.fmi, "master": master,
+                      "fmus": dict(study.own), "columns": columns, "params": params, "metrics": study.metrics()})
     return tasks
 
 
@@ -231,7 +264,8 @@ def run_row(task: dict) -> dict:
     # imported here, not through the module's globals: this function travels by value, and
     # a global module would make the scheduler import it to read the task graph (the
     # scenario scripts reach only the workers, through the plugin)
-    from eps.parking import Diverged
+    from eps.native import Crashed
+    from eps.system import Diverged
 
     warnings: list[str] = []
     errors: list[str] = []
@@ -246,29 +280,36 @@ def run_row(task: dict) -> dict:
            **{k: math.nan for k in task["metrics"]},
            "outcome": "ok", "diverged": False, "divergedAt": math.nan, "reason": ""}
     wall = time.perf_counter()
+    master = task.get("master", "native")
+    from eps.montecarlo import own_file
+
+    fmus = {c: own_file(c, p) for c, p in task.get("fmus", {}).items()}
     try:
         case = task["case"]
         if case == 1:
             from eps import parking
 
             r, _ = parking.run("nominal", task["fmi"], params=task["params"], limits=LIMITS[1],
-                               limits_from=LIMITS_FROM[1], log=log)
+                               limits_from=LIMITS_FROM[1], log=log, master=master, fmus=fmus)
             e = parking.errors(r, after=LIMITS_FROM[1])
         elif case == 3:
             from eps import on_centre
 
             # the amplitude is searched for 2 m/s² in each run, as the test asks
-            _, e, _, _ = on_centre.measure(task["fmi"], params=task["params"], log=log)
+            _, e, _, _ = on_centre.measure(task["fmi"], params=task["params"], log=log, master=master,
+                                           fmus=fmus)
         else:
             from eps import cornering
 
             r, _ = cornering.run("nominal", task["fmi"], params=task["params"], limits=LIMITS[2],
-                                 limits_from=LIMITS_FROM[2], log=log)
+                                 limits_from=LIMITS_FROM[2], log=log, master=master, fmus=fmus)
             e = cornering.errors(r, after=LIMITS_FROM[2])
         for col, key in task["metrics"].items():
             row[col] = float(e[key])
     except Diverged as d:
         row.update(outcome="diverged", diverged=True, reason=str(d), divergedAt=d.time)
+    except Crashed as x:
+        row.update(outcome="crashed", reason=str(x))
     except Exception as x:  # noqa: BLE001 - every failure becomes a row with its reason
         fmu = next((m for m in errors if "must be finite" in m), None)
         if fmu is not None:
@@ -285,15 +326,24 @@ def run_row(task: dict) -> dict:
 # ---- the cluster -------------------------------------------------------------------------
 
 SHIPPED = ["python/eps/*.py", "systems/*.toml"]
+# the compiled master, where a shipped package looks for it first (eps.native.binary)
+MASTER = "bin/eps-run"
 
 
-def bundle(version: int) -> dict[str, bytes]:
+def bundle(version: int, master: str = "native", own: dict | None = None) -> dict[str, bytes]:
     """The files a worker needs, by path in the repository: the `eps` package, the system
-    descriptions and the FMUs of one FMI version."""
+    descriptions, the FMUs of one FMI version, one's own FMUs (under fmus/own/<component>/)
+    and, for the native master, eps-run."""
     files = {}
     for pattern in [*SHIPPED, f"fmus/fmi{version}/*.fmu"]:
         for p in sorted(ROOT.glob(pattern)):
             files[p.relative_to(ROOT).as_posix()] = p.read_bytes()
+    for comp, path in (own or {}).items():
+        files[f"fmus/own/{comp}/{Path(path).name}"] = Path(path).read_bytes()
+    if master == "native":
+        from eps import native
+
+        files[MASTER] = native.binary().resolve().read_bytes()
     return files
 
 
@@ -318,6 +368,8 @@ def bench_plugin(files: dict[str, bytes]):
                 p = root / rel
                 p.parent.mkdir(parents=True, exist_ok=True)
                 p.write_bytes(data)
+                if rel == "bin/eps-run":
+                    p.chmod(0o755)
             # the modules of an `eps` from elsewhere (installed, or another study's build)
             # are forgotten; the package is then loaded from the shipped files, its
             # submodules found through its __path__ (no change to the import path)
@@ -336,9 +388,12 @@ def bench_plugin(files: dict[str, bytes]):
     return Bench()
 
 
-def connect(scheduler: str | None, workers: int):
-    """A client on the given scheduler, or on a new LocalCluster of `workers` processes of
-    one thread each (the FMU loops hold the GIL: processes, not threads)."""
+def connect(scheduler: str | None, workers: int, master: str = "native"):
+    """A client on the given scheduler, or on a new LocalCluster: for the fmpy master
+    `workers` processes of one thread each (its FMU loops hold the interpreter lock), for
+    the native one `workers` threads of this process (the FMUs step in each thread's
+    eps-run, and a cluster of threads starts in a fraction of a second, a cluster of
+    processes in seconds)."""
     import logging
     import signal
     import threading
@@ -350,6 +405,10 @@ def connect(scheduler: str | None, workers: int):
     cloudpickle.register_pickle_by_value(sys.modules[__name__])
     if scheduler:
         return Client(scheduler, timeout="20s"), None
+    if master == "native":
+        cluster = LocalCluster(n_workers=1, threads_per_worker=workers, processes=False,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+        return Client(cluster), cluster
     # the worker processes inherit an ignored SIGINT: Ctrl-C stops the study here, in one
     # place, and the cluster is then closed, instead of every worker printing a traceback
     main_thread = threading.current_thread() is threading.main_thread()
@@ -368,7 +427,10 @@ def execute(study: Study, tasks: list[dict], client, out: Path, progress: bool =
     returns the wall time."""
     from distributed import as_completed
 
-    client.register_plugin(bench_plugin(bundle(study.fmi)))
+    if not in_process(client):
+        # workers of their own get the study's files; threads of this process have them
+        client.register_plugin(bench_plugin(bundle(study.fmi, tasks[0]["master"] if tasks else "native",
+                                                   study.own)))
     path = out / "runs.csv"
     fresh = not path.exists() or path.stat().st_size == 0
     cols = study.columns()
@@ -407,6 +469,13 @@ def execute(study: Study, tasks: list[dict], client, out: Path, progress: bool =
             for fut in futures:
                 fut.cancel()
     return time.perf_counter() - wall
+
+
+def in_process(client) -> bool:
+    """Whether the client's workers are threads of this process (a LocalCluster without
+    processes)."""
+    cluster = getattr(client, "cluster", None)
+    return cluster is not None and not getattr(cluster, "processes", True)
 
 
 def encode(row: dict) -> dict:
@@ -453,7 +522,8 @@ def summary(study: Study, rows: list[dict], nominal_row: dict | None = None) -> 
     lines = [f"{title(study.case)}, {len(rows)} runs, ±{100 * study.spread:g} % {study.sampling}, "
              f"noise {study.noise}, seed {study.seed}: {len(ok)} ok, "
              f"{sum(r['outcome'] == 'diverged' for r in rows)} diverged, "
-             f"{sum(r['outcome'] == 'error' for r in rows)} errors"]
+             f"{sum(r['outcome'] == 'error' for r in rows)} errors"
+             + (f", {crashed} crashed" if (crashed := sum(r['outcome'] == 'crashed' for r in rows)) else "")]
     if ok:
         lines.append(f"{'quantity':26s} {'nominal':>10s} {'median':>10s} {'95th pct':>10s} "
                      f"{'worst':>10s}  worst run (seed)")
@@ -561,9 +631,10 @@ def plot(study: Study, rows: list[dict], nominal: dict[str, float], out: Path, n
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(5, 3.2))
-    kinds = ["ok", "diverged", "error"]
+    kinds = ["ok", "diverged", "error", "crashed"]
     counts = [sum(r["outcome"] == k for r in rows) for k in kinds]
-    bars = ax.bar(kinds, [100.0 * c / len(rows) for c in counts], color=["tab:green", "tab:red", "tab:gray"])
+    bars = ax.bar(kinds, [100.0 * c / len(rows) for c in counts],
+                  color=["tab:green", "tab:red", "tab:gray", "tab:purple"])
     for b, c in zip(bars, counts):
         ax.annotate(f"{c}", (b.get_x() + b.get_width() / 2, b.get_height()), ha="center", va="bottom")
     ax.set(ylabel="% of runs", ylim=(0, 110), title=f"Outcomes ({tag})")
@@ -619,21 +690,27 @@ def study_from(args) -> Study:
             raise SystemExit(f"--override {item!r}: expected RUN:COMPONENT.PARAMETER=VALUE")
         key, value = parse_assignment(rest, "--override")
         override.setdefault(str(int(run)), {})[key] = number(value, "--override")
+    own = {}
+    for item in args.fmu:
+        comp, sep, path = item.partition("=")
+        if not (sep and comp and path):
+            raise SystemExit(f"--fmu {item!r}: expected COMPONENT=PATH, e.g. assistController=MyAssist.fmu")
+        own[comp.strip()] = str(Path(path).expanduser().resolve())
     return Study(case=args.case, fmi=args.fmi, runs=args.runs, seed=args.seed, spread=args.spread,
-                 sampling=args.sampling, noise=args.noise, vary=vary, set=fixed, override=override)
+                 sampling=args.sampling, noise=args.noise, vary=vary, set=fixed, override=override, own=own)
 
 
 def nominal_values(study: Study) -> dict[str, float]:
-    decl = starts(study.case, study.fmi)
+    decl = starts(study.case, study.fmi, study.own)
     return {**{n: float(decl["plant"][n].start) for n in PLANT},
             **{k: float(decl[k.split(".")[0]][k.split(".", 1)[1]].start) for k in study.vary}}
 
 
-def nominal_run(study: Study, out: Path) -> dict:
+def nominal_run(study: Study, out: Path, master: str = "native") -> dict:
     """The nominal point (every parameter at its default, the study's --set values, no
     noise), run here and written to out/nominal.csv: the reference of the summary."""
     nominal = Study(**{**asdict(study), "runs": 1, "spread": 0.0, "noise": "off", "vary": {}, "override": {}})
-    row = run_row(plan(nominal, nominal_values(nominal))[0])
+    row = run_row(plan(nominal, nominal_values(nominal), master)[0])
     with open(out / "nominal.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(row))
         w.writeheader()
@@ -646,15 +723,15 @@ def load_study(out: Path) -> Study | None:
     return Study(**json.loads(p.read_text())) if p.exists() else None
 
 
-def rerun(out: Path, run: int, study: Study | None = None) -> tuple[dict, dict | None]:
-    """Row `run` computed alone in this process, from the study in `out` (or `study`), and
-    the table's row for it if there is one."""
+def rerun(out: Path, run: int, study: Study | None = None, master: str = "native") -> tuple[dict, dict | None]:
+    """Row `run` computed alone in this process (by `master`), from the study in `out` (or
+    `study`), and the table's row for it if there is one."""
     study = load_study(out) or study
     if study is None:
         raise SystemExit(f"{out / 'study.json'} is missing: give the study's settings or its --out")
     if not 0 <= run < study.runs:
         raise SystemExit(f"--rerun {run}: the study has runs 0 to {study.runs - 1}")
-    task = plan(study, nominal_values(study))[run]
+    task = plan(study, nominal_values(study), master)[run]
     row = run_row(task)
     table = out / "runs.csv"
     stored = next((r for r in read_rows(table) if r["run"] == run), None) if table.exists() else None
@@ -700,7 +777,12 @@ def main(argv=None):
                     help="set a parameter in every run (repeatable)")
     ap.add_argument("--override", action="append", default=[], metavar="R:C.P=V",
                     help="set a parameter in run R only (repeatable): probe a suspect point")
+    ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
+                    help="an FMU of your own in a component's place, in every run (repeatable); an "
+                         "assistController puts the assist's place into Case 1")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    ap.add_argument("--master", choices=MASTERS, default="native",
+                    help="native (default): the compiled master, eps-run; fmpy: the fmpy master (the same rows)")
     ap.add_argument("--scheduler", metavar="ADDRESS", help="an existing cluster, tcp://host:port")
     ap.add_argument("--resume", action="store_true", help="continue the study in --out, skipping its rows")
     ap.add_argument("--rerun", type=int, metavar="R", help="run row R alone, print it and compare it with the table")
@@ -717,7 +799,7 @@ def main(argv=None):
 
     if args.rerun is not None:
         given = study_from(args) if not (out / "study.json").exists() else None
-        row, stored = rerun(out, args.rerun, given)
+        row, stored = rerun(out, args.rerun, given, args.master)
         print(f"run {args.rerun} alone:")
         for k, v in row.items():
             print(f"  {k:32s} {v!r}")
@@ -736,7 +818,7 @@ def main(argv=None):
         validate(study)
     except ValueError as x:
         raise SystemExit(f"montecarlo: {x}") from None
-    study.fmus = fmu_digest(study.case, study.fmi)
+    study.fmus = fmu_digest(study.case, study.fmi, study.own)
     out.mkdir(parents=True, exist_ok=True)
     table = out / "runs.csv"
     done: set[int] = set()
@@ -766,13 +848,14 @@ def main(argv=None):
     (out / "study.json").write_text(json.dumps(asdict(study), indent=1) + "\n")
 
     nominal = nominal_values(study)
-    tasks = [t for t in plan(study, nominal) if t["run"] not in done]
+    tasks = [t for t in plan(study, nominal, args.master) if t["run"] not in done]
     if done:
         print(f"resuming: {len(done)} rows in {table}, {len(tasks)} to run")
-    client, cluster = connect(args.scheduler, args.workers)
+    client, cluster = connect(args.scheduler, args.workers, args.master)
     try:
-        n_workers = len(client.scheduler_info()["workers"])
-        where = args.scheduler or f"a LocalCluster of {args.workers} worker processes"
+        n_workers = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
+        where = args.scheduler or (f"a LocalCluster of {args.workers} worker threads (each with its eps-run)"
+                                   if args.master == "native" else f"a LocalCluster of {args.workers} worker processes")
         print(f"{title(study.case)}: {len(tasks)} runs on {where} ({n_workers} workers)")
         try:
             wall = execute(study, tasks, client, out, progress=not args.no_progress)
@@ -789,7 +872,7 @@ def main(argv=None):
             cluster.close()
     rows = sort_table(table)
     rate = len(tasks) / wall if wall > 0 else math.inf
-    nominal_row = nominal_run(study, out)
+    nominal_row = nominal_run(study, out, args.master)
     print(f"{len(tasks)} runs in {wall:.1f} s: {rate:.3f} runs/s with {n_workers} workers")
     print(summary(study, rows, nominal_row))
     if args.no_plots:

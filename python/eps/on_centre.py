@@ -50,13 +50,13 @@ steeringWheelAngle [rad], driverTorque [N·m], lateralAcceleration [m/s²], yawR
 
     eps-on-centre [--assist off|curve|linear] [--assist-gain G]
         [--boost-scale S] [--torque-source sensor|estimate|virtual] [--load direct|motor]
-        [--friction-speed V] [--fmi 2|3] [--out DIR] [--compare LAW ...] [--plots DIR]
+        [--friction-speed V] [--fmi 2|3] [--master fmpy|native] [--out DIR] [--compare LAW ...]
+        [--plots DIR]
 """
 
 from __future__ import annotations
 
 import argparse
-import itertools
 import json
 import math
 from pathlib import Path
@@ -66,8 +66,8 @@ import numpy as np
 
 from eps import ROOT
 from eps import cornering
-from eps.parking import SOURCE_NAMES, VIRTUAL_SENSOR_OBSERVER, Diverged, check_limits, write_csv
-from eps.system import close, gauss_seidel, initialise, open_slaves
+from eps.parking import SOURCE_NAMES, VIRTUAL_SENSOR_OBSERVER, write_csv
+from eps.system import Diverged, add_master_option, simulate
 
 SPEED = 100.0 / 3.6        # ISO 13674-1: 100 km/h
 FREQUENCY = 0.2            # Hz
@@ -242,17 +242,21 @@ def system(load: str = "direct", assisted: bool = False):
 def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict | None = None,
         observer: dict | None = None, friction_speed: float | None = None,
         params: dict[str, dict] | None = None, cycles: int = CYCLES, log=None,
-        limits: dict[str, float] | None = None):
+        limits: dict[str, float] | None = None, master: str = "fmpy", fmus: dict | None = None):
     """One weave run of `cycles` periods with the sine's `amplitude` [rad]; returns
     ({column: values every 10 ms}, wall time). `params`: start values by component on top
-    (a Monte Carlo row's draws); an "assistController" entry puts the controller in."""
+    (a Monte Carlo row's draws); an "assistController" entry puts the controller in.
+    `master`: "fmpy" or "native" (the compiled master: the same numbers). `fmus`: FMU files
+    of one's own in components' places; an own assistController puts the assist in."""
     from eps import start_values
 
     if not (math.isfinite(amplitude) and 0.0 < amplitude <= 50.0):
         raise ValueError(f"amplitude {amplitude!r} rad: expected a number in (0, 50]")
-    if assist is None and "assistController" in (params or {}):
+    if assist is None and ("assistController" in (params or {}) or "assistController" in (fmus or {})):
         assist = {}
     sys_ = system(load, assisted=assist is not None)
+    if fmus:
+        sys_ = sys_.variant(fmus=fmus)
     if friction_speed is None:
         friction_speed = start_values("FrontAssembly", version)["rackFrictionSpeed"]
     if not (math.isfinite(friction_speed) and friction_speed > 0):
@@ -276,24 +280,9 @@ def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict |
     if "observerStep" in extra["observer"]:
         sys_ = sys_.variant(steps={"observer": extra["observer"]["observerStep"]})
     limits = LIMITS if limits is None else limits
-    watch = cornering._limit_signals(limits, record)
-    first = round(LIMITS_FROM / sys_.base_step)
-    k = itertools.count()
-
-    def until(v):
-        i = next(k)
-        if i >= first:
-            check_limits(i * sys_.base_step, {n: f(v) for n, f in watch.items()}, limits)
-        return False
-
-    slaves = open_slaves(sys_, version, log)
-    try:
-        initialise(sys_, slaves, "nominal", extra)
-        r, wall = gauss_seidel(sys_, slaves, cycles * PERIOD, record, until=until)
-    finally:
-        close(slaves)
-    every = round(SAMPLE / sys_.base_step)
-    return {c: v[::every] for c, v in r.items()}, wall
+    return simulate(sys_, version, "nominal", extra, stop=cycles * PERIOD, record=record,
+                    sample=round(SAMPLE / sys_.base_step), limits=cornering.limit_list(limits, record),
+                    limits_from=LIMITS_FROM, log=log, master=master)
 
 
 def measure(version: int = 2, target: float = TARGET_PEAK, tolerance: float = TOLERANCE,
@@ -376,13 +365,13 @@ def plot(rows: list[dict], out: Path, name: str = "on_centre_comparison.png") ->
 
 
 def compare(laws: list[str], version: int = 2, out: Path = Path("."), source: str = "sensor",
-            load: str = "direct", friction_speed: float | None = None) -> list[dict]:
+            load: str = "direct", friction_speed: float | None = None, master: str = "fmpy") -> list[dict]:
     rows = []
     for text in laws:
         kind, value = parse_law(text)
         assist, observer = assist_parameters(kind, value, out, source)
         r, f, tried, wall = measure(version, load=load, assist=assist, observer=observer,
-                                    friction_speed=friction_speed)
+                                    friction_speed=friction_speed, master=master)
         rows.append({"law": text, "label": law_label(kind, value, source), "figures": f,
                      "search": tried, "wall": wall, "series": r})
     return rows
@@ -402,6 +391,7 @@ def main(argv=None):
     ap.add_argument("--friction-speed", type=float, default=None,
                     help="FrontAssembly's rackFrictionSpeed [m/s] (default: the FMU's, 0.002)")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    add_master_option(ap)
     ap.add_argument("--compare", nargs="+", metavar="LAW",
                     help="measure these laws (off, curve, curve:S, linear:G) and write the table and plots")
     ap.add_argument("--plots", type=Path, default=None, help="with --compare: where the comparison plot goes "
@@ -422,7 +412,7 @@ def main(argv=None):
         except ValueError as e:
             ap.error(str(e))
     try:
-        rows = compare(laws, args.fmi, args.out, args.torque_source, args.load, args.friction_speed)
+        rows = compare(laws, args.fmi, args.out, args.torque_source, args.load, args.friction_speed, args.master)
     except Diverged as d:
         print(f"diverged: {d}")
         return None

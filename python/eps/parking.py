@@ -25,14 +25,14 @@ the currents), then its other inputs are set and it steps.
 
     eps-parking [--variant nominal|uncertain|noise] [--fmi 2|3]
                                       [--adapter simulated|udp|none] [--ideal]
-                                      [--assist off|sensor|estimate|virtual] [--out DIR]
+                                      [--assist off|sensor|estimate|virtual] [--master fmpy|native]
+                                      [--out DIR]
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
-import itertools
 import math
 import time
 from pathlib import Path
@@ -43,7 +43,8 @@ import numpy as np
 
 from eps import ROOT
 from eps import Slave, start_values
-from eps.system import Component, System, add_fmu_option, fmus_of
+from eps.system import (MASTERS, Component, Diverged, Limit, System, add_fmu_option, add_master_option, diverged,
+                        fmus_of)
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -112,19 +113,11 @@ def adapter_parameters(variant: str, ideal: bool, extra: dict | None, seed: int 
     return p
 
 
-class Diverged(RuntimeError):
-    """A run left the bounds it was given (`limits` of `run`) at `time`."""
-
-    def __init__(self, time: float, message: str):
-        super().__init__(message)
-        self.time = time
-
-
 def check_limits(t: float, values: dict, limits: dict[str, float]):
     for name, bound in limits.items():
         v = values[name]
         if not abs(v) <= bound:  # also NaN
-            raise Diverged(t, f"t = {t:.3f} s: {name} = {v:.4g}, outside ±{bound:g}")
+            raise diverged(t, name, bound, v)
 
 
 def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float = STOP,
@@ -133,7 +126,7 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         emulator_args: list[str] | None = None, ports: tuple[int, int] = (20000, 20001),
         params: dict[str, dict] | None = None, limits: dict[str, float] | None = None,
         limits_from: float = 0.0, log=None, assist: dict | None = None,
-        fmus: dict[str, Path] | None = None, out: Path | None = None):
+        fmus: dict[str, Path] | None = None, out: Path | None = None, master: str = "fmpy"):
     """One run of Case 1. `adapter`: "none" (the measured signals straight from the plant),
     "simulated" (the HardwareAdapter's in-process rig between the controllers and the plant)
     or "udp" (the HardwareAdapter over UDP to rig-emulator, which holds plant and driver).
@@ -152,7 +145,12 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     only; docs/swap_a_block.md); an own assistController adds the AssistController's place
     to the rig, with `assist` or no parameters of its own. `out`: over UDP, the folder that
     keeps the emulator's trace and its record of the frames (r["emulatorFrames"]); without
-    it they are read and removed."""
+    it they are read and removed. `master`: "fmpy" or "native" (the compiled master, the
+    same numbers; the described rig only, the simulated adapter)."""
+    if master not in MASTERS:
+        raise ValueError(f"master {master!r}: allowed {', '.join(MASTERS)}")
+    if master == "native" and (scheme == "jacobi" or adapter != "simulated"):
+        raise ValueError("the native master runs the described rig: the simulated adapter, Gauss-Seidel")
     if scheme == "jacobi":
         if params or limits or assist is not None:
             raise ValueError("params and limits are provided for the Gauss-Seidel schedule")
@@ -165,9 +163,13 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         if params or limits or assist is not None:
             raise ValueError("params and limits are provided for the in-process adapters")
         return run_udp(variant, version, stop, driver or {}, adapter_params or {}, emulator_args or [], ports, out)
+    if "assistController" in params:
+        # the assist's parameters given with the others' (a study's --set)
+        if assist is not None:
+            raise ValueError("give the AssistController's parameters as `assist` or in `params`, not both")
+        assist = dict(params["assistController"])
+        params = {c: v for c, v in params.items() if c != "assistController"}
     unknown = set(params) - (set(INSTANCES) - ({"hardwareAdapter"} if adapter == "none" else set()))
-    if assist is not None and "assistController" in params:
-        raise ValueError("give the AssistController's parameters as `assist`")
     if unknown:
         raise ValueError(f"params for {sorted(unknown)}: not an instance of this run")
     if fmus and adapter != "simulated":
@@ -176,7 +178,7 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
         if fmus and "assistController" in fmus and assist is None:
             assist = {}
         return run_described(variant, version, seed, stop, driver or {}, adapter_params, ideal, front,
-                             params, limits, limits_from, log, assist, fmus)
+                             params, limits, limits_from, log, assist, fmus, master)
     return run_ideal(variant, version, seed, stop, driver or {}, params, limits, limits_from, log, assist)
 
 
@@ -316,10 +318,11 @@ def described(front: str = "plant", assisted: bool = False, observer_step: float
 
 
 def run_described(variant, version, seed, stop, driver, adapter_params, ideal, front, params, limits,
-                  limits_from, log, assist, fmus=None):
-    """Case 1 with the simulated adapter: systems/parking.toml in the Gauss-Seidel master of
-    system.py, the variant being the description's parameter set of that name, with `fmus`
-    in their components' places."""
+                  limits_from, log, assist, fmus=None, master="fmpy"):
+    """Case 1 with the simulated adapter: systems/parking.toml in a master of system.py
+    (Gauss-Seidel), the variant being the description's parameter set of that name, with
+    `fmus` in their components' places. The load PI's feed-forward gain is the plant's own,
+    as read after the plant's initialisation, under the plant's parameters."""
     from eps import system
 
     if variant not in SYSTEM.parameter_sets:
@@ -334,37 +337,27 @@ def run_described(variant, version, seed, stop, driver, adapter_params, ideal, f
     if assist is not None:
         extra["assistController"] = dict(assist)
     record = {c: names for c, names in RECORD.items() if c in sys_.components}
-    for name in limits or {}:
-        if name not in LIMITED and name != "rackForceError":
-            raise ValueError(f"limit on '{name}': allowed {', '.join([*LIMITED, 'rackForceError'])}")
-    first = round(limits_from / H)
-    steps = itertools.count()
-
-    def until(v):
-        k = next(steps)
-        if limits and k % SLOW_EVERY == 0 and k >= first:
-            values = {n: v[key] for n, key in LIMITED.items()}
-            values["rackForceError"] = values["rackForce"] - values["rackForceReference"]
-            check_limits(k * H, values, limits)
-        return False
-
-    slaves = system.open_slaves(sys_, version, log)
-    try:
-        start = sys_.parameters(variant, lambda c, n: float(slaves[c].vars[n].start))
-        # the load PI's feed-forward gain is the plant's own, under the plant's parameters
-        slaves["plant"].init(**{**start["plant"], **extra.get("plant", {})})
-        gain, = slaves["plant"].get("loadForceGain")
-        extra["loadController"] = {"loadForceGain": gain, **extra.get("loadController", {})}
-        for name, s in slaves.items():
-            if name != "plant":
-                s.init(**{**start[name], **extra.get(name, {})})
-        r, wall = system.gauss_seidel(sys_, slaves, stop, record, until=until)
-    finally:
-        system.close(slaves)
+    r, wall = system.simulate(sys_, version, variant, extra, stop=stop, record=record,
+                              limits=limit_list(limits), limits_from=limits_from, limits_every=SLOW_EVERY,
+                              param_from={"loadController.loadForceGain": "plant.loadForceGain"},
+                              log=log, master=master)
     if "assistCurrentReference" not in r:
         r["assistCurrentReference"] = np.zeros_like(r["time"])
     order = ["time", *[n for names in RECORD.values() for n in names]]
     return {n: r[n] for n in order}, wall
+
+
+def limit_list(limits: dict[str, float] | None) -> list[Limit]:
+    """`run`'s limits ({name: bound}) as the masters check them, every 10 ms."""
+    out = []
+    for name, bound in (limits or {}).items():
+        if name == "rackForceError":
+            out.append(Limit(name, LIMITED["rackForce"], bound, minus=LIMITED["rackForceReference"]))
+        elif name in LIMITED:
+            out.append(Limit(name, LIMITED[name], bound))
+        else:
+            raise ValueError(f"limit on '{name}': allowed {', '.join([*LIMITED, 'rackForceError'])}")
+    return out
 
 
 def start_emulator(args: list[str], ports: tuple[int, int]):
@@ -665,14 +658,17 @@ def main(argv=None):
                          "driver-torque estimate, or on the virtual torque sensor (the torsion-bar "
                          "torque of the observer's state estimate); off: assist off, as in the paper")
     add_fmu_option(ap)
+    add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "parking")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
+    if args.master == "native" and args.adapter != "simulated":
+        ap.error("--master native runs the described rig: --adapter simulated")
     args.out.mkdir(parents=True, exist_ok=True)
     assist = ASSIST_SOURCES[args.assist]
     params = {"observer": VIRTUAL_SENSOR_OBSERVER} if args.assist == "virtual" else None
     r, wall = run(args.variant, args.fmi, args.seed, args.stop, adapter=args.adapter, ideal=args.ideal,
-                  assist=assist, params=params, fmus=fmus)
+                  assist=assist, params=params, fmus=fmus, master=args.master)
     r = {k: v for k, v in r.items() if isinstance(v, np.ndarray)}
     write_csv(r, args.out / f"parking_{args.variant}.csv")
     plot(r, args.out, args.variant)
@@ -683,6 +679,8 @@ def main(argv=None):
         sensors += f", assisted on the {SOURCE_NAMES[args.assist]}"
     for comp, path in fmus.items():
         sensors += f", {comp} from {path}"
+    if args.master == "native":
+        sensors += ", compiled master"
     print(f"Parking at standstill, {args.variant}, FMI {args.fmi}, {sensors}: {args.stop:g} s simulated "
           f"in {wall:.2f} s (wall/simulated = {wall / args.stop:.3f})")
     print(f"{'quantity (after 0.5 s)':32s} {'value':>12s}")

@@ -10,12 +10,19 @@ and the parameter sets), and the two fmpy masters that run it:
   inputs it has; then the outputs of each FMU that has just completed a step are passed
   on. An output is seen one step of its source later than with `gauss_seidel`.
 
+`simulate` runs a system in either master: these (`master="fmpy"`) or the compiled one
+(`master="native"`: `eps-run`, through `eps.native`), which builds the same plans and
+gives the same numbers bit for bit, at the FMUs' own speed. Limits and the stop
+condition are declared (`Limit`, `Until`), so that both masters check them alike.
+
 The packaging command (`cargo run --release --bin package`) writes the SSP package and
 the OSP system structure from the same file, so the three cannot drift apart.
 """
 
 from __future__ import annotations
 
+import itertools
+import math
 import operator
 import time
 import tomllib
@@ -27,6 +34,8 @@ import numpy as np
 from eps import ROOT
 
 SYSTEMS = ROOT / "systems"
+# the masters `simulate` runs a system in
+MASTERS = ("fmpy", "native")
 
 
 @dataclass(frozen=True)
@@ -160,6 +169,14 @@ class System:
     def flat_parameters(self, set_name: str, start) -> dict[str, float]:
         return {f"{c}.{k}": v for c, p in self.parameters(set_name, start).items() for k, v in p.items()}
 
+    def file(self) -> dict:
+        """The description as systems/*.toml writes it (the compiled master's request)."""
+        return {"name": self.name, "description": self.description, "baseStep": self.base_step,
+                "stopTime": self.stop_time, "connections": [str(c) for c in self.connections],
+                "components": [{"name": c.name, "model": c.model, "step": c.step}
+                               for c in self.components.values()],
+                "parameterSets": self.parameter_sets}
+
 
 def fmu_file(path: str | Path, component: str) -> Path:
     p = Path(path).expanduser().resolve()
@@ -187,6 +204,13 @@ def add_fmu_option(ap):
                     help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
                          "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
                          "adds the assist's place to the rig")
+
+
+def add_master_option(ap, default: str = "fmpy"):
+    """A scenario's --master fmpy|native."""
+    ap.add_argument("--master", choices=MASTERS, default=default,
+                    help=f"fmpy: the fmpy master; native: the compiled master (eps-run), the same numbers "
+                         f"bit for bit at the FMUs' own speed (default {default})")
 
 
 def fmus_of(ap, args) -> dict[str, Path]:
@@ -234,12 +258,25 @@ def close(slaves: dict):
         s.close()
 
 
-def initialise(system: System, slaves: dict, parameter_set: str = "nominal", extra: dict | None = None):
+def initialise(system: System, slaves: dict, parameter_set: str = "nominal", extra: dict | None = None,
+               param_from: dict[str, str] | None = None):
     """Initialises every FMU with its parameters from a set (and `extra`, {component:
-    {name: value}}, on top)."""
+    {name: value}}, on top). `param_from` ({"c.p": "d.q"}): c's parameter p takes d's
+    variable q as read after d's initialisation (over the set's value; `extra` wins), so c
+    is initialised after d."""
     params = system.parameters(parameter_set, lambda c, n: float(slaves[c].vars[n].start))
-    for name, s in slaves.items():
-        s.init(**{**params[name], **(extra or {}).get(name, {})})
+    links = [(*t.split(".", 1), *f.split(".", 1)) for t, f in (param_from or {}).items()]
+    done: list[str] = []
+    while len(done) < len(slaves):
+        ready = [n for n in slaves if n not in done
+                 and all(src in done or src == n for tgt, _, src, _ in links if tgt == n)]
+        for name in ready or [n for n in slaves if n not in done]:
+            values = dict(params[name])
+            for tgt, p, src, q in links:
+                if tgt == name:
+                    values[p] = slaves[src].get(q)[0]
+            slaves[name].init(**{**values, **(extra or {}).get(name, {})})
+            done.append(name)
 
 
 def _record_names(record: dict[str, list[str]]) -> list[str]:
@@ -260,10 +297,11 @@ class _Values:
 
 
 def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, list[str]],
-                 until=None):
+                 until=None, watch: dict[str, list[str]] | None = None):
     """Runs the system from t = 0 to `stop` and returns ({column: values at each base step},
-    wall time). `record` names the outputs to keep, by component; `until(values)` (a dict
-    {(component, output): value}) ends the run at the first base step where it is true."""
+    wall time). `record` names the outputs to keep, by component; `watch` others to read
+    (for `until`); `until(values)` (a dict {(component, output): value}) ends the run at
+    the first base step where it is true."""
     names = list(slaves)
     every = {n: system.every(n) for n in names}
     source = {(c.target, c.input): (c.source, c.output) for c in system.connections}
@@ -271,17 +309,22 @@ def gauss_seidel(system: System, slaves: dict, stop: float, record: dict[str, li
     for c in system.connections:
         if c.output not in needed[c.source]:
             needed[c.source].append(c.output)
-    for n, outs in record.items():
+    for n, outs in [*record.items(), *(watch or {}).items()]:
         missing = [x for x in outs if x not in slaves[n].vars]
         if missing:
             raise ValueError(f"{n} ({slaves[n].path}): the run records {', '.join(missing)}, which the FMU lacks")
         needed[n] += [x for x in outs if x not in needed[n]]
-    # direct dependencies of each output on the connected inputs, from the model description
+    # direct dependencies of each output on the connected inputs, from the model description:
+    # an output without a `dependencies` attribute (or not listed) depends on every input, an
+    # empty one on none (FMI 2.0 §2.2.8, FMI 3.0 §2.4.8)
     deps = {}
     for n, s in slaves.items():
-        declared = {u.variable.name: [d.name for d in (u.dependencies or [])] for u in s.md.outputs}
+        inputs = [v.name for v in s.md.modelVariables if v.causality == "input"]
+        declared = {u.variable.name: inputs if u.dependencies is None else [d.name for d in u.dependencies]
+                    for u in s.md.outputs}
         for x in needed[n]:
-            deps[(n, x)] = [i for i in declared.get(x, []) if (n, i) in source]
+            listed = declared.get(x, inputs) if s.vars[x].causality == "output" else []
+            deps[(n, x)] = [i for i in listed if (n, i) in source]
     # the visits: each reads outputs of one FMU after setting the inputs they depend on,
     # and sets every other input whose source has been read already (the same value as
     # just before its step). An FMU is visited when all its outputs can be read, if one
@@ -403,3 +446,151 @@ def jacobi(system: System, slaves: dict, stop: float, record: dict[str, list[str
     wall = time.perf_counter() - wall
     data = np.array(rows, dtype=float)
     return {c: data[:, i] for i, c in enumerate(_record_names(record))}, wall
+
+
+# ---- a run in either master ---------------------------------------------------------------
+
+
+class Diverged(RuntimeError):
+    """A run left the bounds it was given (a `Limit`) at `time`."""
+
+    def __init__(self, time: float, message: str):
+        super().__init__(message)
+        self.time = time
+
+
+@dataclass(frozen=True)
+class Limit:
+    """A bound on |signal| or, with `minus`, on |signal − minus|; signals are (component,
+    output). `name` is what `Diverged` calls it."""
+    name: str
+    signal: tuple[str, str]
+    bound: float
+    minus: tuple[str, str] | None = None
+
+    def value(self, v) -> float:
+        return v[self.signal] - (v[self.minus] if self.minus else 0.0)
+
+    def expression(self) -> str:
+        a = ".".join(self.signal)
+        return f"{a}-{'.'.join(self.minus)}" if self.minus else a
+
+
+def diverged(t: float, name: str, bound: float, value: float) -> Diverged:
+    """Diverged at time t: the signal `name` at `value`, outside ±bound."""
+    return Diverged(t, f"t = {t:.3f} s: {name} = {value:.4g}, outside ±{bound:g}")
+
+
+@dataclass(frozen=True)
+class Until:
+    """Ends a run at the first base step where the signal (component, output) is at least
+    `at_least`."""
+    signal: tuple[str, str]
+    at_least: float
+
+
+def _watched(limits, until) -> dict[str, list[str]]:
+    """The outputs the limits and the stop condition read, by component, in their order."""
+    watch: dict[str, list[str]] = {}
+    signals = [s for lim in limits for s in (lim.signal, lim.minus) if s] + ([until.signal] if until else [])
+    for c, x in signals:
+        if x not in watch.setdefault(c, []):
+            watch[c].append(x)
+    return watch
+
+
+def simulate(system: System, version: int = 2, parameter_set: str = "nominal", extra: dict | None = None, *,
+             stop: float | None = None, record: dict[str, list[str]], scheme: str = "gauss-seidel",
+             sample: int = 1, limits=(), limits_from: float = 0.0, limits_every: int = 1,
+             until: Until | None = None, param_from: dict[str, str] | None = None, log=None,
+             master: str = "fmpy"):
+    """Runs `system` in a master ("fmpy" or "native") and returns ({column: values}, wall
+    time of the steps). The values are a parameter set's, `extra` ({component: {name:
+    value}}) on top, and `param_from` (see `initialise`). `record` names the outputs to keep
+    (by component; a column per name), every `sample` base steps (Jacobi: after each
+    `sample` steps). `limits` are checked every `limits_every` base steps from
+    `limits_from` (leaving one raises Diverged); `until` ends the run early. An FMU's
+    Error raises fmpy's FMICallException (the native master's names the time and the
+    component in a note); `log(status, message)` receives the FMUs' messages."""
+    stop = system.stop_time if stop is None else stop
+    if scheme not in ("gauss-seidel", "jacobi"):
+        raise ValueError(f"scheme '{scheme}': expected gauss-seidel or jacobi")
+    if master == "native":
+        return _native(system, version, parameter_set, extra, stop, record, scheme, sample, tuple(limits),
+                       limits_from, limits_every, until, param_from, log)
+    if master != "fmpy":
+        raise ValueError(f"master '{master}': allowed {', '.join(MASTERS)}")
+    slaves = open_slaves(system, version, log)
+    try:
+        initialise(system, slaves, parameter_set, extra, param_from)
+        if scheme == "jacobi":
+            if limits or until:
+                raise ValueError("the fmpy master checks limits and a stop condition in the Gauss-Seidel schedule")
+            return jacobi(system, slaves, stop, record, sample)
+        h = system.base_step
+        first = round(limits_from / h)
+        steps = itertools.count()
+
+        def check(v):
+            k = next(steps)
+            if limits and k >= first and k % limits_every == 0:
+                for lim in limits:
+                    x = lim.value(v)
+                    if not abs(x) <= lim.bound:  # also NaN
+                        raise diverged(k * h, lim.name, lim.bound, x)
+            return until is not None and v[until.signal] >= until.at_least
+
+        r, wall = gauss_seidel(system, slaves, stop, record, until=check if (limits or until) else None,
+                               watch=_watched(limits, until))
+    finally:
+        close(slaves)
+    return ({c: v[::sample] for c, v in r.items()} if sample > 1 else r), wall
+
+
+def _json_value(v):
+    """A parameter's value as JSON carries it (numpy numbers as Python's, paths as text)."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    return str(v)
+
+
+def _native(system, version, parameter_set, extra, stop, record, scheme, sample, limits, limits_from,
+            limits_every, until, param_from, log):
+    from eps import FMUS, native
+
+    req = {
+        "system": system.file(), "fmi": version, "fmuDir": str(FMUS),
+        "fmus": {c.name: str(c.fmu) for c in system.components.values() if c.fmu},
+        "set": parameter_set,
+        "params": [[f"{c}.{n}", _json_value(v)] for c, values in (extra or {}).items() for n, v in values.items()],
+        "paramFrom": [[t, f] for t, f in (param_from or {}).items()],
+        "stop": stop, "scheme": scheme, "record": [f"{c}.{x}" for c, xs in record.items() for x in xs],
+        "sample": sample, "limits": [[lim.expression(), lim.bound] for lim in limits],
+        "limitsFrom": limits_from, "limitsEvery": limits_every,
+        "until": [".".join(until.signal), ">=", until.at_least] if until else None,
+    }
+    header, data = native.run(req)
+    for _, status, text in header["messages"]:
+        if log is None:
+            print(f"[{['OK', 'WARNING', 'DISCARD', 'ERROR', 'FATAL', 'PENDING'][min(status, 5)]}] {text}")
+        else:
+            log(status, text)
+    end = header["end"]
+    if end == "diverged":
+        lim, value = limits[header["limit"]], header["value"]
+        raise diverged(header["time"], lim.name, lim.bound, math.nan if value is None else value)
+    if end == "failed":
+        from fmpy.fmi1 import FMICallException
+
+        e = FMICallException(function=header["function"], status=header["status"])
+        when = "before the first step" if header["time"] is None else f"at t = {header['time']:.3f} s"
+        detail = f" ({header['detail']})" if header.get("detail") else ""
+        e.add_note(f"the compiled master: {header['component']} ({header['file']}): {header['function']}{detail} "
+                   f"returned {header['statusName']} {when}")
+        e.time, e.component = header["time"], header["component"]
+        raise e
+    return {c: data[:, i] for i, c in enumerate(_record_names(record))}, header["loopWall"]

@@ -238,7 +238,11 @@ impl Rig {
                 ));
             }
             let value = typed(var, literal, lenient, self.version).map_err(|e| {
-                format!("--param {key}={literal}: {e} ({})", self.label(p.component))
+                let text = match literal {
+                    Literal::String(s) => s.clone(),
+                    other => other.to_string(),
+                };
+                format!("--param {key}={text}: {e} ({})", self.label(p.component))
             })?;
             put(&mut out.given[p.component], p.index, value);
         }
