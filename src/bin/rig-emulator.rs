@@ -108,13 +108,15 @@ struct Options {
     fuzz: u64,
     fuzz_seed: u64,
     idle_exit: f64,
+    /// SCHED_FIFO priority (real-time benchmarks: its answer is on the master's deadline)
+    priority: Option<u8>,
 }
 
 fn usage() -> &'static str {
     "usage: rig-emulator [--listen ADDR] [--adapter ADDR] [--step S] [--driver-every N] \
      [--record FILE] [--trace FILE] [--dbc FILE] [--plant NAME=VALUE]... [--driver NAME=VALUE]... \
      [--rig NAME=VALUE]... [--stop-after T] [--fault-at T] [--corrupt-from T] [--stale-from T] \
-     [--inject KIND@T]... [--fuzz N] [--fuzz-seed S] [--idle-exit S]"
+     [--inject KIND@T]... [--fuzz N] [--fuzz-seed S] [--idle-exit S] [--priority N]"
 }
 
 fn parse_args() -> Result<Options, String> {
@@ -137,6 +139,7 @@ fn parse_args() -> Result<Options, String> {
         fuzz: 0,
         fuzz_seed: 1,
         idle_exit: 30.0,
+        priority: None,
     };
     let mut args = std::env::args().skip(1);
     let num = |flag: &str, v: Option<String>| -> Result<f64, String> {
@@ -177,6 +180,13 @@ fn parse_args() -> Result<Options, String> {
             "--corrupt-from" => o.corrupt_from = num(&a, args.next())?,
             "--stale-from" => o.stale_from = num(&a, args.next())?,
             "--idle-exit" => o.idle_exit = num(&a, args.next())?,
+            "--priority" => {
+                let v = args.next().ok_or("--priority needs N")?;
+                o.priority = Some(
+                    v.parse()
+                        .map_err(|_| format!("--priority {v}: expected 1 to 99"))?,
+                );
+            }
             "--fuzz" => o.fuzz = num(&a, args.next())?.max(0.0) as u64,
             "--fuzz-seed" => o.fuzz_seed = num(&a, args.next())?.max(0.0) as u64,
             "--inject" => {
@@ -337,6 +347,9 @@ fn main() -> ExitCode {
 
 fn run() -> Result<(), String> {
     let o = parse_args()?;
+    if let Some(p) = o.priority {
+        pacing::realtime_priority(p).map_err(|e| format!("--priority {p}: {e}"))?;
+    }
     let codec = match &o.dbc {
         Some(f) => RigCodec::load(std::path::Path::new(f))?,
         None => RigCodec::from_dbc("eps_rig.dbc (built in)", RIG_DBC)?,

@@ -1,12 +1,15 @@
 //! One adapter period over a real transport: send the command, collect the rig's answers
 //! to it, and watch the time. Lockstep (default): wait up to `watchdogTimeout` after the
 //! send for both answers. Real-time pacing: collect answers until the period's wall-clock
-//! deadline and return no earlier; without a fresh answer the last one is held until
-//! `watchdogTimeout` has passed since the last valid answer. The first answer, with none
-//! to hold, is waited for up to `watchdogTimeout`.
+//! deadline and return no earlier (the `pacing` crate's sleep-then-spin, on absolute
+//! deadlines, each period's lateness kept in a histogram); without a fresh answer the last
+//! one is held until `watchdogTimeout` has passed since the last valid answer. The first
+//! answer, with none to hold, is waited for up to `watchdogTimeout`.
 
 use std::io;
 use std::time::{Duration, Instant};
+
+use pacing::Pacer;
 
 use super::codec::{Analog, Answer, Command, Encoders, RigCodec};
 use super::{CanFrame, Link, Received, Reject};
@@ -61,14 +64,11 @@ pub struct Session {
     label: String,
     codec: RigCodec,
     watchdog: Duration,
-    period: Duration,
-    pacing: bool,
-    epoch: Option<Instant>,
+    /// with real-time pacing: the periods' deadlines and how late each returned
+    pacer: Option<Pacer>,
     last_valid: Option<Instant>,
     latest: Option<(Encoders, Analog)>,
     pub rejections: Rejections,
-    /// Largest |return time − period deadline| with pacing [s].
-    pub jitter_max: f64,
     /// Periods whose deadline had passed before the command was sent (pacing).
     pub overruns: u64,
     started: bool,
@@ -87,13 +87,10 @@ impl Session {
             link,
             codec,
             watchdog: Duration::from_secs_f64(watchdog),
-            period: Duration::from_secs_f64(period),
-            pacing,
-            epoch: None,
+            pacer: pacing.then(|| Pacer::new(Duration::from_secs_f64(period))),
             last_valid: None,
             latest: None,
             rejections: Rejections::default(),
-            jitter_max: 0.0,
             overruns: 0,
             started: false,
         }
@@ -105,6 +102,26 @@ impl Session {
 
     pub fn started(&self) -> bool {
         self.started
+    }
+
+    /// Largest lateness of a period's end behind its deadline so far, with pacing [s].
+    pub fn jitter_max(&self) -> f64 {
+        self.pacer
+            .as_ref()
+            .map_or(0.0, |p| p.lateness.max().as_secs_f64())
+    }
+
+    /// The pacing's lateness percentiles and overruns, and the time between a period's end
+    /// and the next period's wait (the master's other work and the exchange), one line
+    /// (None without pacing).
+    pub fn pacing_summary(&self) -> Option<String> {
+        self.pacer.as_ref().map(|p| {
+            format!(
+                "{}; between periods {}",
+                p.lateness.summary("period"),
+                p.busy.percentiles()
+            )
+        })
     }
 
     /// Commands zero current with `Enable = 0`.
@@ -126,10 +143,8 @@ impl Session {
         counter: u8,
         log: &mut dyn Log,
     ) -> Result<Reply, Failure> {
-        let now = Instant::now();
-        let epoch = *self.epoch.get_or_insert(now);
-        let period_end = epoch + self.period.mul_f64((k + 1) as f64);
-        if self.pacing && now > period_end {
+        let period_end = self.pacer.as_mut().map(|p| p.deadline(k + 1));
+        if period_end.is_some_and(|end| Instant::now() > end) {
             self.overruns += 1;
         }
         self.link.send(command).map_err(Failure::Io)?;
@@ -138,10 +153,9 @@ impl Session {
         self.last_valid.get_or_insert(sent);
         // with pacing a period waits until its deadline, and a late answer is covered by the
         // last one; before the first answer there is none to hold, so the watchdog decides
-        let until = if self.pacing && self.latest.is_some() {
-            period_end
-        } else {
-            sent + self.watchdog
+        let until = match period_end {
+            Some(end) if self.latest.is_some() => end,
+            _ => sent + self.watchdog,
         };
         let (mut enc, mut ana): (Option<Encoders>, Option<Analog>) = (None, None);
         let codec = &self.codec;
@@ -182,7 +196,7 @@ impl Session {
                 let last = self.last_valid.unwrap_or(sent);
                 let held = self
                     .latest
-                    .filter(|_| self.pacing && now.duration_since(last) <= self.watchdog);
+                    .filter(|_| self.pacer.is_some() && now.duration_since(last) <= self.watchdog);
                 match held {
                     Some((e, a)) => Reply {
                         encoders: e,
@@ -198,13 +212,8 @@ impl Session {
                 }
             }
         };
-        if self.pacing {
-            let now = Instant::now();
-            if now < period_end {
-                std::thread::sleep(period_end - now);
-            }
-            let late = Instant::now().saturating_duration_since(period_end);
-            self.jitter_max = self.jitter_max.max(late.as_secs_f64());
+        if let (Some(pacer), Some(end)) = (self.pacer.as_mut(), period_end) {
+            pacer.wait(end);
         }
         Ok(reply)
     }

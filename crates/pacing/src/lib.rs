@@ -39,11 +39,63 @@ pub fn wait_until(deadline: Instant) -> Instant {
     }
 }
 
+/// Runs the calling thread under SCHED_FIFO at `priority` (1 to 99): no thread of ordinary
+/// priority preempts it, which on a shared machine is what keeps a paced loop on its
+/// deadlines (a few ms of preemption otherwise, now and then). Needs root or CAP_SYS_NICE;
+/// the error says so.
+pub fn realtime_priority(priority: u8) -> Result<(), String> {
+    use thread_priority::{
+        RealtimeThreadSchedulePolicy, ThreadPriority, ThreadSchedulePolicy,
+        set_thread_priority_and_policy, thread_native_id,
+    };
+    if !(1..=99).contains(&priority) {
+        return Err(format!("priority {priority}: SCHED_FIFO takes 1 to 99"));
+    }
+    let value = priority.try_into().map_err(|e: String| e)?;
+    set_thread_priority_and_policy(
+        thread_native_id(),
+        ThreadPriority::Crossplatform(value),
+        ThreadSchedulePolicy::Realtime(RealtimeThreadSchedulePolicy::Fifo),
+    )
+    .map_err(|e| {
+        format!(
+            "cannot run under SCHED_FIFO priority {priority} ({e:?}): it needs root or CAP_SYS_NICE"
+        )
+    })
+}
+
+/// How the calling thread is scheduled, as /proc/self/stat says: "SCHED_FIFO priority 50",
+/// "SCHED_OTHER" (unknown where there is no /proc).
+pub fn scheduling() -> String {
+    let Ok(stat) = std::fs::read_to_string("/proc/thread-self/stat") else {
+        return "unknown scheduling".into();
+    };
+    // the fields after the command name, which is in parentheses and may hold spaces
+    let fields: Vec<&str> = stat
+        .rsplit_once(')')
+        .map(|(_, rest)| rest.split_whitespace().collect())
+        .unwrap_or_default();
+    // rt_priority and policy are fields 40 and 41 (the 38th and 39th after the name)
+    match (fields.get(37), fields.get(38)) {
+        (Some(p), Some(&"1")) => format!("SCHED_FIFO priority {p}"),
+        (Some(p), Some(&"2")) => format!("SCHED_RR priority {p}"),
+        (_, Some(&"0")) => "SCHED_OTHER".into(),
+        (_, Some(other)) => format!("scheduling policy {other}"),
+        _ => "unknown scheduling".into(),
+    }
+}
+
 /// Ticks of a fixed period from an epoch, and the lateness of each.
 pub struct Pacer {
     epoch: Option<Instant>,
     period_ns: u64,
+    /// sleep then spin (true), or sleep only
+    spin: bool,
+    /// when the last wait returned
+    woke: Option<Instant>,
     pub lateness: Lateness,
+    /// the work between two waits (a tick's own time); longer than a period counts
+    pub busy: Lateness,
 }
 
 impl Pacer {
@@ -52,7 +104,19 @@ impl Pacer {
         Pacer {
             epoch: None,
             period_ns: period.as_nanos() as u64,
+            spin: true,
+            woke: None,
             lateness: Lateness::new(period / 2),
+            busy: Lateness::new(period),
+        }
+    }
+
+    /// A pacer that only sleeps to each deadline (`thread::sleep`), for comparison: it
+    /// leaves the core free but wakes up as late as the kernel's timers let it.
+    pub fn sleeping(period: Duration) -> Pacer {
+        Pacer {
+            spin: false,
+            ..Pacer::new(period)
         }
     }
 
@@ -62,9 +126,24 @@ impl Pacer {
         epoch + Duration::from_nanos(self.period_ns.saturating_mul(k))
     }
 
-    /// Waits until `deadline` and records how late the wait returned.
+    /// Waits until `deadline` and records how late the wait returned (and how long the
+    /// work since the last wait took).
     pub fn wait(&mut self, deadline: Instant) -> Duration {
-        let late = wait_until(deadline).saturating_duration_since(deadline);
+        if let Some(last) = self.woke {
+            self.busy
+                .record(Instant::now().saturating_duration_since(last));
+        }
+        let woke = if self.spin {
+            wait_until(deadline)
+        } else {
+            let now = Instant::now();
+            if now < deadline {
+                std::thread::sleep(deadline - now);
+            }
+            Instant::now()
+        };
+        self.woke = Some(woke);
+        let late = woke.saturating_duration_since(deadline);
         self.lateness.record(late);
         late
     }
@@ -166,16 +245,24 @@ impl Lateness {
     /// One line: the percentiles, the maximum and the overruns, e.g. "30000 ticks: lateness
     /// p50 2 µs, p99 9 µs, p99.9 21 µs, max 48.3 µs; 0 overruns (later than 500 µs)".
     pub fn summary(&self, tick: &str) -> String {
+        format!(
+            "{} {tick}s: lateness {}; {} overruns (later than {:.0} µs)",
+            self.count,
+            self.percentiles(),
+            self.overruns,
+            self.overrun.as_secs_f64() * 1e6
+        )
+    }
+
+    /// "p50 2 µs, p99 9 µs, p99.9 21 µs, max 48.3 µs"
+    pub fn percentiles(&self) -> String {
         let us = |d: Duration| d.as_secs_f64() * 1e6;
         format!(
-            "{} {tick}s: lateness p50 {:.0} µs, p99 {:.0} µs, p99.9 {:.0} µs, max {:.1} µs; {} overruns (later than {:.0} µs)",
-            self.count,
+            "p50 {:.0} µs, p99 {:.0} µs, p99.9 {:.0} µs, max {:.1} µs",
             us(self.percentile(50.0)),
             us(self.percentile(99.0)),
             us(self.percentile(99.9)),
-            us(self.max),
-            self.overruns,
-            us(self.overrun)
+            us(self.max)
         )
     }
 }

@@ -580,7 +580,7 @@ impl HardwareAdapter {
         v[Vr::RigFault as usize] = if o.fault { 1.0 } else { 0.0 };
         // the simulated rig's frames are the adapter's own: nothing to refuse or pace
         let (rejected, jitter) = match &self.backend {
-            Backend::Rig(s) => (s.rejections.count, s.jitter_max),
+            Backend::Rig(s) => (s.rejections.count, s.jitter_max()),
             Backend::Simulated(_) => (0, 0.0),
         };
         v[Vr::FramesRejected as usize] = rejected as f64;
@@ -706,6 +706,11 @@ impl Model for HardwareAdapter {
     }
 
     fn terminate(&mut self, log: &mut dyn Log) {
+        if let Backend::Rig(s) = &self.backend
+            && let Some(summary) = s.pacing_summary()
+        {
+            log.log(Severity::Info, format_args!("realTimePacing: {summary}"));
+        }
         if let Some(e) = self.disable() {
             log.log(
                 Severity::Warning,

@@ -42,6 +42,10 @@ the schedule
   --stop T                the stop time in s (default: the description's stopTime)
   --realtime              every base step starts at its wall-clock deadline (sleep, then
                           spin); prints the lateness percentiles and the overruns at the end
+  --pacing spin|sleep     with --realtime: sleep until shortly before each deadline, then
+                          spin (default), or only sleep (a core left free, later wake-ups)
+  --priority N            run under SCHED_FIFO priority N (1-99; needs root or CAP_SYS_NICE):
+                          nothing of ordinary priority preempts the loop
 
 what it keeps
   --record C.V            a Real variable to record (repeatable; default: every connected
@@ -94,6 +98,7 @@ struct Command {
     path: PathBuf,
     out: Option<PathBuf>,
     set_shown: String,
+    priority: Option<u8>,
 }
 
 fn parse(argv: Vec<String>) -> Result<Option<Command>, String> {
@@ -117,6 +122,8 @@ fn parse(argv: Vec<String>) -> Result<Option<Command>, String> {
     let mut until = None;
     let mut logging_on = false;
     let mut trace = None;
+    let mut priority: Option<u8> = None;
+    let mut spin = true;
     while let Some(a) = args.next() {
         let a = a.as_str();
         match a {
@@ -167,6 +174,20 @@ fn parse(argv: Vec<String>) -> Result<Option<Command>, String> {
                 )?)
             }
             "--realtime" => realtime = true,
+            "--pacing" => {
+                spin = match next_value(&mut args, a, "spin or sleep")?.as_str() {
+                    "spin" => true,
+                    "sleep" => false,
+                    other => return Err(format!("--pacing {other}: allowed spin, sleep")),
+                }
+            }
+            "--priority" => {
+                priority = Some(number(
+                    &next_value(&mut args, a, "N")?,
+                    a,
+                    "a priority, 1 to 99",
+                )?)
+            }
             "--record" => record.get_or_insert_with(Vec::new).push(next_value(
                 &mut args,
                 a,
@@ -246,6 +267,7 @@ fn parse(argv: Vec<String>) -> Result<Option<Command>, String> {
     request.scheme = scheme;
     request.stop = stop;
     request.realtime = realtime;
+    request.spin = spin;
     request.record = record;
     request.sample = sample;
     request.limits = limits;
@@ -259,6 +281,7 @@ fn parse(argv: Vec<String>) -> Result<Option<Command>, String> {
         path,
         out,
         set_shown,
+        priority,
     }))
 }
 
@@ -298,6 +321,12 @@ pub fn main() -> ExitCode {
         }
     };
     let shown = command.path.display().to_string();
+    if let Some(p) = command.priority
+        && let Err(e) = pacing::realtime_priority(p)
+    {
+        eprintln!("eps-run: --priority {p}: {e}");
+        return ExitCode::from(2);
+    }
     let (fmi, scheme) = (command.request.fmi, command.request.scheme);
     let mut cache = FmuCache::default();
     let (rig, setup) = match prepare(command.request, &mut cache) {
@@ -341,7 +370,23 @@ pub fn main() -> ExitCode {
         )
     );
     if let Some(l) = &outcome.lateness {
-        println!("real time: {}", l.summary("base step"));
+        let how = if setup.spin {
+            "sleep, then spin"
+        } else {
+            "sleep"
+        };
+        println!(
+            "real time ({how}; {}): {}",
+            pacing::scheduling(),
+            l.summary("base step")
+        );
+        if let Some(b) = &outcome.busy {
+            println!(
+                "the steps' own time: {}; {} longer than the base step",
+                b.percentiles(),
+                b.overruns()
+            );
+        }
     }
     if let Some(out) = &command.out {
         println!("wrote {} ({} rows)", out.display(), outcome.row_count());

@@ -56,6 +56,8 @@ pub struct Setup {
     pub limits_every: usize,
     pub until: Option<Until>,
     pub realtime: bool,
+    /// with `realtime`: sleep, then spin (true), or only sleep
+    pub spin: bool,
     pub logging_on: bool,
     /// before each FMU call, the component, the call and the step are written here (at
     /// its start, 16 bytes): after a crash it names the component that was called
@@ -93,8 +95,9 @@ pub struct Outcome {
     pub setup_wall: Duration,
     /// the steps
     pub loop_wall: Duration,
-    /// with `realtime`: how late each base step started
+    /// with `realtime`: how late each base step started, and how long each took
     pub lateness: Option<Lateness>,
+    pub busy: Option<Lateness>,
 }
 
 impl Outcome {
@@ -232,6 +235,7 @@ pub fn run_into(
         setup_wall: Duration::ZERO,
         loop_wall: Duration::ZERO,
         lateness: None,
+        busy: None,
     };
     let tracer = Tracer(setup.trace.as_ref().and_then(|p| File::create(p).ok()));
     let started = Instant::now();
@@ -283,7 +287,10 @@ pub fn run_into(
         }
     };
     out.loop_wall = looped.elapsed();
-    out.lateness = pacer.map(|p| p.lateness);
+    if let Some(p) = pacer {
+        out.lateness = Some(p.lateness);
+        out.busy = Some(p.busy);
+    }
     Ok(finish(out, inst, &tracer))
 }
 

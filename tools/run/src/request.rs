@@ -35,6 +35,8 @@ pub struct Request {
     /// ("c.x", at least (>=) or at most (<=), value)
     pub until: Option<(String, bool, f64)>,
     pub realtime: bool,
+    /// with `realtime`: sleep, then spin (true), or only sleep
+    pub spin: bool,
     pub logging_on: bool,
     pub trace: Option<PathBuf>,
 }
@@ -59,6 +61,7 @@ impl Request {
             limits_every: 1,
             until: None,
             realtime: false,
+            spin: true,
             logging_on: false,
             trace: None,
         }
@@ -207,6 +210,7 @@ pub fn prepare(r: Request, cache: &mut FmuCache) -> Result<(Rig, Setup), String>
         limits_every: r.limits_every,
         until,
         realtime: r.realtime,
+        spin: r.spin,
         logging_on: r.logging_on,
         trace: r.trace,
     };
