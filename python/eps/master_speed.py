@@ -1,29 +1,37 @@
-"""A Case 1 run's wall time in the fmpy master and in ecos, in the same rounds (a benchmark,
-not a test; this machine is shared and absolute speeds drift, so the masters alternate).
+"""The masters' speed, in the same rounds (a benchmark, not a test: this machine is shared and
+absolute speeds drift, so the masters alternate within each round):
 
-- fmpy: one Monte Carlo row as a study's worker computes it (`montecarlo.run_row`, the
-  nominal draw): new instances, the run, its limits every 10 ms, its figures.
-- ecos: the rig built from systems/parking.toml (components, steps, connections, the
-  nominal set as a parameter set of its own), run to the stop time with its CSV writer
-  recording the signals a row's figures need, and the file read back. Also the time of
-  ecos's `init` and steps alone: what no ecos row can go below.
+- a Case 1 study row (`montecarlo.run_row`, the nominal draw: new instances, the run, its
+  limits every 10 ms, its figures) in the fmpy master and in the compiled one, beside the
+  compiled master's stepping alone (its loop of doStep, get and set calls: the FMUs' own
+  cost), and ecos on the rig built from systems/parking.toml (its init and steps, and the
+  whole run with its CSV writer read back);
+- a neuromuscular Case 2 run along the whole track (`cornering.run`, the shipped curve);
+- an on-centre amplitude search (`on_centre.measure`, the shipped curve);
+- with `--study N`, a whole study of N Case 1 runs (`eps-montecarlo --runs N --workers 2
+  --no-plots`, a process of its own: the interpreter's start, the cluster's and the
+  nominal run included), in both masters.
 
-Prints the median of each and the ratios.
+Prints each figure's median and the ratios.
 
-    eps-master-speed [--rounds R] [--fmi 2|3]
+    eps-master-speed [--rounds R] [--fmi 2|3] [--study N] [--no-ecos]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import re
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
 
 import eps
-from eps import montecarlo
+from eps import cornering, montecarlo, on_centre, parking
 from eps.ecos_run import own_tmpdir
 from eps.system import System
 
@@ -66,34 +74,92 @@ def ecos_run(system: System, version: int, scratch: str) -> tuple[float, float, 
     return time.perf_counter() - start, engine, signals
 
 
+def timed(f, *args, **kw) -> tuple[float, object]:
+    t = time.perf_counter()
+    r = f(*args, **kw)
+    return time.perf_counter() - t, r
+
+
+def row(task: dict) -> dict:
+    r = montecarlo.run_row(task)
+    if r["outcome"] != "ok":
+        raise SystemExit(f"the {task['master']} row ended {r['outcome']}: {r['reason']}")
+    return r
+
+
+def study(master: str, runs: int, version: int) -> dict[str, float]:
+    """A whole study in its own process: its wall time, and the parts it reports."""
+    with tempfile.TemporaryDirectory(prefix="eps-master-speed-") as out:
+        t = time.perf_counter()
+        p = subprocess.run([sys.executable, "-m", "eps.montecarlo", "--runs", str(runs), "--workers", "2",
+                            "--no-plots", "--no-progress", "--fmi", str(version), "--master", master,
+                            "--out", os.path.join(out, "study")], capture_output=True, text=True)
+        wall = time.perf_counter() - t
+    if p.returncode != 0:
+        raise SystemExit(f"the {master} study failed:\n{p.stdout}{p.stderr}")
+    parts = {k: float(v) for k, v in re.findall(r"(\w+) ([0-9.]+) s", p.stdout.split("time: ")[-1])}
+    return {"whole": wall, **parts, "start": wall - sum(parts.values())}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    ap.add_argument("--study", type=int, default=0, metavar="N",
+                    help="also a whole study of N Case 1 runs in each master, once per round")
+    ap.add_argument("--no-ecos", action="store_true", help="leave ecos out")
     args = ap.parse_args(argv)
     system = System.load("parking")
-    study = montecarlo.Study(runs=1, spread=0.0, noise="off", fmi=args.fmi)
-    task = montecarlo.plan(study, montecarlo.nominal_values(study))[0]
-    times: dict[str, list[float]] = {"fmpy row": [], "ecos run": [], "ecos init + steps": []}
+    nominal = montecarlo.Study(runs=1, spread=0.0, noise="off", fmi=args.fmi)
+    task = {m: montecarlo.plan(nominal, montecarlo.nominal_values(nominal), m)[0] for m in ("fmpy", "native")}
+    neuromuscular = dict(driver={"driverMode": cornering.DRIVERS["neuromuscular"]}, assist={},
+                         limits={"lateralError": 1.5})
+    times: dict[str, list[float]] = {}
+
+    def note(name: str, value: float):
+        times.setdefault(name, []).append(value)
+
+    # a first native run of each: the server started, the FMUs unzipped and loaded
+    row(task["native"])
+    cornering.run("nominal", args.fmi, stop=1.0, master="native", **neuromuscular)
+    on_centre.measure(args.fmi, assist={}, master="native")
     with own_tmpdir() as scratch:
-        for _ in range(args.rounds):
-            t = time.perf_counter()
-            row = montecarlo.run_row(task)
-            times["fmpy row"].append(time.perf_counter() - t)
-            if row["outcome"] != "ok":
-                raise SystemExit(f"the fmpy row ended {row['outcome']}: {row['reason']}")
-            whole, engine, signals = ecos_run(system, args.fmi, scratch)
-            times["ecos run"].append(whole)
-            times["ecos init + steps"].append(engine)
-    wheel = next(v for k, v in signals.items() if "steeringWheelAngle" in k and "Estimated" not in k
-                 and "Reference" not in k)
-    print(f"Case 1 ({system.stop_time:g} s simulated), FMI {args.fmi}, {args.rounds} rounds, median wall per run:")
+        for k in range(args.rounds):
+            order = ("fmpy", "native") if k % 2 == 0 else ("native", "fmpy")
+            for m in order:
+                note(f"Case 1 row, {m}", timed(row, task[m])[0])
+                if m == "native":
+                    _, wall = parking.run("nominal", args.fmi, master="native", params=task["native"]["params"])
+                    note("Case 1, the compiled master's stepping", wall)
+                note(f"Case 2 neuromuscular, {m}", timed(cornering.run, "nominal", args.fmi, master=m,
+                                                         **neuromuscular)[0])
+                note(f"on-centre measure, {m}", timed(on_centre.measure, args.fmi, assist={}, master=m)[0])
+            if not args.no_ecos:
+                whole, engine, _ = ecos_run(system, args.fmi, scratch)
+                note("Case 1, ecos run", whole)
+                note("Case 1, ecos init + steps", engine)
+            if args.study:
+                for m in order:
+                    for part, value in study(m, args.study, args.fmi).items():
+                        note(f"study of {args.study}, {m}: {part}", value)
+            print(f"round {k + 1} of {args.rounds} done", file=sys.stderr, flush=True)
     med = {k: statistics.median(v) for k, v in times.items()}
+    print(f"FMI {args.fmi}, {args.rounds} rounds (the masters alternate), median wall per run [s]:")
     for k, v in times.items():
-        print(f"  {k:18s} {med[k]:.3f} s   ({', '.join(f'{x:.3f}' for x in v)})")
-    print(f"  fmpy row / ecos run: {med['fmpy row'] / med['ecos run']:.2f}; "
-          f"fmpy row / ecos init + steps: {med['fmpy row'] / med['ecos init + steps']:.2f}")
-    print(f"  the same manoeuvre: ecos's wheel to {np.max(np.abs(wheel)):.4f} rad")
+        print(f"  {k:46s} {med[k]:9.4f}   ({', '.join(f'{x:.4f}' for x in v)})")
+    ratios = [("Case 1 row: fmpy / native", med["Case 1 row, fmpy"] / med["Case 1 row, native"]),
+              ("Case 1 row: native / the stepping", med["Case 1 row, native"]
+               / med["Case 1, the compiled master's stepping"]),
+              ("Case 2 neuromuscular: fmpy / native", med["Case 2 neuromuscular, fmpy"]
+               / med["Case 2 neuromuscular, native"]),
+              ("on-centre measure: fmpy / native", med["on-centre measure, fmpy"] / med["on-centre measure, native"])]
+    if not args.no_ecos:
+        ratios.append(("Case 1: ecos run / native row", med["Case 1, ecos run"] / med["Case 1 row, native"]))
+    if args.study:
+        ratios.append((f"study of {args.study}: fmpy / native", med[f"study of {args.study}, fmpy: whole"]
+                       / med[f"study of {args.study}, native: whole"]))
+    for name, r in ratios:
+        print(f"  {name:46s} {r:9.1f}")
     return med
 
 

@@ -758,6 +758,7 @@ def same(a, b) -> bool:
 
 
 def main(argv=None):
+    began = time.perf_counter()
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--case", type=case_number, default=1, metavar="CASE",
@@ -851,14 +852,20 @@ def main(argv=None):
     tasks = [t for t in plan(study, nominal, args.master) if t["run"] not in done]
     if done:
         print(f"resuming: {len(done)} rows in {table}, {len(tasks)} to run")
+    marks = {"settings": time.perf_counter() - began}
+    mark = time.perf_counter()
     client, cluster = connect(args.scheduler, args.workers, args.master)
+    marks["cluster"] = time.perf_counter() - mark
     try:
         n_workers = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
         where = args.scheduler or (f"a LocalCluster of {args.workers} worker threads (each with its eps-run)"
                                    if args.master == "native" else f"a LocalCluster of {args.workers} worker processes")
         print(f"{title(study.case)}: {len(tasks)} runs on {where} ({n_workers} workers)")
         try:
+            mark = time.perf_counter()
             wall = execute(study, tasks, client, out, progress=not args.no_progress)
+            # the workers' files (a cluster of processes) before the first task
+            marks["shipping"] = time.perf_counter() - mark - wall
         except KeyboardInterrupt:
             rows = len(read_rows(table)) if table.exists() else 0
             raise SystemExit(f"interrupted: {rows} rows in {table}; --resume continues") from None
@@ -867,19 +874,27 @@ def main(argv=None):
         import logging
 
         logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        mark = time.perf_counter()
         client.close()
         if cluster is not None:
             cluster.close()
+        marks["closing"] = time.perf_counter() - mark
+    mark = time.perf_counter()
     rows = sort_table(table)
     rate = len(tasks) / wall if wall > 0 else math.inf
     nominal_row = nominal_run(study, out, args.master)
+    marks["nominal"] = time.perf_counter() - mark
     print(f"{len(tasks)} runs in {wall:.1f} s: {rate:.3f} runs/s with {n_workers} workers")
+    mark = time.perf_counter()
     print(summary(study, rows, nominal_row))
     if args.no_plots:
         print(f"wrote {table} (no plots: --report --out {out} draws them)")
     else:
         plot(study, rows, nominal, out, nominal_row)
         print(f"wrote {table}, {out / 'histograms.png'}, {out / 'sensitivity.png'}, {out / 'outcomes.png'}")
+    marks["report"] = time.perf_counter() - mark
+    print("time: " + ", ".join(f"{k} {v:.2f} s" for k, v in
+                              {**marks, "runs": wall}.items()) + " (the interpreter's start and imports before)")
     return rows, rate
 
 

@@ -375,5 +375,22 @@ def test_real_time_paces_and_reports_its_lateness():
     assert "wall/simulated = " in p.stdout
     ratio = float(p.stdout.split("wall/simulated = ")[1].split(";")[0])
     assert ratio >= 0.99
-    lines = [x for x in p.stdout.splitlines() if x.startswith("real time: ")]
+    lines = [x for x in p.stdout.splitlines() if x.startswith("real time (sleep, then spin; ")]
     assert len(lines) == 1 and "301 base steps: lateness p50 " in lines[0] and "overruns (later than 500 µs)" in lines[0]
+
+
+def test_the_adapters_own_pacing_reports_its_lateness_when_it_terminates():
+    """realTimePacing against rig-emulator, eps-run not pacing: the adapter's periods end on
+    their deadlines (sleep, then spin) and its log says how late they were."""
+    emu = parking.start_emulator([], (20410, 20411))
+    try:
+        p = eps_run(PARKING, "--stop", 0.5, "--verbose", "--record", "plant.rackPosition",
+                    "--param", "hardwareAdapter.backend=2", "--param", "hardwareAdapter.udpRemote=127.0.0.1:20410",
+                    "--param", "hardwareAdapter.udpLocal=127.0.0.1:20411", "--param", "hardwareAdapter.watchdogTimeout=1",
+                    "--param", "hardwareAdapter.realTimePacing=true")
+    finally:
+        emu.wait(timeout=10)
+    ratio = float(p.stdout.split(" s (")[0].split("simulated in ")[1]) / 0.5
+    assert ratio >= 0.99, p.stdout
+    assert "hardwareAdapter: [OK] realTimePacing: 500 periods: lateness p50 " in p.stderr, p.stderr
+    assert "overruns (later than 500 µs); between periods p50 " in p.stderr
