@@ -13,11 +13,12 @@ HardwareAdapter, seeded per run. Every run has its seed: a row is a function of 
 study's settings and its run number only, so `--rerun R` recomputes row R alone and
 compares it with the table, bit for bit.
 
-The runs go to a `dask.distributed` cluster: a LocalCluster of `--workers` processes
-(default: one per core) or the scheduler at `--scheduler tcp://host:port`. The FMUs, the
-scenario scripts and the system descriptions travel to each worker with the study (a
-worker plugin), so a worker needs only the Python packages of requirements.txt; each
-worker process unzips each FMU once. Rows are appended to DIR/runs.csv as they complete;
+The runs go to a `dask.distributed` cluster: a LocalCluster of `--workers` threads of this
+process with the compiled master (each thread's runs in an eps-run of its own) or of
+`--workers` processes with the fmpy master (default: one per core), or the scheduler at
+`--scheduler tcp://host:port`. The FMUs, the scenario scripts, the system descriptions and
+eps-run travel to each worker process with the study (a worker plugin), so a worker needs
+only the Python packages of requirements.txt; each FMU is unzipped once per machine. Rows are appended to DIR/runs.csv as they complete;
 `--resume` continues an interrupted study, skipping the rows already there. A run that
 leaves its bounds (`LIMITS`) is a row with outcome `diverged` and the reason; one that
 fails (an FMU refusing a drawn value, a lost worker) is a row with outcome `error`; one

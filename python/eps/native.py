@@ -129,15 +129,16 @@ class Server:
         shutil.rmtree(self.folder, ignore_errors=True)
 
 
-# each thread's server, and all of them (closed at exit)
+# each thread's server, and all of them with their threads (closed at exit, or when their
+# thread has ended: a cluster of threads started again and again leaves no servers behind)
 _LOCAL = threading.local()
-_ALL: list[Server] = []
+_ALL: list[tuple[threading.Thread, Server]] = []
 _ALL_LOCK = threading.Lock()
 
 
 def _close():
     with _ALL_LOCK:
-        for s in _ALL:
+        for _, s in _ALL:
             if s.pid == os.getpid():
                 s.close()
         _ALL.clear()
@@ -150,17 +151,22 @@ def _server() -> Server:
     s = getattr(_LOCAL, "server", None)
     if s is None or s.pid != os.getpid():
         # a forked child has its parent's connection: it gets its own server
+        with _ALL_LOCK:
+            ended = [(t, x) for t, x in _ALL if not t.is_alive() and x.pid == os.getpid()]
+            for pair in ended:
+                _ALL.remove(pair)
+        for _, x in ended:
+            x.close()
         s = _LOCAL.server = Server()
         with _ALL_LOCK:
-            _ALL.append(s)
+            _ALL.append((threading.current_thread(), s))
     return s
 
 
 def _forget(s: Server):
     _LOCAL.server = None
     with _ALL_LOCK:
-        if s in _ALL:
-            _ALL.remove(s)
+        _ALL[:] = [(t, x) for t, x in _ALL if x is not s]
 
 
 def run(req: dict) -> tuple[dict, np.ndarray]:

@@ -19,12 +19,9 @@ RUNS = [(law, 0.002) for law in ("off", "curve", "curve2", "linear1", "linear3")
 @pytest.fixture(scope="module")
 def rows(tmp_path_factory):
     out = tmp_path_factory.mktemp("assisted_cornering")
-    tasks = [{"driver": "neuromuscular", "law": law, "friction": f, "fmi": 2, "out": str(out)}
-             for law, f in RUNS]
-    import multiprocessing
-
-    with multiprocessing.get_context("spawn").Pool(2) as pool:
-        got = pool.map(ac.one, tasks, chunksize=1)
+    # in the compiled master, which gives the fmpy master's numbers (test_native_master.py)
+    got = [ac.one({"driver": "neuromuscular", "law": law, "friction": f, "fmi": 2, "out": str(out),
+                   "master": "native"}) for law, f in RUNS]
     return {(r["law"], r["friction"]): r for r in got}
 
 

@@ -58,10 +58,9 @@ LINEAR = {"gain": 1.0}
 @pytest.mark.parametrize("driver", ["paper", "neuromuscular"])
 @pytest.mark.parametrize("law", ["off", "curve", "linear"])
 def test_case_2_is_the_fmpy_run_bit_for_bit(tmp_path, driver, law):
-    """Over the first 30 s of the track (its first bends and the S): both drivers, the
-    assist off, the shipped curve and a linear law; a run that loses the car loses it at
-    the same step with the same message."""
-    kw = {"driver": {"driverMode": cornering.DRIVERS[driver]}, "limits": {"lateralError": 1.5}, "stop": 30.0}
+    """Along the whole track: both drivers, the assist off, the shipped curve and a linear
+    law; a run that loses the car loses it at the same step with the same message."""
+    kw = {"driver": {"driverMode": cornering.DRIVERS[driver]}, "limits": {"lateralError": 1.5}}
     if law == "curve":
         kw["assist"] = {}
     elif law == "linear":
@@ -77,7 +76,7 @@ def test_case_2_is_the_fmpy_run_bit_for_bit(tmp_path, driver, law):
     if isinstance(runs[0], tuple):
         assert runs[0] == runs[1]
     else:
-        assert len(runs[0]["time"]) == 30001 and same(*runs)
+        assert runs[0]["trackDistance"][-1] >= cornering.TRACK_LENGTH - 1.0 and same(*runs)
 
 
 @pytest.mark.parametrize("law", ["off", "curve"])

@@ -469,7 +469,8 @@ fn gauss_seidel(
         .max()
         .unwrap_or(0);
     let mut buf = vec![0.0f64; widest];
-    rows.reserve((steps / setup.sample + 1) * (record.len() + 1));
+    // room for the whole run up front, up to 128 MB (a longer one grows as it goes)
+    rows.reserve(((steps / setup.sample + 1) * (record.len() + 1)).min(1 << 24));
     let fail = |inst: &mut Instances<'_>, c: usize, call: Call, status: u32, k: usize| {
         inst.drain(c);
         End::Failed {
