@@ -148,7 +148,7 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
     `params`: start values by component, on top of the others. `limits`: bounds on |signal|
     of recorded outputs (by name) and rackForceError (rackForce − rackForceReference),
     checked at every base step from `limits_from` (Gauss-Seidel only); leaving one raises
-    parking.Diverged. `log`: the FMUs' message handler (eps.Slave). `assist`: None (assist
+    eps.system.Diverged. `log`: the FMUs' message handler (eps.Slave). `assist`: None (assist
     off, as in the paper, unless `params` has values for "assistController") or the
     AssistController's parameters (see `linear_assist`). With the Driver in
     pathFollowingNeuromuscular mode (3) the master steps it at the plant's rate (its arm

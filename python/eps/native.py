@@ -209,13 +209,14 @@ def _crash(req: dict, code: int) -> Crashed:
     finally:
         fresh.close()
     try:
-        raw = trace.read_bytes()[:16] if trace.exists() else b""
+        # "COMPONENT CALL STEP  words": the last call the master made
+        last = trace.read_text().split()[:3] if trace.exists() else []
     finally:
         shutil.rmtree(trace.parent, ignore_errors=True)
-    if not crashed_again or len(raw) < 16:
+    if not crashed_again or len(last) < 3:
         return Crashed(f"the compiled master's process died ({how}); run again with a trace, it did not, so the "
                        "FMU that killed it is not known", None, None, None, how)
-    component, call, step = struct.unpack("<IIQ", raw)
+    component, call, step = map(int, last)
     name = names[component] if component < len(names) else f"component {component}"
     fmu = req.get("fmus", {}).get(name) or f"{req['system']['components'][component]['model']}.fmu"
     what = fresh.calls[call] if call < len(fresh.calls) else f"call {call}"

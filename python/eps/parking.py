@@ -43,8 +43,7 @@ import numpy as np
 
 from eps import ROOT
 from eps import Slave, start_values
-from eps.system import (MASTERS, Component, Diverged, Limit, System, add_fmu_option, add_master_option, diverged,
-                        fmus_of)
+from eps.system import MASTERS, Component, Limit, System, add_fmu_option, add_master_option, diverged, fmus_of
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -136,7 +135,7 @@ def run(variant: str = "nominal", version: int = 2, seed: int = 1, stop: float =
     driver, hardwareAdapter), applied after the variant's. `limits`: bounds on |signal| for
     plant outputs, driverTorque, rackForceReference, loadCurrentReference and
     rackForceError (rackForce − rackForceReference), checked every 10 ms from `limits_from`;
-    leaving one raises `Diverged` naming the time, the signal and its value. `log`: the
+    leaving one raises `eps.system.Diverged` naming the time, the signal and its value. `log`: the
     FMUs' message handler (eps.Slave). `assist`: None (assist off, as in the paper) or the
     AssistController's parameters ({} for its defaults): it reads the adapter's torque
     sensor, angle and speed (or the plant's, without adapter) and the Observer's T̂d, and

@@ -18,7 +18,7 @@ import pytest
 
 import foreign_fmu
 from eps import ROOT, cornering, montecarlo, native, on_centre, parking
-from eps.system import Diverged, System, simulate
+from eps.system import Diverged, simulate
 
 RUN = Path(sys.executable).with_name("eps-run")
 PARKING = ROOT / "systems" / "parking.toml"

@@ -109,11 +109,11 @@ def test_laws_are_parsed_and_bad_ones_refused():
 @pytest.fixture(scope="module")
 def weave(tmp_path_factory):
     """The comparison of docs/on_centre.md (FMI 2), and its laws of the issue in FMI 3, through the
-    script's main."""
+    script's main, in the compiled master (the fmpy master's numbers: test_native_master.py)."""
     out = {}
     for version, laws in ((2, README_LAWS), (3, LAWS)):
         d = tmp_path_factory.mktemp(f"on_centre_fmi{version}")
-        rows = oc.main(["--compare", *laws, "--fmi", str(version), "--out", str(d)])
+        rows = oc.main(["--compare", *laws, "--fmi", str(version), "--out", str(d), "--master", "native"])
         out[version] = (d, {r["law"]: r for r in rows})
     return out
 

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use eps_system::{Description, Literal};
 
 use crate::fmu::{Message, status_name};
-use crate::master::{self, CALLS, End, Outcome, Scheme};
+use crate::master::{self, End, Outcome, Scheme};
 use crate::request::{Request, prepare};
 use crate::rig::{FmuCache, Rig};
 use crate::serve;
@@ -62,8 +62,9 @@ what it keeps
 messages
   --verbose               the FMUs' information messages too (loggingOn); their warnings
                           and errors are printed in any case, on stderr
-  --trace FILE            before each FMU call, write the component, the call and the step
-                          into FILE: after a crash it names the FMU that was called
+  --trace FILE            before each FMU call, write the component, the call and the base
+                          step into FILE (one line, rewritten): after a crash it names the FMU
+                          that was called
 
 It prints one line at the end: the simulated time, the wall time, their ratio and how the
 run ended. Exit status: 0 completed (or stopped by --until, or by an FMU), 1 diverged,
@@ -392,11 +393,7 @@ pub fn main() -> ExitCode {
         println!("wrote {} ({} rows)", out.display(), outcome.row_count());
     }
     if let Some(t) = &setup.trace {
-        println!(
-            "trace of the FMU calls in {} (codes: {})",
-            t.display(),
-            CALLS.join(", ")
-        );
+        println!("the last FMU call is in {}", t.display());
     }
     ExitCode::from(match outcome.end {
         End::Completed { .. } | End::Until { .. } | End::Terminated { .. } => 0,

@@ -59,8 +59,8 @@ pub struct Setup {
     /// with `realtime`: sleep, then spin (true), or only sleep
     pub spin: bool,
     pub logging_on: bool,
-    /// before each FMU call, the component, the call and the step are written here (at
-    /// its start, 16 bytes): after a crash it names the component that was called
+    /// before each FMU call, the component, the call and the step are written here (one
+    /// line, rewritten in place): after a crash it names the component that was called
     pub trace: Option<PathBuf>,
 }
 
@@ -126,18 +126,40 @@ const SET: u32 = 5;
 const STEP: u32 = 6;
 const TERMINATE: u32 = 7;
 
-struct Tracer(Option<File>);
+/// The trace of the FMU calls: one line of text, rewritten in place before each call, so
+/// that after a crash it holds the last call made: "COMPONENT CALL STEP" as numbers (the
+/// component's index, CALLS' index, the base step), then the same in words.
+struct Tracer {
+    file: Option<File>,
+    names: Vec<String>,
+}
+
+/// The trace line's length, newline included: one write of a fixed size overwrites the
+/// last line whole.
+const TRACE_LINE: usize = 160;
 
 impl Tracer {
+    fn new(path: Option<&PathBuf>, names: Vec<String>) -> Tracer {
+        Tracer {
+            file: path.and_then(|p| File::create(p).ok()),
+            names,
+        }
+    }
+
     #[inline]
     fn note(&self, component: usize, call: u32, step: u64) {
-        if let Some(f) = &self.0 {
-            let mut b = [0u8; 16];
-            b[..4].copy_from_slice(&(component as u32).to_le_bytes());
-            b[4..8].copy_from_slice(&call.to_le_bytes());
-            b[8..].copy_from_slice(&step.to_le_bytes());
-            // one write, at the start: what the file holds is the last call made
-            let _ = f.write_all_at(&b, 0);
+        if let Some(f) = &self.file {
+            let mut line = format!(
+                "{component} {call} {step}  {} {} at base step {step}",
+                self.names.get(component).map_or("?", String::as_str),
+                CALLS.get(call as usize).unwrap_or(&"?")
+            );
+            line.truncate(TRACE_LINE - 1);
+            while line.len() < TRACE_LINE - 1 {
+                line.push(' ');
+            }
+            line.push('\n');
+            let _ = f.write_all_at(line.as_bytes(), 0);
         }
     }
 }
@@ -237,7 +259,10 @@ pub fn run_into(
         lateness: None,
         busy: None,
     };
-    let tracer = Tracer(setup.trace.as_ref().and_then(|p| File::create(p).ok()));
+    let names = (0..rig.components())
+        .map(|c| rig.name(c).to_string())
+        .collect();
+    let tracer = Tracer::new(setup.trace.as_ref(), names);
     let started = Instant::now();
     let mut inst = Instances {
         list: Vec::with_capacity(rig.components()),

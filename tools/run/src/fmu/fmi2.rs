@@ -5,7 +5,7 @@ use std::path::Path;
 
 use fmi_sys::fmi2::{Fmi2Binding, fmi2CallbackFunctions, fmi2Type_fmi2CoSimulation};
 
-use super::{FmiType, Variable, c_string, deliver, resource_uri};
+use super::{FmiType, Variable, c_string, deliver, require, resource_uri};
 use eps_system::Value;
 
 pub type Callbacks = fmi2CallbackFunctions;
@@ -70,37 +70,29 @@ impl Api {
         // leaves to the exporter; the master loads only what it was asked to run.
         let b = unsafe { Fmi2Binding::new(so) }
             .map_err(|e| format!("cannot load {}: {e}", so.display()))?;
-        let missing: Vec<&str> = [
-            ("fmi2Instantiate", b.fmi2Instantiate.is_ok()),
-            ("fmi2FreeInstance", b.fmi2FreeInstance.is_ok()),
-            ("fmi2SetupExperiment", b.fmi2SetupExperiment.is_ok()),
-            (
-                "fmi2EnterInitializationMode",
-                b.fmi2EnterInitializationMode.is_ok(),
-            ),
-            (
-                "fmi2ExitInitializationMode",
-                b.fmi2ExitInitializationMode.is_ok(),
-            ),
-            ("fmi2Terminate", b.fmi2Terminate.is_ok()),
-            ("fmi2DoStep", b.fmi2DoStep.is_ok()),
-            ("fmi2GetReal", b.fmi2GetReal.is_ok()),
-            ("fmi2SetReal", b.fmi2SetReal.is_ok()),
-            ("fmi2SetInteger", b.fmi2SetInteger.is_ok()),
-            ("fmi2SetBoolean", b.fmi2SetBoolean.is_ok()),
-            ("fmi2SetString", b.fmi2SetString.is_ok()),
-        ]
-        .into_iter()
-        .filter(|(_, ok)| !ok)
-        .map(|(name, _)| name)
-        .collect();
-        if !missing.is_empty() {
-            return Err(format!(
-                "{} does not export {}",
-                so.display(),
-                missing.join(", ")
-            ));
-        }
+        require(
+            so,
+            &[
+                ("fmi2Instantiate", b.fmi2Instantiate.is_ok()),
+                ("fmi2FreeInstance", b.fmi2FreeInstance.is_ok()),
+                ("fmi2SetupExperiment", b.fmi2SetupExperiment.is_ok()),
+                (
+                    "fmi2EnterInitializationMode",
+                    b.fmi2EnterInitializationMode.is_ok(),
+                ),
+                (
+                    "fmi2ExitInitializationMode",
+                    b.fmi2ExitInitializationMode.is_ok(),
+                ),
+                ("fmi2Terminate", b.fmi2Terminate.is_ok()),
+                ("fmi2DoStep", b.fmi2DoStep.is_ok()),
+                ("fmi2GetReal", b.fmi2GetReal.is_ok()),
+                ("fmi2SetReal", b.fmi2SetReal.is_ok()),
+                ("fmi2SetInteger", b.fmi2SetInteger.is_ok()),
+                ("fmi2SetBoolean", b.fmi2SetBoolean.is_ok()),
+                ("fmi2SetString", b.fmi2SetString.is_ok()),
+            ],
+        )?;
         Ok(Api { b })
     }
 

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use fmi_sys::fmi3::Fmi3Binding;
 
-use super::{FmiType, Variable, c_string, deliver};
+use super::{FmiType, Variable, c_string, deliver, require};
 use eps_system::Value;
 
 /// The FMU's log messages into the instance's inbox.
@@ -41,36 +41,28 @@ impl Api {
         // leaves to the exporter; the master loads only what it was asked to run.
         let b = unsafe { Fmi3Binding::new(so) }
             .map_err(|e| format!("cannot load {}: {e}", so.display()))?;
-        let missing: Vec<&str> = [
-            (
-                "fmi3InstantiateCoSimulation",
-                b.fmi3InstantiateCoSimulation.is_ok(),
-            ),
-            ("fmi3FreeInstance", b.fmi3FreeInstance.is_ok()),
-            (
-                "fmi3EnterInitializationMode",
-                b.fmi3EnterInitializationMode.is_ok(),
-            ),
-            (
-                "fmi3ExitInitializationMode",
-                b.fmi3ExitInitializationMode.is_ok(),
-            ),
-            ("fmi3Terminate", b.fmi3Terminate.is_ok()),
-            ("fmi3DoStep", b.fmi3DoStep.is_ok()),
-            ("fmi3GetFloat64", b.fmi3GetFloat64.is_ok()),
-            ("fmi3SetFloat64", b.fmi3SetFloat64.is_ok()),
-        ]
-        .into_iter()
-        .filter(|(_, ok)| !ok)
-        .map(|(name, _)| name)
-        .collect();
-        if !missing.is_empty() {
-            return Err(format!(
-                "{} does not export {}",
-                so.display(),
-                missing.join(", ")
-            ));
-        }
+        require(
+            so,
+            &[
+                (
+                    "fmi3InstantiateCoSimulation",
+                    b.fmi3InstantiateCoSimulation.is_ok(),
+                ),
+                ("fmi3FreeInstance", b.fmi3FreeInstance.is_ok()),
+                (
+                    "fmi3EnterInitializationMode",
+                    b.fmi3EnterInitializationMode.is_ok(),
+                ),
+                (
+                    "fmi3ExitInitializationMode",
+                    b.fmi3ExitInitializationMode.is_ok(),
+                ),
+                ("fmi3Terminate", b.fmi3Terminate.is_ok()),
+                ("fmi3DoStep", b.fmi3DoStep.is_ok()),
+                ("fmi3GetFloat64", b.fmi3GetFloat64.is_ok()),
+                ("fmi3SetFloat64", b.fmi3SetFloat64.is_ok()),
+            ],
+        )?;
         Ok(Api { b })
     }
 

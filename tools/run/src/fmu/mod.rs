@@ -420,6 +420,24 @@ unsafe fn deliver(
     inbox.push(status, &text(category), &text(message));
 }
 
+/// Refuses a library that lacks a function the master calls, naming every one it lacks.
+fn require(so: &Path, present: &[(&str, bool)]) -> Result<(), String> {
+    let missing: Vec<&str> = present
+        .iter()
+        .filter(|(_, ok)| !ok)
+        .map(|(name, _)| *name)
+        .collect();
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} does not export {}",
+            so.display(),
+            missing.join(", ")
+        ))
+    }
+}
+
 fn resource_uri(dir: &Path) -> String {
     // file:///abs/path/resources, each byte outside the unreserved set percent-encoded
     let mut s = String::from("file://");
