@@ -376,6 +376,9 @@ def test_real_time_paces_and_reports_its_lateness():
     assert ratio >= 0.99
     lines = [x for x in p.stdout.splitlines() if x.startswith("real time (sleep, then spin; ")]
     assert len(lines) == 1 and "301 base steps: lateness p50 " in lines[0] and "overruns (later than 500 µs)" in lines[0]
+    # the pacer that ran says how it waited
+    p = eps_run(PARKING, "--stop", 0.1, "--realtime", "--pacing", "sleep", "--record", "plant.rackPosition")
+    assert "real time (sleep; " in p.stdout, p.stdout
 
 
 def test_the_adapters_own_pacing_reports_its_lateness_when_it_terminates():

@@ -120,6 +120,11 @@ impl Pacer {
         }
     }
 
+    /// Whether it spins after sleeping (else it only sleeps).
+    pub fn spins(&self) -> bool {
+        self.spin
+    }
+
     /// The deadline of tick `k`; the first call fixes the epoch (tick 0) at now.
     pub fn deadline(&mut self, k: u64) -> Instant {
         let epoch = *self.epoch.get_or_insert_with(Instant::now);

@@ -95,9 +95,11 @@ pub struct Outcome {
     pub setup_wall: Duration,
     /// the steps
     pub loop_wall: Duration,
-    /// with `realtime`: how late each base step started, and how long each took
+    /// with `realtime`: how late each base step started, how long each took, and whether
+    /// the pacer spun after sleeping
     pub lateness: Option<Lateness>,
     pub busy: Option<Lateness>,
+    pub spun: bool,
 }
 
 impl Outcome {
@@ -258,6 +260,7 @@ pub fn run_into(
         loop_wall: Duration::ZERO,
         lateness: None,
         busy: None,
+        spun: false,
     };
     let names = (0..rig.components())
         .map(|c| rig.name(c).to_string())
@@ -292,9 +295,14 @@ pub fn run_into(
         return Ok(finish(out, inst, &tracer));
     }
     out.setup_wall = started.elapsed();
-    let mut pacer = setup
-        .realtime
-        .then(|| Pacer::new(Duration::from_secs_f64(h)));
+    let period = Duration::from_secs_f64(h);
+    let mut pacer = setup.realtime.then(|| {
+        if setup.spin {
+            Pacer::new(period)
+        } else {
+            Pacer::sleeping(period)
+        }
+    });
     let looped = Instant::now();
     out.end = match &gs {
         Some(p) => gauss_seidel(rig, setup, p, &mut inst, &tracer, &mut pacer, &mut out.rows),
@@ -313,6 +321,7 @@ pub fn run_into(
     };
     out.loop_wall = looped.elapsed();
     if let Some(p) = pacer {
+        out.spun = p.spins();
         out.lateness = Some(p.lateness);
         out.busy = Some(p.busy);
     }
