@@ -113,11 +113,14 @@ _FMI2_HANDLERS: dict[int, object] = {}
 _FMI2_KEYS = itertools.count(1)
 
 
+# how a message of each FMI status is printed where no handler takes it, as fmpy prints it
+STATUS_LABELS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+
 def _fmi2_dispatch(env, name, status, category, text):
     handler = _FMI2_HANDLERS.get(env or 0)
     if handler is None:
-        label = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"][status]
-        print(f"[{label}] {text.decode('utf-8')}")
+        print(f"[{STATUS_LABELS[status]}] {text.decode('utf-8')}")
     else:
         handler(int(status), text.decode("utf-8"))
 

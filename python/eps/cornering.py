@@ -63,7 +63,7 @@ import numpy as np
 from eps import ROOT
 from eps.parking import ASSIST as CASE_1_ASSIST
 from eps.parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,
-                     estimation_errors, observer_instants, rms, write_csv)
+                     estimation_errors, force_error_limit, observer_instants, rms, write_csv)
 from eps.system import Diverged, Limit, System, Until, add_fmu_option, add_master_option, fmus_of, simulate
 
 TRACK_LENGTH = 2050.0
@@ -207,7 +207,7 @@ def limit_list(limits: dict[str, float], record: dict[str, list[str]]) -> list[L
     out = []
     for name, bound in limits.items():
         if name == "rackForceError":
-            out.append(Limit(name, ("plant", "rackForce"), bound, minus=("frontAssembly", "rackForceReference")))
+            out.append(force_error_limit(bound))
         elif name in where:
             out.append(Limit(name, where[name], bound))
         else:

@@ -346,12 +346,17 @@ def run_described(variant, version, seed, stop, driver, adapter_params, ideal, f
     return {n: r[n] for n in order}, wall
 
 
+def force_error_limit(bound: float) -> Limit:
+    """A bound on rackForceError: rackForce − rackForceReference, the load loop's tracking."""
+    return Limit("rackForceError", ("plant", "rackForce"), bound, minus=("frontAssembly", "rackForceReference"))
+
+
 def limit_list(limits: dict[str, float] | None) -> list[Limit]:
     """`run`'s limits ({name: bound}) as the masters check them, every 10 ms."""
     out = []
     for name, bound in (limits or {}).items():
         if name == "rackForceError":
-            out.append(Limit(name, LIMITED["rackForce"], bound, minus=LIMITED["rackForceReference"]))
+            out.append(force_error_limit(bound))
         elif name in LIMITED:
             out.append(Limit(name, LIMITED[name], bound))
         else:

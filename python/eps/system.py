@@ -560,7 +560,7 @@ def _json_value(v):
 
 def _native(system, version, parameter_set, extra, stop, record, scheme, sample, limits, limits_from,
             limits_every, until, param_from, log):
-    from eps import FMUS, native
+    from eps import FMUS, STATUS_LABELS, native
 
     req = {
         "system": system.file(), "fmi": version, "fmuDir": str(FMUS),
@@ -576,7 +576,7 @@ def _native(system, version, parameter_set, extra, stop, record, scheme, sample,
     header, data = native.run(req)
     for _, status, text in header["messages"]:
         if log is None:
-            print(f"[{['OK', 'WARNING', 'DISCARD', 'ERROR', 'FATAL', 'PENDING'][min(status, 5)]}] {text}")
+            print(f"[{STATUS_LABELS[min(status, 5)]}] {text}")
         else:
             log(status, text)
     end = header["end"]

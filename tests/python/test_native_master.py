@@ -278,6 +278,9 @@ def modified(tmp_path: Path, old: str, new: str) -> Path:
      "connections carry Real variables"),
     ('"loadController.loadForceGain" = -2714.3360527015816', '"loadController.loadForceGian" = -2714.3',
      "loadController (LoadController.fmu) has no variable 'loadForceGian'"),
+    ('"loadController.loadCurrentReference -> hardwareAdapter.loadCurrentReference"',
+     '"plant.rackForce -> hardwareAdapter.loadCurrentReference"',
+     "an algebraic loop: hardwareAdapter.loadCurrent, plant.rackForce each depend on an input fed from the others"),
 ])
 def test_a_description_that_does_not_fit_its_fmus_is_refused(tmp_path, old, new, message):
     path = modified(tmp_path, old, new)

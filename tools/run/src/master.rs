@@ -194,6 +194,19 @@ impl Instances<'_> {
         }
     }
 
+    /// A call of component c that returned `status` (above Warning) at `time`, its
+    /// messages passed on first.
+    fn failed(&mut self, c: usize, call: Call, status: u32, time: f64) -> End {
+        self.drain(c);
+        End::Failed {
+            time: Some(time),
+            component: c,
+            function: self.list[c].function(call),
+            status,
+            detail: None,
+        }
+    }
+
     fn drain_all(&mut self) {
         for c in 0..self.list.len() {
             self.drain(c);
@@ -339,15 +352,6 @@ fn finish(out: Outcome, mut inst: Instances<'_>, tracer: &Tracer) -> Outcome {
     out
 }
 
-/// Whether the run's schedule can be built (an algebraic loop cannot), before any FMU is
-/// instantiated.
-pub fn check_plan(rig: &Rig, setup: &Setup) -> Result<(), String> {
-    if setup.scheme == Scheme::GaussSeidel {
-        plan::gauss_seidel(rig, &extra(setup))?;
-    }
-    Ok(())
-}
-
 /// Initialises the components, each after those it takes a parameter from.
 fn initialise(
     rig: &Rig,
@@ -442,10 +446,16 @@ fn initialise(
     Ok(())
 }
 
-/// Whether |v| ≤ bound; NaN is within no bound.
+/// The first limit crossed, and the value that crossed it: `value(i)` is limit i's signal
+/// (or difference) now. NaN crosses every bound.
 #[inline]
-fn within(v: f64, bound: f64) -> bool {
-    v.abs() <= bound
+fn crossed(limits: &[Limit], value: impl Fn(usize) -> f64) -> Option<(usize, f64)> {
+    limits.iter().enumerate().find_map(|(i, l)| {
+        let v = value(i);
+        // within: |v| ≤ bound, which NaN never is
+        let within = v.abs() <= l.bound;
+        (!within).then_some((i, v))
+    })
 }
 
 /// A value as a message shows it.
@@ -505,16 +515,6 @@ fn gauss_seidel(
     let mut buf = vec![0.0f64; widest];
     // room for the whole run up front, up to 128 MB (a longer one grows as it goes)
     rows.reserve(((steps / setup.sample + 1) * (record.len() + 1)).min(1 << 24));
-    let fail = |inst: &mut Instances<'_>, c: usize, call: Call, status: u32, k: usize| {
-        inst.drain(c);
-        End::Failed {
-            time: Some(k as f64 * h),
-            component: c,
-            function: inst.list[c].function(call),
-            status,
-            detail: None,
-        }
-    };
     for k in 0..=steps {
         if let Some(pacer) = pacer {
             let d = pacer.deadline(k as u64);
@@ -541,14 +541,14 @@ fn gauss_seidel(
                 tracer.note(v.component, SET, k as u64);
                 let s = i.set_reals(&v.set_vrs, b);
                 if s > 1 {
-                    return fail(inst, v.component, Call::SetReal, s, k);
+                    return inst.failed(v.component, Call::SetReal, s, k as f64 * h);
                 }
             }
             tracer.note(v.component, GET, k as u64);
             let s = inst.list[v.component]
                 .get_reals(&v.get_vrs, &mut vals[v.first..v.first + v.get_vrs.len()]);
             if s > 1 {
-                return fail(inst, v.component, Call::GetReal, s, k);
+                return inst.failed(v.component, Call::GetReal, s, k as f64 * h);
             }
             inst.drain(v.component);
         }
@@ -559,20 +559,18 @@ fn gauss_seidel(
         if k == steps {
             return End::Completed { time: k as f64 * h };
         }
-        if k >= first && k % setup.limits_every == 0 && !limit_slots.is_empty() {
-            let value = |i: usize| {
+        if k >= first
+            && k % setup.limits_every == 0
+            && let Some((limit, value)) = crossed(&setup.limits, |i| {
                 let (a, b) = limit_slots[i];
                 vals[a] - b.map_or(0.0, |b| vals[b])
+            })
+        {
+            return End::Diverged {
+                time: k as f64 * h,
+                limit,
+                value,
             };
-            if let Some(i) =
-                (0..limit_slots.len()).find(|&i| !within(value(i), setup.limits[i].bound))
-            {
-                return End::Diverged {
-                    time: k as f64 * h,
-                    limit: i,
-                    value: value(i),
-                };
-            }
         }
         if let Some((u, s)) = until
             && holds(u, vals[s])
@@ -592,7 +590,7 @@ fn gauss_seidel(
                 tracer.note(c, SET, k as u64);
                 let s = inst.list[c].set_reals(&late.set_vrs, b);
                 if s > 1 {
-                    return fail(inst, c, Call::SetReal, s, k);
+                    return inst.failed(c, Call::SetReal, s, k as f64 * h);
                 }
             }
             let step = every[c] as f64 * h;
@@ -600,7 +598,7 @@ fn gauss_seidel(
             let (s, terminate) = inst.list[c].do_step(time[c], step);
             time[c] += step;
             if s > 1 {
-                return fail(inst, c, Call::DoStep, s, k);
+                return inst.failed(c, Call::DoStep, s, k as f64 * h);
             }
             inst.drain(c);
             if terminate {
@@ -655,13 +653,7 @@ fn jacobi(
         let s = inst.list[c].get_reals(&p.outputs[c].0, &mut cache[c]);
         inst.drain(c);
         if s > 1 {
-            return Err(End::Failed {
-                time: Some(clock(k)),
-                component: c,
-                function: inst.list[c].function(Call::GetReal),
-                status: s,
-                detail: None,
-            });
+            return Err(inst.failed(c, Call::GetReal, s, clock(k)));
         }
         Ok(())
     };
@@ -678,13 +670,7 @@ fn jacobi(
             let s = inst.list[t].set_reals(&[vr], &[cache[c][i]]);
             inst.drain(t);
             if s > 1 {
-                return Err(End::Failed {
-                    time: Some(clock(k)),
-                    component: t,
-                    function: inst.list[t].function(Call::SetReal),
-                    status: s,
-                    detail: None,
-                });
+                return Err(inst.failed(t, Call::SetReal, s, clock(k)));
             }
         }
         Ok(())
@@ -713,13 +699,7 @@ fn jacobi(
             let (s, terminate) = inst.list[c].do_step(t0, t1 - t0);
             inst.drain(c);
             if s > 1 {
-                return End::Failed {
-                    time: Some(t0),
-                    component: c,
-                    function: inst.list[c].function(Call::DoStep),
-                    status: s,
-                    detail: None,
-                };
+                return inst.failed(c, Call::DoStep, s, t0);
             }
             if terminate {
                 return End::Terminated {
@@ -743,17 +723,18 @@ fn jacobi(
             rows.push(clock(k + 1));
             rows.extend(record.iter().map(|&a| value(a)));
         }
-        if k + 1 >= first && (k + 1) % setup.limits_every == 0 {
-            for (i, (a, b)) in limit_at.iter().enumerate() {
-                let v = value(*a) - b.map_or(0.0, value);
-                if !within(v, setup.limits[i].bound) {
-                    return End::Diverged {
-                        time: clock(k + 1),
-                        limit: i,
-                        value: v,
-                    };
-                }
-            }
+        if k + 1 >= first
+            && (k + 1) % setup.limits_every == 0
+            && let Some((limit, value)) = crossed(&setup.limits, |i| {
+                let (a, b) = limit_at[i];
+                value(a) - b.map_or(0.0, value)
+            })
+        {
+            return End::Diverged {
+                time: clock(k + 1),
+                limit,
+                value,
+            };
         }
         if let Some((u, a)) = until
             && holds(u, value(a))

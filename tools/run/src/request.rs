@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use eps_system::{Description, Literal};
 
-use crate::master::{self, Limit, Scheme, Setup, Until};
+use crate::master::{Limit, Scheme, Setup, Until};
 use crate::rig::{FmuCache, Port, Rig};
 
 pub struct Request {
@@ -214,6 +214,5 @@ pub fn prepare(r: Request, cache: &mut FmuCache) -> Result<(Rig, Setup), String>
         logging_on: r.logging_on,
         trace: r.trace,
     };
-    master::check_plan(&rig, &setup)?;
     Ok((rig, setup))
 }

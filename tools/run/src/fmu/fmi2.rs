@@ -5,7 +5,7 @@ use std::path::Path;
 
 use fmi_sys::fmi2::{Fmi2Binding, fmi2CallbackFunctions, fmi2Type_fmi2CoSimulation};
 
-use super::{FmiType, Variable, c_string, deliver, require, resource_uri};
+use super::{FmiType, Variable, c_string, deliver, exported, require, resource_uri};
 use eps_system::Value;
 
 pub type Callbacks = fmi2CallbackFunctions;
@@ -72,26 +72,21 @@ impl Api {
             .map_err(|e| format!("cannot load {}: {e}", so.display()))?;
         require(
             so,
-            &[
-                ("fmi2Instantiate", b.fmi2Instantiate.is_ok()),
-                ("fmi2FreeInstance", b.fmi2FreeInstance.is_ok()),
-                ("fmi2SetupExperiment", b.fmi2SetupExperiment.is_ok()),
-                (
-                    "fmi2EnterInitializationMode",
-                    b.fmi2EnterInitializationMode.is_ok(),
-                ),
-                (
-                    "fmi2ExitInitializationMode",
-                    b.fmi2ExitInitializationMode.is_ok(),
-                ),
-                ("fmi2Terminate", b.fmi2Terminate.is_ok()),
-                ("fmi2DoStep", b.fmi2DoStep.is_ok()),
-                ("fmi2GetReal", b.fmi2GetReal.is_ok()),
-                ("fmi2SetReal", b.fmi2SetReal.is_ok()),
-                ("fmi2SetInteger", b.fmi2SetInteger.is_ok()),
-                ("fmi2SetBoolean", b.fmi2SetBoolean.is_ok()),
-                ("fmi2SetString", b.fmi2SetString.is_ok()),
-            ],
+            &exported!(
+                b,
+                fmi2Instantiate,
+                fmi2FreeInstance,
+                fmi2SetupExperiment,
+                fmi2EnterInitializationMode,
+                fmi2ExitInitializationMode,
+                fmi2Terminate,
+                fmi2DoStep,
+                fmi2GetReal,
+                fmi2SetReal,
+                fmi2SetInteger,
+                fmi2SetBoolean,
+                fmi2SetString
+            ),
         )?;
         Ok(Api { b })
     }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use fmi_sys::fmi3::Fmi3Binding;
 
-use super::{FmiType, Variable, c_string, deliver, require};
+use super::{FmiType, Variable, c_string, deliver, exported, require};
 use eps_system::Value;
 
 /// The FMU's log messages into the instance's inbox.
@@ -43,25 +43,17 @@ impl Api {
             .map_err(|e| format!("cannot load {}: {e}", so.display()))?;
         require(
             so,
-            &[
-                (
-                    "fmi3InstantiateCoSimulation",
-                    b.fmi3InstantiateCoSimulation.is_ok(),
-                ),
-                ("fmi3FreeInstance", b.fmi3FreeInstance.is_ok()),
-                (
-                    "fmi3EnterInitializationMode",
-                    b.fmi3EnterInitializationMode.is_ok(),
-                ),
-                (
-                    "fmi3ExitInitializationMode",
-                    b.fmi3ExitInitializationMode.is_ok(),
-                ),
-                ("fmi3Terminate", b.fmi3Terminate.is_ok()),
-                ("fmi3DoStep", b.fmi3DoStep.is_ok()),
-                ("fmi3GetFloat64", b.fmi3GetFloat64.is_ok()),
-                ("fmi3SetFloat64", b.fmi3SetFloat64.is_ok()),
-            ],
+            &exported!(
+                b,
+                fmi3InstantiateCoSimulation,
+                fmi3FreeInstance,
+                fmi3EnterInitializationMode,
+                fmi3ExitInitializationMode,
+                fmi3Terminate,
+                fmi3DoStep,
+                fmi3GetFloat64,
+                fmi3SetFloat64
+            ),
         )?;
         Ok(Api { b })
     }

@@ -420,6 +420,15 @@ unsafe fn deliver(
     inbox.push(status, &text(category), &text(message));
 }
 
+/// Each function of a binding and whether the library exports it: `exported!(b, fmi2DoStep,
+/// …)` gives `[("fmi2DoStep", b.fmi2DoStep.is_ok()), …]`, each name written once.
+macro_rules! exported {
+    ($b:ident, $($f:ident),+ $(,)?) => {
+        [$((stringify!($f), $b.$f.is_ok())),+]
+    };
+}
+pub(crate) use exported;
+
 /// Refuses a library that lacks a function the master calls, naming every one it lacks.
 fn require(so: &Path, present: &[(&str, bool)]) -> Result<(), String> {
     let missing: Vec<&str> = present
