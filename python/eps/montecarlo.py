@@ -449,11 +449,15 @@ def execute(study: Study, tasks: list[dict], client, out: Path, progress: bool =
 
             bar = tqdm(total=len(tasks), unit="run", file=sys.stderr, dynamic_ncols=True)
         try:
-            for fut in as_completed(futures):
+            # results gathered on the client's loop, not by fut.result() here: a Ctrl-C then
+            # lands in a plain queue wait, never inside distributed's sync(), whose cancel
+            # callback fails (and logs a traceback) when interrupted before it starts
+            for fut, result in as_completed(futures, with_results=True, raise_errors=False):
                 t = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as x:  # noqa: BLE001 - a lost worker is a row too
+                if fut.status == "finished":
+                    row = result
+                else:  # a lost worker, a cancelled task: a row too
+                    x = result[1] if isinstance(result, tuple) else result
                     row = {"run": t["run"], "seed": t["seed"], **t["columns"],
                            **{k: math.nan for k in t["metrics"]}, "outcome": "error",
                            "diverged": False, "divergedAt": math.nan,
@@ -467,8 +471,7 @@ def execute(study: Study, tasks: list[dict], client, out: Path, progress: bool =
         finally:
             if bar:
                 bar.close()
-            for fut in futures:
-                fut.cancel()
+            client.cancel(list(futures))
     return time.perf_counter() - wall
 
 

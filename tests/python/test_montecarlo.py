@@ -321,6 +321,34 @@ def test_a_value_an_fmu_refuses_is_an_error_row_with_the_fmu_message():
     assert math.isnan(row["driverTorqueEstimateRms"])
 
 
+def test_a_task_that_raises_on_its_worker_is_an_error_row(tmp_path, monkeypatch):
+    """A task that never returns a row (its worker raises, as a lost worker would) is
+    still written, as outcome error with the exception as the reason; the other rows
+    are unaffected."""
+    s = montecarlo.Study(runs=2)
+    tasks = montecarlo.plan(s, montecarlo.nominal_values(s))
+    real = montecarlo.run_row
+
+    def flaky(task):
+        if task["run"] == 1:
+            raise RuntimeError("worker went away")
+        return real(task)
+
+    # threads of this process: the patched function is the one the workers call
+    monkeypatch.setattr(montecarlo, "run_row", flaky)
+    client, cluster = montecarlo.connect(None, 2, "native")
+    try:
+        montecarlo.execute(s, tasks, client, tmp_path, progress=False)
+    finally:
+        client.close()
+        cluster.close()
+    rows = {int(r["run"]): r for r in table(tmp_path / "runs.csv")}
+    assert sorted(rows) == [0, 1]
+    assert rows[1]["outcome"] == "error" and rows[1]["reason"] == "RuntimeError: worker went away"
+    assert all(math.isnan(float(rows[1][k])) for k in s.metrics()), rows[1]
+    assert rows[0]["outcome"] == "ok", rows[0]
+
+
 def test_ctrl_c_stops_the_study_cleanly_and_resume_completes_it(study, tmp_path):
     """SIGINT to the whole process group, as Ctrl-C in a terminal, once two rows are
     written: the study stops with a message and no worker traceback; --resume runs the
