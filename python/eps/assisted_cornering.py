@@ -18,7 +18,7 @@ each law.
 
     eps-assisted-cornering [--drivers paper,neuromuscular]
         [--laws off,curve,...] [--friction 0.02,0.002] [--fmi 2|3] [--master native|fmpy]
-        [--workers N] [--out DIR]
+        [--workers N] [--assist-file FILE] [--out DIR]
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from pathlib import Path
 from eps import ROOT
 from eps import cornering
 from eps.parking import VIRTUAL_SENSOR_OBSERVER
+from eps import law as lawfile
 from eps.system import Diverged, add_master_option
 
 # law: (label, AssistController parameters or a linear gain, the Observer's)
@@ -45,14 +46,23 @@ LAWS = {
                 VIRTUAL_SENSOR_OBSERVER),
 }
 FRICTION = {0.02: "20 mm/s (nominal set)", 0.002: "2 mm/s (FrontAssembly's default)"}
+FILE_LABEL = "the law of --assist-file"
 BOUNDS = {"lateralErrorMax": 0.5, "lateralErrorRms": 0.2, "weaveRms": 1.5}
+
+
+def label_of(law: str) -> str:
+    return FILE_LABEL if law == "file" else LAWS[law][0]
 
 
 def one(task: dict) -> dict:
     """One run to its row (and the traces the plots need)."""
     driver_name, law, friction, version, folder = (task[k] for k in ("driver", "law", "friction", "fmi", "out"))
     master = task.get("master", "native")
-    label, assist, observer = LAWS[law]
+    if law == "file":
+        # --assist-file's law, its table's path already absolute
+        label, assist, observer = FILE_LABEL, dict(task["assistFile"]), None
+    else:
+        label, assist, observer = LAWS[law]
     if isinstance(assist, float):
         # a folder of the run's own: runs in parallel must not rewrite each other's table
         own = Path(folder) / f"{driver_name}_{law}_{friction:g}"
@@ -85,9 +95,11 @@ def one(task: dict) -> dict:
     return row
 
 
-def study(drivers, laws, frictions, version=2, workers=2, out: Path = Path("."), master: str = "native") -> list[dict]:
-    tasks = [{"driver": d, "law": law, "friction": f, "fmi": version, "out": str(out), "master": master}
-             for d in drivers for f in frictions for law in laws]
+def study(drivers, laws, frictions, version=2, workers=2, out: Path = Path("."), master: str = "native",
+          assist_file: dict | None = None) -> list[dict]:
+    """`laws` by name (LAWS, or "file": `assist_file`'s parameters)."""
+    tasks = [{"driver": d, "law": law, "friction": f, "fmi": version, "out": str(out), "master": master,
+              "assistFile": assist_file} for d in drivers for f in frictions for law in laws]
     if workers > 1:
         with multiprocessing.get_context("spawn").Pool(workers) as pool:
             return pool.map(one, tasks, chunksize=1)
@@ -105,7 +117,7 @@ def table(rows: list[dict]) -> str:
              "wheel angle 0.3-1.5 Hz rms [deg] | driver torque rms / max [N·m] | T̂d − Td, F̂r − Fr rms |",
              "|---|---|---|---|---|---|---|"]
     for r in rows:
-        head = f"| {r['driver']} | {FRICTION[r['friction']]} | {LAWS[r['law']][0]} |"
+        head = f"| {r['driver']} | {FRICTION[r['friction']]} | {label_of(r['law'])} |"
         if not r["completed"]:
             lines.append(f"{head} lost: {r['lost']} | | | |")
         else:
@@ -128,7 +140,7 @@ def plot(rows: list[dict], out: Path, driver: str = "neuromuscular", friction: f
     for r in shown:
         tr, style = r["trace"], "--" if r["law"] == "virtual" else "-"
         for a, key in zip(ax, ("lateralError", "driverTorque")):
-            a.plot(tr["trackDistance"], tr[key], style, lw=0.9, label=LAWS[r["law"]][0])
+            a.plot(tr["trackDistance"], tr[key], style, lw=0.9, label=label_of(r["law"]))
     ax[0].set(ylabel="lateral error [m]",
               title=f"Case 2, {driver} driver, one parameter set, rack friction over {friction * 1e3:g} mm/s")
     ax[1].set(ylabel="driver torque [N·m]", xlabel="track distance [m]")
@@ -145,21 +157,26 @@ def plot(rows: list[dict], out: Path, driver: str = "neuromuscular", friction: f
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--drivers", default="paper,neuromuscular")
-    ap.add_argument("--laws", default=",".join(LAWS))
+    ap.add_argument("--laws", default=None, help=f"of {', '.join(LAWS)} (default all; with --assist-file: file)")
     ap.add_argument("--friction", default="0.02,0.002")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--workers", type=int, default=None,
                     help="processes running the runs (default: 1 with the native master, 2 with fmpy)")
+    lawfile.add_option(ap)
     add_master_option(ap, default="native")
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "assisted_cornering")
     args = ap.parse_args(argv)
+    own_law = lawfile.from_args(ap, args, args.fmi)
     drivers = [d.strip() for d in args.drivers.split(",")]
-    laws = [law.strip() for law in args.laws.split(",")]
+    if args.laws is None:
+        laws = ["file"] if own_law is not None else list(LAWS)
+    else:
+        laws = [law.strip() for law in args.laws.split(",")] + (["file"] if own_law is not None else [])
     for d in drivers:
         if d not in cornering.DRIVERS:
             ap.error(f"--drivers: {d!r} is not one of {', '.join(cornering.DRIVERS)}")
     for law in laws:
-        if law not in LAWS:
+        if law not in LAWS and not (law == "file" and own_law is not None):
             ap.error(f"--laws: {law!r} is not one of {', '.join(LAWS)}")
     try:
         frictions = [float(f) for f in args.friction.split(",")]
@@ -172,12 +189,12 @@ def main(argv=None):
     if workers < 1:
         ap.error("--workers: at least 1")
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = study(drivers, laws, frictions, args.fmi, workers, args.out, args.master)
+    rows = study(drivers, laws, frictions, args.fmi, workers, args.out, args.master, own_law)
     text = table(rows)
     print(text)
     for r in rows:
         if r["completed"] and not within(r):
-            print(f"outside the bounds: {r['driver']}, {LAWS[r['law']][0]}, friction {r['friction']}")
+            print(f"outside the bounds: {r['driver']}, {label_of(r['law'])}, friction {r['friction']}")
     (args.out / "table.md").write_text(text + "\n")
     (args.out / "results.json").write_text(json.dumps([{k: v for k, v in r.items() if k != "trace"} for r in rows],
                                                       indent=1))

@@ -15,7 +15,7 @@ without its phase-lead filter.
   independent model), the drive's lag, the controller's sample delay and the filter: the
   oscillatory closed-loop eigenvalues, and the largest stable gain.
 
-    eps-assisted-parking [--fmi 2|3] [--master fmpy|native] [--out DIR]
+    eps-assisted-parking [--fmi 2|3] [--master fmpy|native] [--assist-file FILE] [--out DIR]
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ import numpy as np
 
 from eps import ROOT
 from eps import parking
+from eps import law as lawfile
 from eps.system import add_master_option
 
 H = parking.H
@@ -237,7 +238,9 @@ def plot(results: dict, free: dict, out: Path):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4.8))
-    for name in ("unassisted", "torque sensor", "driver-torque estimate, boost × 0.1"):
+    for name in ("unassisted", "torque sensor", "driver-torque estimate, boost × 0.1", "the law of --assist-file"):
+        if name not in results:
+            continue
         r, _ = results[name]
         late = r["time"] >= AFTER
         ax.plot(np.degrees(r["steeringWheelAngle"][late]), r["driverTorque"][late], label=name, lw=1)
@@ -267,14 +270,18 @@ def plot(results: dict, free: dict, out: Path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    lawfile.add_option(ap)
     add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "assist")
     args = ap.parse_args(argv)
+    own_law = lawfile.from_args(ap, args, args.fmi)
     args.out.mkdir(parents=True, exist_ok=True)
-    results = compare(args.fmi, master=args.master)
+    runs = RUNS + ([("the law of --assist-file", own_law, None)] if own_law is not None else [])
+    results = compare(args.fmi, runs, master=args.master)
     names = list(results)
-    print(f"Parking at standstill, FMI {args.fmi}, simulated rig, default boost curve (figures after {AFTER} s):")
-    short = ["off", "sensor", "estimate", "estimate ×0.2", "estimate ×0.1", "virtual"]
+    print(f"Parking at standstill, FMI {args.fmi}, simulated rig, default boost curve (figures after {AFTER} s)"
+          + (f"; 'file': the law of {args.assist_file}" if own_law is not None else "") + ":")
+    short = ["off", "sensor", "estimate", "estimate ×0.2", "estimate ×0.1", "virtual", "file"]
     print(f"{'quantity':34s}" + "".join(f"{n:>14s}" for n in short[:len(names)]))
     for key in results[names[0]][1]:
         print(f"{key:34s}" + "".join(f"{results[n][1][key]:14.4g}" for n in names))

@@ -64,6 +64,7 @@ from eps import ROOT
 from eps.parking import ASSIST as CASE_1_ASSIST
 from eps.parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,
                      estimation_errors, force_error_limit, observer_instants, rms, write_csv)
+from eps import law as lawfile
 from eps.system import Diverged, Limit, System, Until, add_fmu_option, add_master_option, fmus_of, simulate
 
 TRACK_LENGTH = 2050.0
@@ -334,11 +335,15 @@ def main(argv=None):
     ap.add_argument("--friction-speed", type=float, default=None,
                     help="FrontAssembly's rackFrictionSpeed [m/s] (the nominal set's 0.02 if not given; "
                          "the FMU's default is 0.002)")
+    lawfile.add_option(ap)
     add_fmu_option(ap)
     add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "cornering")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
+    own_law = lawfile.from_args(ap, args, args.fmi)
+    if own_law is not None and args.assist != "off":
+        ap.error("--assist-file is the law: leave --assist out")
     args.out.mkdir(parents=True, exist_ok=True)
     assist, driver, limits, label, observer = None, {}, None, args.variant, None
     if "assistController" in fmus and args.assist == "off":
@@ -347,6 +352,11 @@ def main(argv=None):
         label = f"{args.variant}_assist_own"
         print(f"assist: {fmus['assistController']}")
     neuromuscular = args.driver == "neuromuscular"
+    if own_law is not None:
+        assist = own_law
+        limits = {"lateralError": 1.5}
+        label = f"{args.variant}_assist_file"
+        print(f"assist: the law of {args.assist_file}")
     if args.assist != "off":
         if args.assist == "linear":
             # the neuromuscular driver keeps its one parameter set under every law

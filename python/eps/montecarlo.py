@@ -31,7 +31,8 @@ master is not a setting of the study: its rows are the same with either.
 
     eps-montecarlo [--case 1|2|on-centre] [--runs N] [--workers W] [--spread S]
         [--sampling uniform|lhs] [--seed K] [--noise on|off] [--vary C.P=LO:HI ...]
-        [--set C.P=V ...] [--override R:C.P=V ...] [--fmu COMPONENT=PATH ...] [--fmi 2|3]
+        [--set C.P=V ...] [--override R:C.P=V ...] [--fmu COMPONENT=PATH ...]
+        [--assist-file FILE] [--fmi 2|3]
         [--master native|fmpy]
         [--scheduler ADDRESS] [--resume] [--out DIR] [--rerun R]
 """
@@ -89,7 +90,8 @@ LABELS = {"driverTorqueEstimateRms": "rms(T̂d − Td) [N·m]", "rackForceEstima
           "rackForceTrackingRms": "rms(Fr − Fr,ref) / peak [%]",
           "torqueGradientAtOne": "torque gradient at 1 m/s² [N·m/(m/s²)]", "torqueAtZero": "torque at 0 [N·m]",
           "angleHysteresis": "angle hysteresis [deg]"}
-SETTINGS = ["case", "fmi", "runs", "seed", "spread", "sampling", "noise", "vary", "set", "override", "own"]
+SETTINGS = ["case", "fmi", "runs", "seed", "spread", "sampling", "noise", "vary", "set", "override", "own",
+            "assist"]
 
 
 @dataclass
@@ -106,6 +108,7 @@ class Study:
     set: dict = field(default_factory=dict)        # "comp.param" -> value, every row
     override: dict = field(default_factory=dict)   # "run" -> {"comp.param": value}
     own: dict = field(default_factory=dict)        # "comp" -> an FMU file of one's own in its place
+    assist: dict = field(default_factory=dict)     # an assistance law (eps.law.portable), every row
     fmus: str = ""                                 # digest of the FMU files used
 
     def metrics(self) -> dict[str, str]:
@@ -120,12 +123,12 @@ class Study:
                  "outcome", "diverged", "divergedAt", "reason", "warnings", "wallTime"])
 
 
-def instances(case: int, own: dict | None = None) -> dict[str, str]:
-    """The study's instances and their models; an own assistController puts the assist's
-    place into Case 1."""
+def instances(case: int, own: dict | None = None, assisted: bool = False) -> dict[str, str]:
+    """The study's instances and their models; an own assistController, or a law
+    (`assisted`), puts the assist's place into Case 1."""
     if case == 1:
         return {**parking.INSTANCES, **({"assistController": "AssistController"}
-                                       if "assistController" in (own or {}) else {})}
+                                       if assisted or "assistController" in (own or {}) else {})}
     if case == 3:
         from eps import on_centre
 
@@ -136,25 +139,25 @@ def instances(case: int, own: dict | None = None) -> dict[str, str]:
     return {c.name: c.model for c in cornering.system(assisted=True).components.values()}
 
 
-def fmu_files(case: int, version: int, own: dict | None = None) -> dict[str, Path]:
+def fmu_files(case: int, version: int, own: dict | None = None, assisted: bool = False) -> dict[str, Path]:
     """Each instance's FMU file: the project's, or one's own in its place."""
     import eps
 
     return {inst: Path(own[inst]) if inst in (own or {}) else eps.fmu_path(model, version)
-            for inst, model in instances(case, own).items()}
+            for inst, model in instances(case, own, assisted).items()}
 
 
-def starts(case: int, version: int, own: dict | None = None) -> dict[str, dict]:
+def starts(case: int, version: int, own: dict | None = None, assisted: bool = False) -> dict[str, dict]:
     """Every instance's variables with their declarations (fmpy's), from the FMU files."""
     import eps
 
     return {inst: {v.name: v for v in eps.unzipped(path)[0].modelVariables}
-            for inst, path in fmu_files(case, version, own).items()}
+            for inst, path in fmu_files(case, version, own, assisted).items()}
 
 
-def fmu_digest(case: int, version: int, own: dict | None = None) -> str:
+def fmu_digest(case: int, version: int, own: dict | None = None, assisted: bool = False) -> str:
     h = hashlib.sha256()
-    for path in sorted(set(fmu_files(case, version, own).values())):
+    for path in sorted(set(fmu_files(case, version, own, assisted).values())):
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
 
@@ -193,14 +196,16 @@ def validate(study: Study) -> None:
         raise ValueError(f"sampling '{study.sampling}': allowed uniform, lhs")
     if study.noise not in ("on", "off"):
         raise ValueError(f"noise '{study.noise}': allowed on, off")
-    places = instances(study.case, study.own)
+    places = instances(study.case, study.own, bool(study.assist))
     for comp, path in study.own.items():
         if comp not in places:
             raise ValueError(f"--fmu {comp}={path}: no instance '{comp}' in {CASE_NAMES[study.case]} "
                              f"(allowed {', '.join(places)})")
         if not Path(path).is_file():
             raise ValueError(f"--fmu {comp}={path}: not a file")
-    decl = starts(study.case, study.fmi, study.own)
+    decl = starts(study.case, study.fmi, study.own, bool(study.assist))
+    if study.assist and "assistController" in study.own:
+        raise ValueError("--assist-file and --fmu assistController=...: one law or the other")
     for key, (lo, hi) in study.vary.items():
         if key.startswith("plant.") and key[len("plant."):] in PLANT:
             raise ValueError(f"--vary {key}: drawn within --spread already")
@@ -256,7 +261,8 @@ def plan(study: Study, nominal: dict[str, float], master: str = "native") -> lis
         columns = {**{n: params["plant"][n] for n in PLANT},
                    **{k: params[k.split(".")[0]][k.split(".", 1)[1]] for k in study.vary}}
         tasks.append({"run": r, "seed": seed, "case": study.case, "fmi": study.fmi, "master": master,
-                      "fmus": dict(study.own), "columns": columns, "params": params, "metrics": study.metrics()})
+                      "fmus": dict(study.own), "columns": columns, "params": params, "metrics": study.metrics(),
+                      "law": study.assist})
     return tasks
 
 
@@ -286,6 +292,12 @@ def run_row(task: dict) -> dict:
 
     fmus = {c: own_file(c, p) for c, p in task.get("fmus", {}).items()}
     try:
+        if task.get("law"):
+            from eps import law as lawfile
+
+            # the law's table written on this machine; --set values for the assist on top
+            task = {**task, "params": {**task["params"], "assistController": {
+                **lawfile.unpacked(task["law"]), **task["params"].get("assistController", {})}}}
         case = task["case"]
         if case == 1:
             from eps import parking
@@ -700,12 +712,21 @@ def study_from(args) -> Study:
         if not (sep and comp and path):
             raise SystemExit(f"--fmu {item!r}: expected COMPONENT=PATH, e.g. assistController=MyAssist.fmu")
         own[comp.strip()] = str(Path(path).expanduser().resolve())
+    assist = {}
+    if getattr(args, "assist_file", None) is not None:
+        from eps import law as lawfile
+
+        try:
+            assist = lawfile.portable(lawfile.load(args.assist_file, args.fmi))
+        except lawfile.LawError as e:
+            raise SystemExit(f"montecarlo: {e}") from None
     return Study(case=args.case, fmi=args.fmi, runs=args.runs, seed=args.seed, spread=args.spread,
-                 sampling=args.sampling, noise=args.noise, vary=vary, set=fixed, override=override, own=own)
+                 sampling=args.sampling, noise=args.noise, vary=vary, set=fixed, override=override, own=own,
+                 assist=assist)
 
 
 def nominal_values(study: Study) -> dict[str, float]:
-    decl = starts(study.case, study.fmi, study.own)
+    decl = starts(study.case, study.fmi, study.own, bool(study.assist))
     return {**{n: float(decl["plant"][n].start) for n in PLANT},
             **{k: float(decl[k.split(".")[0]][k.split(".", 1)[1]].start) for k in study.vary}}
 
@@ -785,6 +806,9 @@ def main(argv=None):
     ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
                     help="an FMU of your own in a component's place, in every run (repeatable); an "
                          "assistController puts the assist's place into Case 1")
+    ap.add_argument("--assist-file", type=Path, default=None, metavar="FILE",
+                    help="an assistance law (assist.toml of eps-calibrate) in every run; in Case 1 it puts "
+                         "the assist's place in")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--master", choices=MASTERS, default="native",
                     help="native (default): the compiled master, eps-run; fmpy: the fmpy master (the same rows)")
@@ -823,7 +847,7 @@ def main(argv=None):
         validate(study)
     except ValueError as x:
         raise SystemExit(f"montecarlo: {x}") from None
-    study.fmus = fmu_digest(study.case, study.fmi, study.own)
+    study.fmus = fmu_digest(study.case, study.fmi, study.own, bool(study.assist))
     out.mkdir(parents=True, exist_ok=True)
     table = out / "runs.csv"
     done: set[int] = set()

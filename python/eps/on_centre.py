@@ -51,7 +51,7 @@ steeringWheelAngle [rad], driverTorque [N·m], lateralAcceleration [m/s²], yawR
     eps-on-centre [--assist off|curve|linear] [--assist-gain G]
         [--boost-scale S] [--torque-source sensor|estimate|virtual] [--load direct|motor]
         [--friction-speed V] [--fmi 2|3] [--master fmpy|native] [--out DIR] [--compare LAW ...]
-        [--plots DIR]
+        [--plots DIR] [--assist-file FILE]
 """
 
 from __future__ import annotations
@@ -66,6 +66,7 @@ import numpy as np
 
 from eps import ROOT
 from eps import cornering
+from eps import law as lawfile
 from eps.parking import SOURCE_NAMES, VIRTUAL_SENSOR_OBSERVER, write_csv
 from eps.system import Diverged, add_master_option, simulate
 
@@ -102,7 +103,11 @@ FIGURES = {"lateralAccelerationPeak": "m/s2", "steeringSensitivity": "(m/s2)/deg
            "yawRateLag": "s", "amplitude": "deg", "steeringWheelAngleAmplitude": "deg"}
 # the car's steady-state steering as the neuromuscular driver knows it (its defaults): the
 # search's first guess, δ = (L/u² + K_us)·a_y at the wheel times the steering ratio
-FIRST_GUESS = 18.3 * (2.76 / SPEED ** 2 + 0.0025) * TARGET_PEAK
+def first_guess(speed: float = SPEED) -> float:
+    return 18.3 * (2.76 / speed ** 2 + 0.0025) * TARGET_PEAK
+
+
+FIRST_GUESS = first_guess(SPEED)
 
 
 # ---- the figures -------------------------------------------------------------------------
@@ -200,6 +205,9 @@ def parse_law(text: str) -> tuple[str, float | None]:
     kind, _, value = text.partition(":")
     if kind == "off" and not value:
         return "off", None
+    if kind == "file" and value:
+        # a law file (eps.law), read when the law runs
+        return kind, value
     if kind in ("curve", "linear"):
         if not value:
             return kind, 1.0
@@ -210,12 +218,14 @@ def parse_law(text: str) -> tuple[str, float | None]:
         if not (math.isfinite(x) and 0.0 <= x <= 10.0):
             raise ValueError(f"law '{text}': {kind}'s value must be a number in [0, 10]")
         return kind, x
-    raise ValueError(f"law '{text}': expected off, curve, curve:S or linear:G")
+    raise ValueError(f"law '{text}': expected off, curve, curve:S, linear:G or file:PATH")
 
 
 def law_label(kind: str, value: float | None, source: str = "sensor") -> str:
     if kind == "off":
         return "assist off"
+    if kind == "file":
+        return f"the law of {value}"
     label = f"linear G = {value:g}" if kind == "linear" else "shipped curve" + (f" × {value:g}" if value != 1.0 else "")
     return label if source == "sensor" else f"{label}, {SOURCE_NAMES[source]}"
 
@@ -228,6 +238,10 @@ def assist_parameters(kind: str, value: float | None, folder: Path, source: str 
         raise ValueError(f"torque source '{source}': expected {', '.join(cornering.TORQUE_SOURCES)}")
     if kind == "linear":
         assist, _ = cornering.linear_assist(value, folder, adapted=False)
+    elif kind == "file":
+        assist = lawfile.load(value)
+        if "torqueSource" in assist:
+            return assist, (dict(VIRTUAL_SENSOR_OBSERVER) if assist["torqueSource"] == 3 else {})
     else:
         assist = {"boostScale": value}
     assist["torqueSource"] = cornering.TORQUE_SOURCES[source]
@@ -242,8 +256,10 @@ def system(load: str = "direct", assisted: bool = False):
 def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict | None = None,
         observer: dict | None = None, friction_speed: float | None = None,
         params: dict[str, dict] | None = None, cycles: int = CYCLES, log=None,
-        limits: dict[str, float] | None = None, master: str = "fmpy", fmus: dict | None = None):
-    """One weave run of `cycles` periods with the sine's `amplitude` [rad]; returns
+        limits: dict[str, float] | None = None, master: str = "fmpy", fmus: dict | None = None,
+        speed: float = SPEED):
+    """One weave run of `cycles` periods with the sine's `amplitude` [rad] at `speed` [m/s]
+    (the test's 100 km/h by default); returns
     ({column: values every 10 ms}, wall time). `params`: start values by component on top
     (a Monte Carlo row's draws); an "assistController" entry puts the controller in.
     `master`: "fmpy" or "native" (the compiled master: the same numbers). `fmus`: FMU files
@@ -252,6 +268,8 @@ def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict |
 
     if not (math.isfinite(amplitude) and 0.0 < amplitude <= 50.0):
         raise ValueError(f"amplitude {amplitude!r} rad: expected a number in (0, 50]")
+    if not (math.isfinite(speed) and 5.0 <= speed <= 60.0):
+        raise ValueError(f"speed {speed!r} m/s: expected a number in [5, 60] (18 to 216 km/h)")
     if assist is None and ("assistController" in (params or {}) or "assistController" in (fmus or {})):
         assist = {}
     sys_ = system(load, assisted=assist is not None)
@@ -264,7 +282,7 @@ def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict |
     extra = {
         "driver": {"driverMode": 1, "referenceProfile": 1, "referenceAmplitude": amplitude,
                    "referencePeriod": PERIOD},
-        "vehicle": {"longitudinalSpeedInitial": SPEED, "longitudinalSpeedReference": SPEED},
+        "vehicle": {"longitudinalSpeedInitial": speed, "longitudinalSpeedReference": speed},
         "frontAssembly": {"rackFrictionSpeed": friction_speed},
         "observer": dict(observer or {}),
     }
@@ -286,12 +304,12 @@ def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict |
 
 
 def measure(version: int = 2, target: float = TARGET_PEAK, tolerance: float = TOLERANCE,
-            first: float = FIRST_GUESS, **kw):
+            first: float | None = None, **kw):
     """The amplitude search: runs until the peak lateral acceleration of the last two cycles
     is `target` within `tolerance` (relative). Returns (series, figures, [(amplitude,
-    peak) of each run], wall time of all runs)."""
+    peak) of each run], wall time of all runs). `kw` goes to run() (a `speed` among them)."""
     tried, wall = [], 0.0
-    amplitude = first
+    amplitude = first_guess(kw.get("speed", SPEED)) if first is None else first
     for _ in range(SEARCH_RUNS):
         r, w = run(amplitude, version, **kw)
         wall += w
@@ -377,6 +395,11 @@ def compare(laws: list[str], version: int = 2, out: Path = Path("."), source: st
     return rows
 
 
+def slug(law: str) -> str:
+    """A law's part of its CSV's name (a law file's: assist_file)."""
+    return "assist_file" if law.startswith("file:") else law.replace(":", "_").replace(".", "p")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--assist", choices=["off", "curve", "linear"], default="off")
@@ -393,7 +416,9 @@ def main(argv=None):
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     add_master_option(ap)
     ap.add_argument("--compare", nargs="+", metavar="LAW",
-                    help="measure these laws (off, curve, curve:S, linear:G) and write the table and plots")
+                    help="measure these laws (off, curve, curve:S, linear:G, file:PATH of an assist.toml) "
+                         "and write the table and plots")
+    lawfile.add_option(ap)
     ap.add_argument("--plots", type=Path, default=None, help="with --compare: where the comparison plot goes "
                     "(default --out)")
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "on_centre")
@@ -401,14 +426,19 @@ def main(argv=None):
     args.out.mkdir(parents=True, exist_ok=True)
     if args.friction_speed is not None and not (math.isfinite(args.friction_speed) and args.friction_speed > 0):
         ap.error(f"--friction-speed {args.friction_speed}: expected a positive speed in m/s")
+    own = [f"file:{args.assist_file}"] if args.assist_file is not None else []
     if args.compare:
-        laws = args.compare
+        laws = args.compare + own
+    elif own:
+        laws = own
     else:
         value = {"off": None, "curve": args.boost_scale, "linear": args.assist_gain}[args.assist]
         laws = [args.assist if value in (None, 1.0) else f"{args.assist}:{value:g}"]
     for law in laws:
         try:
-            parse_law(law)
+            kind, value = parse_law(law)
+            if kind == "file":
+                lawfile.load(value, args.fmi)
         except ValueError as e:
             ap.error(str(e))
     try:
@@ -419,11 +449,10 @@ def main(argv=None):
     print(f"On-centre weave test, FMI {args.fmi}, {args.load} rack load: {SPEED * 3.6:g} km/h, "
           f"{FREQUENCY:g} Hz, peak a_y {TARGET_PEAK:g} m/s2")
     for r in rows:
-        slug = r["law"].replace(":", "_").replace(".", "p")
-        write_csv(r["series"], args.out / f"on_centre_{slug}.csv")
+        write_csv(r["series"], args.out / f"on_centre_{slug(r['law'])}.csv")
         search = ", ".join(f"{math.degrees(a):.3f} deg -> {p:.4f} m/s2" for a, p in r["search"])
         print(f"{r['label']}: search {search}; {len(r['search'])} runs in {r['wall']:.2f} s")
-    metrics = {r["law"]: {"label": r["label"], "csv": f"on_centre_{r['law'].replace(':', '_').replace('.', 'p')}.csv",
+    metrics = {r["law"]: {"label": r["label"], "csv": f"on_centre_{slug(r['law'])}.csv",
                           **r["figures"]} for r in rows}
     meta = {"fmi": args.fmi, "load": args.load, "torqueSource": args.torque_source,
             "speed": SPEED, "frequency": FREQUENCY, "units": FIGURES}

@@ -43,6 +43,7 @@ import numpy as np
 
 from eps import ROOT
 from eps import Slave, start_values
+from eps import law as lawfile
 from eps.system import MASTERS, Component, Limit, System, add_fmu_option, add_master_option, diverged, fmus_of
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
@@ -661,15 +662,19 @@ def main(argv=None):
                     help="the AssistController (default curve) on the torque sensor, on the "
                          "driver-torque estimate, or on the virtual torque sensor (the torsion-bar "
                          "torque of the observer's state estimate); off: assist off, as in the paper")
+    lawfile.add_option(ap)
     add_fmu_option(ap)
     add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "parking")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
+    own_law = lawfile.from_args(ap, args, args.fmi)
+    if own_law is not None and args.assist not in ("off", "sensor"):
+        ap.error("--assist-file: the file's law (its own torqueSource); leave --assist out")
     if args.master == "native" and args.adapter != "simulated":
         ap.error("--master native runs the described rig: --adapter simulated")
     args.out.mkdir(parents=True, exist_ok=True)
-    assist = ASSIST_SOURCES[args.assist]
+    assist = ASSIST_SOURCES[args.assist] if own_law is None else own_law
     params = {"observer": VIRTUAL_SENSOR_OBSERVER} if args.assist == "virtual" else None
     r, wall = run(args.variant, args.fmi, args.seed, args.stop, adapter=args.adapter, ideal=args.ideal,
                   assist=assist, params=params, fmus=fmus, master=args.master)
@@ -679,7 +684,9 @@ def main(argv=None):
     e = errors(r)
     sensors = {"none": "ideal sensors", "simulated": "simulated rig" + (" (ideal)" if args.ideal else ""),
                "udp": "rig-emulator over UDP"}[args.adapter]
-    if args.assist != "off":
+    if own_law is not None:
+        sensors += f", assisted by the law of {args.assist_file}"
+    elif args.assist != "off":
         sensors += f", assisted on the {SOURCE_NAMES[args.assist]}"
     for comp, path in fmus.items():
         sensors += f", {comp} from {path}"
