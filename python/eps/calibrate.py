@@ -29,9 +29,12 @@ a whole population at a time, which runs in parallel on the Monte Carlo's Dask c
 every evaluation is a row of DIR/evaluations.csv, so a second call with the same --out
 replays the rows it has and continues: it ends where an uninterrupted call ends. The
 search stops after the generation in which a law first meets every target (every target
-within half its tolerance), or when the budget of law evaluations is spent; of the laws
+within half its tolerance), or when the budget of law evaluations is spent. Of the laws
 meeting every target, the one least changed from the shipped law (each knob measured in
-its range) is the result.
+its range) is then brought back toward the shipped law, beyond the budget: the knobs the
+targets do not need are reset to the shipped values (each alone, then together, in rounds), and the
+rest moved along the line to the shipped law as far as the targets allow (two passes of
+seven laws). The result changes the shipped law no more than the targets ask.
 
 Written into --out: boost_curve.csv, assist.toml (the law; `--assist-file` of the scenario
 commands reads it), report.json, report.md (before and after, the on-centre loops
@@ -419,7 +422,8 @@ class Evaluator:
                 for r in csv.DictReader(f):
                     row = {k: decode(k, v) for k, v in r.items()}
                     self.cache[key_of([row[k.name] for k in KNOBS], row["draw"])] = row
-        self.replayed = len(self.cache)
+        self.ran = 0             # rows run here
+        self.replayed = 0        # rows the table answered
         self.count = 0           # the laws asked for, in the search's order
         self.best: tuple[float, list[float]] | None = None
         self.feasible: list[list[float]] = []   # the points meeting every target
@@ -450,6 +454,7 @@ class Evaluator:
             k = key_of(t["x"], t["draw"])
             if k in self.cache:
                 out[k] = self.cache[k]
+                self.replayed += 1
                 if self.bar:
                     self.bar.update()
             else:
@@ -470,6 +475,7 @@ class Evaluator:
                         f.flush()
                         k = key_of([row[kn.name] for kn in KNOBS], row["draw"])
                         self.cache[k] = out[k] = row
+                        self.ran += 1
                         if self.bar:
                             self.bar.update()
                 finally:
@@ -517,9 +523,56 @@ def search(settings: Settings, evaluator: Evaluator, budget: int, population: in
         rng=np.random.default_rng(settings.seed), init="latinhypercube", x0=shipped_point(settings.fmi),
         polish=False, updating="deferred", workers=evaluator, callback=stop)
     if evaluator.feasible:
-        # of the laws meeting every target, the one least changed from the shipped law
-        return nearest(evaluator.feasible, shipped_point(settings.fmi)), 0.0, int(res.nit)
+        # of the laws meeting every target, the one least changed from the shipped law, and
+        # then the point nearest the shipped law on the way to it that still meets them
+        shipped = shipped_point(settings.fmi)
+        found = reset(shipped, nearest(evaluator.feasible, shipped), evaluator)
+        return toward(shipped, found, evaluator), 0.0, int(res.nit)
     return [float(v) for v in res.x], float(res.fun), int(res.nit)
+
+
+def reset(shipped: list[float], found: list[float], evaluator) -> list[float]:
+    """`found` with the knobs the targets do not need back at the shipped law's values. In
+    rounds: each knob still changed reset alone (in parallel), then all the resets that kept
+    every target met, together; if that combination misses one, the first single reset that
+    kept them is taken and the next round tries the others."""
+    found = list(found)
+    while True:
+        single = [i for i, (a, b) in enumerate(zip(shipped, found)) if a != b]
+        if not single:
+            return found
+        points = [[shipped[j] if j == i else v for j, v in enumerate(found)] for i in single]
+        kept = [i for i, loss in zip(single, evaluator(None, points)) if loss <= 0.0]
+        if not kept:
+            return found
+        both = [shipped[j] if j in kept else v for j, v in enumerate(found)]
+        if len(kept) == 1 or evaluator(None, [both])[0] <= 0.0:
+            return both
+        found = points[single.index(kept[0])]
+
+
+REFINE = 7          # points per pass of the refinement toward the shipped law
+REFINE_PASSES = 2
+
+
+def toward(shipped: list[float], found: list[float], evaluator) -> list[float]:
+    """The point of the segment from the shipped law (t = 0) to `found` (t = 1, meeting
+    every target) with the smallest t found to meet them too: REFINE_PASSES passes of
+    REFINE points, each in parallel, each narrowing the interval."""
+    a, b = np.array(shipped, dtype=float), np.array(found, dtype=float)
+    if np.array_equal(a, b):
+        return list(found)
+    lo, hi = 0.0, 1.0
+    for _ in range(REFINE_PASSES):
+        ts = [lo + (hi - lo) * (i + 1) / (REFINE + 1) for i in range(REFINE)]
+        losses = evaluator(None, [a + t * (b - a) for t in ts])
+        met = [t for t, loss in zip(ts, losses) if loss <= 0.0]
+        if met:
+            lo = max([lo] + [t for t in ts if t < met[0]])
+            hi = met[0]
+        else:
+            lo = ts[-1]
+    return [float(v) for v in a + hi * (b - a)] if hi < 1.0 else list(found)
 
 
 def nearest(points: list[list[float]], to: list[float]) -> list[float]:
@@ -652,7 +705,7 @@ def report(settings: Settings, out: Path, x, loss: float, evaluator: Evaluator, 
 
     rep = {"met": met, "loss": loss, "targets": rows, "law": {**params, "boostTable": "boost_curve.csv"},
            "knobs": knobs, "figures": {"shipped": clean(before), "calibrated": clean(after)},
-           "evaluations": evaluator.count, "evaluationsRun": len(evaluator.cache) - evaluator.replayed,
+           "evaluations": evaluator.count, "runs": evaluator.ran, "runsReplayed": evaluator.replayed,
            "seconds": wall}
     if not met:
         rep["heldBackBy"] = diagnose(settings, x, after)
@@ -664,8 +717,8 @@ def report(settings: Settings, out: Path, x, loss: float, evaluator: Evaluator, 
 
     md = ["# Calibration report", "",
           f"{'Every target is met.' if met else 'Not every target is met: the best law found is below.'} "
-          f"{evaluator.count} laws evaluated ({rep['evaluationsRun']} run here, the others replayed from "
-          f"evaluations.csv) in {wall:.1f} s.", "",
+          f"{evaluator.count} laws evaluated: {evaluator.ran} runs made, {evaluator.replayed} answered by "
+          f"evaluations.csv, in {wall:.1f} s.", "",
           "| scenario | figure | target | calibrated | met | off by |", "|---|---|---|---:|---|---:|"]
     for r in rows:
         md.append(f"| {r['scenario']} | {r['figure']} | {r['bound']} | {fmt(r['value'])} | "
@@ -777,7 +830,7 @@ def main(argv=None):
     wall = time.perf_counter() - began
     rep = report(settings, out, x, loss, ev, wall, robust_rows)
     print(f"{'met' if rep['met'] else 'NOT met'}: {ev.count} laws evaluated in {generations + 1} generations "
-          f"({rep['evaluationsRun']} run, {ev.count - rep['evaluationsRun']} replayed)")
+          f"({ev.ran} runs made, {ev.replayed} replayed from {ev.path.name})")
     for r in rep["targets"]:
         state = "met" if r["met"] else "not met" + (f" (off by {fmt(r['gap'])})" if r["gap"] is not None else "")
         print(f"  {r['scenario']:10s} {r['figure']:22s} {r['bound']:>14s}  {fmt(r['value']):>8s}  {state}")

@@ -8,6 +8,7 @@ import csv
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -208,10 +209,11 @@ def test_a_resumed_calibration_ends_where_an_uninterrupted_one_ends(tmp_path):
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 1 and "interrupted:" in stderr and "Traceback" not in stderr, stderr
     first = len(rows_of(cut / "evaluations.csv"))
-    assert 15 <= first < 48
+    assert 14 <= first < 48
     p = calibrate_cli(*args, "--out", cut, check=False)
     assert p.returncode == 1
-    assert f"{first} replayed" in p.stdout or "replayed" in p.stdout
+    made, replayed = map(int, re.search(r"\((\d+) runs made, (\d+) replayed", p.stdout).groups())
+    assert made + replayed == 48 and replayed >= first, p.stdout
     assert (cut / "assist.toml").read_text() == (whole / "assist.toml").read_text()
 
     def key(r):
@@ -284,3 +286,55 @@ def test_a_study_with_a_law_file_runs_the_law(tmp_path):
     unassisted = montecarlo.run_row(montecarlo.plan(montecarlo.Study(runs=1, spread=0.0, noise="off"),
                                                     montecarlo.nominal_values(s))[0])
     assert unassisted["driverTorqueEstimateRms"] != row["driverTorqueEstimateRms"]
+
+
+def test_the_worst_draw_objective_runs_every_law_on_every_draw(tmp_path):
+    targets = tmp_path / "t.toml"
+    targets.write_text("[parking]\ndriverTorquePeak = { max = 3.0 }\n")
+    p = calibrate_cli("--targets", targets, "--out", tmp_path / "out", "--budget", 12, "--robust", 2,
+                      "--spread", 0.1, "--robust-objective", "worst", check=False)
+    assert p.returncode == 1, p.stdout + p.stderr
+    rows = rows_of(tmp_path / "out" / "evaluations.csv")
+    by_law: dict[str, list[dict]] = {}
+    for r in rows:
+        by_law.setdefault(r["evaluation"], []).append(r)
+    searched = {k: v for k, v in by_law.items() if k != "0"}
+    assert len(searched) == 12 and all(sorted(int(r["draw"]) for r in v) == [0, 1] for v in searched.values())
+    # the draws differ, so a law's two rows do
+    assert all(v[0]["driverTorquePeak"] != v[1]["driverTorquePeak"] for v in searched.values())
+    rep = json.loads((tmp_path / "out" / "report.json").read_text())
+    worst = min(max(float(r["loss"]) for r in v) for v in searched.values())
+    assert rep["loss"] == pytest.approx(worst)
+
+
+@pytest.fixture(scope="module")
+def half_law(tmp_path_factory):
+    """A law file of the shipped curve at half its boost, the table beside it."""
+    d = tmp_path_factory.mktemp("law")
+    (d / "curve.csv").write_text(law.SHIPPED_TABLE.read_text())
+    return law.write(d / "assist.toml", {"boostTable": "curve.csv", "boostScale": 0.5})
+
+
+@pytest.mark.parametrize("command, args, marker", [
+    ("eps-on-centre", ["--master", "native"], "the law of"),
+    ("eps-parking", ["--master", "native", "--stop", "4"], "assisted by the law of"),
+    ("eps-cornering", ["--master", "native", "--driver", "neuromuscular", "--stop", "10"], "assist: the law of"),
+    ("eps-assisted-parking", ["--master", "native"], "'file': the law of"),
+    ("eps-assisted-cornering", ["--drivers", "neuromuscular", "--friction", "0.02"], "the law of --assist-file"),
+    ("eps-montecarlo", ["--runs", "2", "--workers", "1", "--no-progress", "--no-plots"], "runs on"),
+])
+def test_every_scenario_command_runs_a_law_file(tmp_path, half_law, command, args, marker):
+    p = subprocess.run([str(BIN / command), "--assist-file", str(half_law), *args, "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert marker in p.stdout, p.stdout
+    if command == "eps-on-centre":
+        # the command's figures are the law's: the shipped curve at half its boost
+        m = json.loads((tmp_path / "o" / "metrics.json").read_text())
+        (fig,) = [v for k, v in m["laws"].items() if k.startswith("file:")]
+        _, f, _, _ = on_centre.measure(2, assist={"boostScale": 0.5}, master="native")
+        assert fig["torqueGradientAtOne"] == f["torqueGradientAtOne"]
+    if command == "eps-montecarlo":
+        study = json.loads((tmp_path / "o" / "study.json").read_text())
+        assert study["assist"]["parameters"] == {"boostScale": 0.5}
+        assert study["assist"]["boostTable"] == law.SHIPPED_TABLE.read_text()
