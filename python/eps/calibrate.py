@@ -522,33 +522,42 @@ def search(settings: Settings, evaluator: Evaluator, budget: int, population: in
         lambda x: 0.0, [(k.low, k.high) for k in KNOBS], maxiter=generations, popsize=per, tol=0.0, atol=0.0,
         rng=np.random.default_rng(settings.seed), init="latinhypercube", x0=shipped_point(settings.fmi),
         polish=False, updating="deferred", workers=evaluator, callback=stop)
+    shipped = shipped_point(settings.fmi)
     if evaluator.feasible:
         # of the laws meeting every target, the one least changed from the shipped law, and
         # then the point nearest the shipped law on the way to it that still meets them
-        shipped = shipped_point(settings.fmi)
-        found = reset(shipped, nearest(evaluator.feasible, shipped), evaluator)
+        found, _ = reset(shipped, nearest(evaluator.feasible, shipped), evaluator, 0.0)
         return toward(shipped, found, evaluator), 0.0, int(res.nit)
-    return [float(v) for v in res.x], float(res.fun), int(res.nit)
+    # the best law: what it changes that does not help it, back as shipped
+    found, loss = reset(shipped, [float(v) for v in res.x], evaluator, float(res.fun))
+    return found, loss, int(res.nit)
 
 
-def reset(shipped: list[float], found: list[float], evaluator) -> list[float]:
-    """`found` with the knobs the targets do not need back at the shipped law's values. In
-    rounds: each knob still changed reset alone (in parallel), then all the resets that kept
-    every target met, together; if that combination misses one, the first single reset that
-    kept them is taken and the next round tries the others."""
-    found = list(found)
+def reset(shipped: list[float], found: list[float], evaluator, allowed: float) -> tuple[list[float], float]:
+    """`found` with the knobs the targets do not need back at the shipped law's values, and
+    its loss: a reset is kept if the loss stays at most `allowed` (0: every target still
+    met). In rounds: each knob still changed reset alone (in parallel), then all the resets
+    kept, together; if that combination loses, the single reset of the lowest loss is taken
+    and the next round tries the others."""
+    found, loss = list(found), allowed
     while True:
         single = [i for i, (a, b) in enumerate(zip(shipped, found)) if a != b]
         if not single:
-            return found
+            return found, loss
         points = [[shipped[j] if j == i else v for j, v in enumerate(found)] for i in single]
-        kept = [i for i, loss in zip(single, evaluator(None, points)) if loss <= 0.0]
+        losses = evaluator(None, points)
+        # the lowest loss first (the first of equals)
+        kept = sorted(((i, x) for i, x in zip(single, losses) if x <= allowed), key=lambda k: k[1])
         if not kept:
-            return found
-        both = [shipped[j] if j in kept else v for j, v in enumerate(found)]
-        if len(kept) == 1 or evaluator(None, [both])[0] <= 0.0:
-            return both
-        found = points[single.index(kept[0])]
+            return found, loss
+        if len(kept) == 1:
+            return points[single.index(kept[0][0])], kept[0][1]
+        both = [shipped[j] if j in {i for i, _ in kept} else v for j, v in enumerate(found)]
+        x = evaluator(None, [both])[0]
+        if x <= allowed:
+            return both, x
+        found, loss = points[single.index(kept[0][0])], kept[0][1]
+        allowed = loss
 
 
 REFINE = 7          # points per pass of the refinement toward the shipped law

@@ -401,6 +401,12 @@ def bench_plugin(files: dict[str, bytes]):
     return Bench()
 
 
+# The cluster's HTTP servers (the scheduler's and each worker's, which Dask starts even
+# without a dashboard) on loopback, at a free port: by default they listen on every
+# interface, the scheduler's at 8787
+LOOPBACK = {"dashboard_address": "127.0.0.1:0", "worker_dashboard_address": "127.0.0.1:0"}
+
+
 def connect(scheduler: str | None, workers: int, master: str = "native"):
     """A client on the given scheduler, or on a new LocalCluster: for the fmpy master
     `workers` processes of one thread each (its FMU loops hold the interpreter lock), for
@@ -420,7 +426,7 @@ def connect(scheduler: str | None, workers: int, master: str = "native"):
         return Client(scheduler, timeout="20s"), None
     if master == "native":
         cluster = LocalCluster(n_workers=1, threads_per_worker=workers, processes=False,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               silence_logs=logging.ERROR, **LOOPBACK)
         return Client(cluster), cluster
     # the worker processes inherit an ignored SIGINT: Ctrl-C stops the study here, in one
     # place, and the cluster is then closed, instead of every worker printing a traceback
@@ -428,7 +434,7 @@ def connect(scheduler: str | None, workers: int, master: str = "native"):
     handler = signal.signal(signal.SIGINT, signal.SIG_IGN) if main_thread else None
     try:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               silence_logs=logging.ERROR, **LOOPBACK)
     finally:
         if main_thread:
             signal.signal(signal.SIGINT, handler)

@@ -1,8 +1,8 @@
 """eps-calibrate (python/eps/calibrate.py): the targets file's checks, two feel targets
 calibrated from the shipped law and checked by re-running the scenarios with the written
 assist.toml (the figures computed here, from the runs' series), an unreachable target, a
-resumed calibration against an uninterrupted one, the robust bands, and the law file read
-by the scenario commands (python/eps/law.py)."""
+resumed calibration against an uninterrupted one, the robust bands and the worst-draw
+objective. The law file it writes: test_law_file.py."""
 
 import csv
 import json
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eps import calibrate, cornering, law, montecarlo, on_centre, parking
+from eps import calibrate, cornering, law, on_centre, parking
 
 BIN = Path(sys.executable).parent
 LIGHT = """\
@@ -213,7 +213,8 @@ def test_a_resumed_calibration_ends_where_an_uninterrupted_one_ends(tmp_path):
     p = calibrate_cli(*args, "--out", cut, check=False)
     assert p.returncode == 1
     made, replayed = map(int, re.search(r"\((\d+) runs made, (\d+) replayed", p.stdout).groups())
-    assert made + replayed == 48 and replayed >= first, p.stdout
+    total = len(rows_of(cut / "evaluations.csv"))
+    assert made + replayed >= total and replayed >= first and made == total - first, p.stdout
     assert (cut / "assist.toml").read_text() == (whole / "assist.toml").read_text()
 
     def key(r):
@@ -221,7 +222,8 @@ def test_a_resumed_calibration_ends_where_an_uninterrupted_one_ends(tmp_path):
 
     a = sorted((key(r) for r in rows_of(whole / "evaluations.csv")), key=lambda r: int(r["evaluation"]))
     b = sorted((key(r) for r in rows_of(cut / "evaluations.csv")), key=lambda r: int(r["evaluation"]))
-    assert a == b and len(a) == 48
+    # the budget's 48, and the resets of the knobs that do not help, after the search
+    assert a == b and len(a) >= 48
     # other settings in the same folder are refused
     p = calibrate_cli("--targets", targets, "--budget", 48, "--seed", 8, "--out", cut, check=False)
     assert p.returncode == 2 and "other settings" in p.stderr
@@ -248,46 +250,6 @@ def test_the_robust_bands_over_plant_draws(tmp_path):
     assert "5-95 %" in p.stdout and "holds across" in p.stdout
 
 
-def test_a_law_file_is_checked_and_its_table_read_beside_it(tmp_path):
-    (tmp_path / "curve.csv").write_text(law.SHIPPED_TABLE.read_text())
-    good = law.write(tmp_path / "assist.toml", {"boostTable": "curve.csv", "dampingGain": 0.2})
-    p = law.load(good)
-    assert p == {"boostTable": str((tmp_path / "curve.csv").resolve()), "dampingGain": 0.2}
-    for text, message in [
-        ("[assistController]\ndampingGian = 0.2\n", "did you mean 'dampingGain'"),
-        ("[assistController]\ndampingGain = 500.0\n", "dampingGain = 500.0 is out of range: allowed [0, 100]"),
-        ("[assistController]\ncompensationFilter = 1\n", "expected true or false"),
-        ("[assistController]\nboostTable = \"missing.csv\"\n", "no such file"),
-        ("[assist]\n", "unknown table or key assist"),
-        ("x = 1\n[assistController]\n", "unknown table or key x"),
-    ]:
-        f = tmp_path / "bad.toml"
-        f.write_text(text)
-        with pytest.raises(law.LawError, match=None) as e:
-            law.load(f)
-        assert message in str(e.value), str(e.value)
-    p = subprocess.run([str(BIN / "eps-on-centre"), "--assist-file", str(tmp_path / "bad.toml"), "--out",
-                        str(tmp_path / "oc")], capture_output=True, text=True, timeout=60)
-    assert p.returncode == 2 and "unknown table or key x" in p.stderr and "Traceback" not in p.stderr
-
-
-def test_a_study_with_a_law_file_runs_the_law(tmp_path):
-    """A Monte Carlo row of Case 1 with --assist-file is the parking run with that law."""
-    (tmp_path / "curve.csv").write_text(law.SHIPPED_TABLE.read_text())
-    f = law.write(tmp_path / "assist.toml", {"boostTable": "curve.csv", "boostScale": 0.5})
-    s = montecarlo.Study(runs=1, spread=0.0, noise="off", assist=law.portable(law.load(f)))
-    montecarlo.validate(s)
-    row = montecarlo.run_row(montecarlo.plan(s, montecarlo.nominal_values(s))[0])
-    r, _ = parking.run("nominal", 2, assist=law.load(f), limits=montecarlo.LIMITS[1],
-                       limits_from=montecarlo.LIMITS_FROM[1], master="native")
-    e = parking.errors(r, after=montecarlo.LIMITS_FROM[1])
-    assert row["outcome"] == "ok", row
-    assert row["driverTorqueEstimateRms"] == e["Td estimate rms [N.m]"]
-    unassisted = montecarlo.run_row(montecarlo.plan(montecarlo.Study(runs=1, spread=0.0, noise="off"),
-                                                    montecarlo.nominal_values(s))[0])
-    assert unassisted["driverTorqueEstimateRms"] != row["driverTorqueEstimateRms"]
-
-
 def test_the_worst_draw_objective_runs_every_law_on_every_draw(tmp_path):
     targets = tmp_path / "t.toml"
     targets.write_text("[parking]\ndriverTorquePeak = { max = 3.0 }\n")
@@ -299,42 +261,13 @@ def test_the_worst_draw_objective_runs_every_law_on_every_draw(tmp_path):
     for r in rows:
         by_law.setdefault(r["evaluation"], []).append(r)
     searched = {k: v for k, v in by_law.items() if k != "0"}
-    assert len(searched) == 12 and all(sorted(int(r["draw"]) for r in v) == [0, 1] for v in searched.values())
+    assert len(searched) >= 12 and all(sorted(int(r["draw"]) for r in v) == [0, 1] for v in searched.values())
     # the draws differ, so a law's two rows do
     assert all(v[0]["driverTorquePeak"] != v[1]["driverTorquePeak"] for v in searched.values())
     rep = json.loads((tmp_path / "out" / "report.json").read_text())
-    worst = min(max(float(r["loss"]) for r in v) for v in searched.values())
-    assert rep["loss"] == pytest.approx(worst)
-
-
-@pytest.fixture(scope="module")
-def half_law(tmp_path_factory):
-    """A law file of the shipped curve at half its boost, the table beside it."""
-    d = tmp_path_factory.mktemp("law")
-    (d / "curve.csv").write_text(law.SHIPPED_TABLE.read_text())
-    return law.write(d / "assist.toml", {"boostTable": "curve.csv", "boostScale": 0.5})
-
-
-@pytest.mark.parametrize("command, args, marker", [
-    ("eps-on-centre", ["--master", "native"], "the law of"),
-    ("eps-parking", ["--master", "native", "--stop", "4"], "assisted by the law of"),
-    ("eps-cornering", ["--master", "native", "--driver", "neuromuscular", "--stop", "10"], "assist: the law of"),
-    ("eps-assisted-parking", ["--master", "native"], "'file': the law of"),
-    ("eps-assisted-cornering", ["--drivers", "neuromuscular", "--friction", "0.02"], "the law of --assist-file"),
-    ("eps-montecarlo", ["--runs", "2", "--workers", "1", "--no-progress", "--no-plots"], "runs on"),
-])
-def test_every_scenario_command_runs_a_law_file(tmp_path, half_law, command, args, marker):
-    p = subprocess.run([str(BIN / command), "--assist-file", str(half_law), *args, "--out", str(tmp_path / "o")],
-                       capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout + p.stderr
-    assert marker in p.stdout, p.stdout
-    if command == "eps-on-centre":
-        # the command's figures are the law's: the shipped curve at half its boost
-        m = json.loads((tmp_path / "o" / "metrics.json").read_text())
-        (fig,) = [v for k, v in m["laws"].items() if k.startswith("file:")]
-        _, f, _, _ = on_centre.measure(2, assist={"boostScale": 0.5}, master="native")
-        assert fig["torqueGradientAtOne"] == f["torqueGradientAtOne"]
-    if command == "eps-montecarlo":
-        study = json.loads((tmp_path / "o" / "study.json").read_text())
-        assert study["assist"]["parameters"] == {"boostScale": 0.5}
-        assert study["assist"]["boostTable"] == law.SHIPPED_TABLE.read_text()
+    # the law reported is judged by its worst draw, and is no worse than the shipped law (the first)
+    mine = [r for r in rows if all(float(r[k]) == v for k, v in rep["knobs"].items())]
+    assert len(mine) >= 2 and rep["loss"] == max(float(r["loss"]) for r in mine)
+    assert rep["loss"] <= max(float(r["loss"]) for r in searched["1"])
+    assert all(float(r[k.name]) == v for r in searched["1"] for k, v in
+               zip(calibrate.KNOBS, calibrate.shipped_point()))

@@ -150,8 +150,8 @@ def test_resuming_on_a_separately_started_cluster(study, tmp_path):
     workdir.mkdir()
     worker = None
     try:
-        worker = subprocess.Popen([dask, "worker", address, "--nworkers", "1", "--nthreads", "1",
-                                   "--no-dashboard", "--local-directory", str(workdir)],
+        worker = subprocess.Popen([dask, "worker", address, "--host", "127.0.0.1", "--nworkers", "1",
+                                   "--nthreads", "1", "--no-dashboard", "--local-directory", str(workdir)],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                                   env=env, cwd=workdir)
         from distributed import Client
@@ -392,3 +392,37 @@ def test_the_scenario_hooks_refuse_what_they_cannot_apply():
         cornering.run("nominal", 2, stop=0.01, limits={"yaw": 1.0})
     with pytest.raises(ValueError, match="params for 'pilot': not a component"):
         cornering.run("nominal", 2, stop=0.01, params={"pilot": {}})
+
+
+def process_tree(pid: int) -> set[int]:
+    """`pid` and its descendants, from /proc."""
+    children: dict[int, list[int]] = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                ppid = int(Path(f"/proc/{d}/stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(d))
+    out, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        out.add(p)
+        todo += children.get(p, [])
+    return out
+
+
+@pytest.mark.parametrize("master", ["native", "fmpy"])
+def test_the_studys_cluster_listens_on_loopback_only(master):
+    """Dask starts HTTP servers even without a dashboard, on every interface by default:
+    the study's LocalCluster (threads or processes) keeps every socket on 127.0.0.1."""
+    client, cluster = montecarlo.connect(None, 2, master)
+    try:
+        pids = process_tree(os.getpid())
+        lines = subprocess.run(["ss", "-ltnpH"], capture_output=True, text=True, check=True).stdout.splitlines()
+        mine = [ln.split()[3] for ln in lines if any(f"pid={p}," in ln for p in pids)]
+    finally:
+        client.close()
+        cluster.close()
+    assert len(mine) >= 2, lines
+    assert all(a.startswith("127.0.0.1:") for a in mine), mine
