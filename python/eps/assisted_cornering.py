@@ -29,9 +29,9 @@ import multiprocessing
 from pathlib import Path
 
 
-from eps import ROOT
+from eps.fmu import ROOT
 from eps import cornering
-from eps.parking import VIRTUAL_SENSOR_OBSERVER
+from eps.rig import VIRTUAL_SENSOR_OBSERVER
 from eps import law as lawfile
 from eps.system import Diverged, add_master_option
 

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 
-from eps import ROOT
+from eps.fmu import ROOT
 from eps import parking
 from eps import law as lawfile
 from eps.system import add_master_option
@@ -89,7 +89,7 @@ def hands_free(filter: bool, version: int = 2, stop: float = 2.0, twist: float =
                assist: dict | None = None):
     """The wheel released at t = 0 with the torsion bar twisted by `twist` rad; returns
     time, torsion-bar torque, steering-wheel speed and the applied assist current."""
-    from eps import Slave
+    from eps.fmu import Slave
 
     plant = Slave("EpsPlant", version, instance_name="plant", log=quiet)
     hw = Slave("HardwareAdapter", version, instance_name="hardwareAdapter", log=quiet)
@@ -134,13 +134,14 @@ def linear_loop(gain: float, filter: bool, damping: float | None = None, h: floa
     the value in use over samples [j·hold, (j+1)·hold) is Tcc at (j − 1)·hold. The loop is
     then periodic; the eigenvalues are those of one period's map, taken to the power
     1/hold (per sample, as without hold)."""
-    import eps
+    from eps.fmu import start_values
+    from eps.linear_plant import PARAMETERS, matrices
     from scipy.linalg import expm
 
-    plant = eps.start_values("EpsPlant")
-    p = {k: plant[k] for k in eps.PARAMETERS}
-    c = eps.start_values("AssistController")
-    m = eps.matrices(p)
+    plant = start_values("EpsPlant")
+    p = {k: plant[k] for k in PARAMETERS}
+    c = start_values("AssistController")
+    m = matrices(p)
     a, b = m["As"], m["Bs"][:, 1]
     big = np.zeros((5, 5))
     big[:4, :4], big[:4, 4] = a * h, b * h
@@ -151,7 +152,7 @@ def linear_loop(gain: float, filter: bool, damping: float | None = None, h: floa
     sensor = np.array([0.0, kc, 0.0, -kc / rp])   # Tcc = Kc(θc − ur/rp), eq (16)
     speed = np.array([1.0, 0.0, 0.0, 0.0])
     kd = c["dampingGain"] if damping is None else damping
-    fc = eps.start_values("HardwareAdapter")["currentLoopBandwidth"]
+    fc = start_values("HardwareAdapter")["currentLoopBandwidth"]
     alpha = 1.0 - math.exp(-2.0 * math.pi * fc * h)
     if filter:
         s = 2.0 / h

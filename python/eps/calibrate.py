@@ -244,7 +244,7 @@ def meets(bound: dict, value) -> bool:
 # ---- the law a point stands for ----------------------------------------------------------
 
 def shipped_point(version: int = 2) -> list[float]:
-    from eps import start_values
+    from eps.fmu import start_values
 
     s = start_values(lawfile.MODEL, version)
     return [0.0, 0.0, 0.0, s["dampingGain"], s["leadZeroFrequency"],
@@ -609,7 +609,7 @@ def diagnose(settings: Settings, x, figures: dict) -> list[str]:
             notes.append(f"{k.name} = {v:.4g} is at its {side} bound ({k.what}, searched in [{k.low:g}, {k.high:g}])")
     share = figures.get("assistCurrentLimitedShare")
     if share is not None and not math.isnan(share) and share > 0:
-        from eps import start_values
+        from eps.fmu import start_values
 
         s = start_values(lawfile.MODEL, settings.fmi)
         torque = s["currentLimit"] * s["assistGearRatio"] * s["assistMotorTorqueConstant"]

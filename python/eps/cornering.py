@@ -60,12 +60,12 @@ from pathlib import Path
 import numpy as np
 
 
-from eps import ROOT
-from eps.parking import ASSIST as CASE_1_ASSIST
-from eps.parking import (ADAPTER_OUT, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, VIRTUAL_SENSOR_OBSERVER,
-                     estimation_errors, force_error_limit, observer_instants, rms, write_csv)
+from eps.fmu import ROOT
+from eps.rig import (CORNERING, ADAPTER_OUT, OBS_OUT, PLANT_OUT, TORQUE_SOURCES,
+                     VIRTUAL_SENSOR_OBSERVER, cornering_system, estimation_errors, linear_assist,
+                     observer_instants, recorded_limits, rms, write_csv)
 from eps import law as lawfile
-from eps.system import Diverged, Limit, System, Until, add_fmu_option, add_master_option, fmus_of, simulate
+from eps.system import Diverged, Until, add_fmu_option, add_master_option, fmus_of, simulate
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -75,25 +75,16 @@ DRV_OUT = ["driverTorque", "longitudinalSpeedReference", "lateralError", "headin
            "trackDistance"]
 
 
-SYSTEM = System.load("cornering")
+SYSTEM = CORNERING
+# the rig and its variants (eps.rig), under the scenario's name
+system = cornering_system
+limit_list = recorded_limits
 # the track takes 101.8 s at its speed profile; a Gauss-Seidel run ends at its end
 STOP = SYSTEM.stop_time
 RECORD = {"driver": DRV_OUT, "vehicle": VEH_OUT, "frontAssembly": ["rackForceReference"],
           "loadController": ["loadCurrentReference"], "plant": PLANT_OUT, "observer": OBS_OUT,
           "hardwareAdapter": ADAPTER_OUT}
-# the rack load without the load loop: FrontAssembly's reference itself on the rack
-DIRECT = {"add": ["frontAssembly.rackForceReference -> plant.rackForceExternal"],
-          "values": {"plant.rackLoad": 2}}
-# the AssistController between the adapter's sensors and its assist current reference,
-# sampled with the plant (the adapter's assistCurrent already feeds plant and observer)
-# (Case 1's, and the vehicle's speed for the curve's column)
-ASSIST = {"components": CASE_1_ASSIST["components"],
-          "add": CASE_1_ASSIST["add"] + ["vehicle.longitudinalSpeed -> assistController.longitudinalSpeed"]}
 ASSIST_OUT = ["assistCurrentReference", "assistTorque"]
-# AssistController's torqueSource items, as parking.py names them (1, the sensor, is the default)
-TORQUE_SOURCES = {name: p.get("torqueSource", 1) for name, p in ASSIST_SOURCES.items() if p is not None}
-# the driver's torque gains, which a driver used to a boost of G divides by 1 + G
-DRIVER_GAINS = ("farGain", "nearGain", "kinestheticGain")
 # the drivers: the paper's (pathFollowing, the nominal set's) and the neuromuscular one,
 # with the Driver's default parameters
 DRIVERS = {"paper": 2, "neuromuscular": 3}
@@ -101,37 +92,6 @@ DRIVERS = {"paper": 2, "neuromuscular": 3}
 ARM_STEP = 0.001
 # the steering-feel figures are taken after the start-up
 FIGURES_FROM = 3.0
-
-
-def system(load: str = "motor", assisted: bool = False) -> System:
-    """The rig of systems/cornering.toml (`motor`, the paper's), or with the rack load
-    straight from FrontAssembly (`direct`); `assisted` adds the AssistController."""
-    if load == "motor":
-        s = SYSTEM
-    elif load == "direct":
-        s = SYSTEM.variant(**DIRECT)
-    else:
-        raise ValueError(f"load '{load}': expected motor or direct")
-    return s.variant(**ASSIST) if assisted else s
-
-
-def linear_assist(gain: float, folder: Path, adapted: bool = True) -> tuple[dict, dict]:
-    """A boost of `gain` times the input torque at every speed, as a boost table written
-    into `folder`, and the driver's gains for it: ({AssistController parameters},
-    {Driver parameters}). With `adapted`, Ka, Kc and KD are the defaults divided by
-    1 + gain, so that the driver's torque times the steering's gain is as unassisted."""
-    from eps import start_values
-
-    if not (np.isfinite(gain) and 0.0 <= gain <= 10.0):
-        raise ValueError(f"assist gain {gain}: expected a number in [0, 10]")
-    # absolute: the FMU resolves a relative file name in its own resources folder
-    table = (Path(folder) / f"linear_boost_{gain:g}.csv").resolve()
-    table.write_text("# a linear boost: assist = gain x input torque at every speed\n"
-                     "torque \\ speed [m/s], 0, 100\n0, 0, 0\n"
-                     f"100, {100 * gain!r}, {100 * gain!r}\n")
-    defaults = start_values("Driver")
-    driver = {g: defaults[g] / (1.0 + gain) for g in DRIVER_GAINS} if adapted else {}
-    return {"boostTable": str(table)}, driver
 
 
 def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: str = "motor",
@@ -164,7 +124,7 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
         assist = {}
     if fmus and "assistController" in fmus and assist is None:
         assist = {}
-    sys_ = system(load, assisted=assist is not None)
+    sys_ = cornering_system(load, assisted=assist is not None)
     if fmus:
         sys_ = sys_.variant(fmus=fmus)
     extra = {"driver": driver or {}, "vehicle": vehicle or {}, "loadController": controller or {},
@@ -188,7 +148,7 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
         steps["observer"] = extra["observer"]["observerStep"]
     if steps:
         sys_ = sys_.variant(steps=steps)
-    bounds = limit_list(limits or {}, record)
+    bounds = recorded_limits(limits or {}, record)
     if scheme == "jacobi":
         if bounds:
             raise ValueError("limits are checked in the Gauss-Seidel schedule")
@@ -199,22 +159,6 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
     return simulate(sys_, version, variant, extra, stop=stop, record=record, limits=bounds,
                     limits_from=limits_from, until=Until(("driver", "trackDistance"), TRACK_LENGTH - 1.0),
                     log=log, master=master)
-
-
-def limit_list(limits: dict[str, float], record: dict[str, list[str]]) -> list[Limit]:
-    """Bounds ({name: bound}) on recorded signals, and rackForceError (rackForce −
-    rackForceReference), as the masters check them."""
-    where = {name: (comp, name) for comp, names in record.items() for name in names}
-    out = []
-    for name, bound in limits.items():
-        if name == "rackForceError":
-            out.append(force_error_limit(bound))
-        elif name in where:
-            out.append(Limit(name, where[name], bound))
-        else:
-            raise ValueError(f"limit on '{name}': not a recorded signal (allowed rackForceError, "
-                             f"{', '.join(sorted(where))})")
-    return out
 
 
 def band_passed(t, x, low=0.3, high=1.5):

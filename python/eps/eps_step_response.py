@@ -18,8 +18,9 @@ import time
 from pathlib import Path
 
 
-from eps import ROOT
-from eps import Slave, read_parameters
+from eps.fmu import ROOT
+from eps.fmu import Slave
+from eps.linear_plant import read_parameters
 
 KR = 23_900.0  # rack-centring stiffness to emulate [N/m] (DOMAIN.md §1.3, Parmar & Hung)
 TD = 5.0       # driver torque step [N.m]

@@ -18,8 +18,8 @@ import math
 from pathlib import Path
 
 
-from eps import ROOT
-from eps import Slave
+from eps.fmu import ROOT
+from eps.fmu import Slave
 
 KIN = ["steerAngleFrontLeft", "steerAngleFrontRight", "camberFrontLeft", "camberFrontRight",
        "kingpinAngleFrontLeft", "kingpinAngleFrontRight", "steeringGearRatioFrontLeft",

@@ -67,9 +67,9 @@ def stored_table(text: str, folder: Path | None = None) -> Path:
 
 def declarations(version: int = 2) -> dict:
     """The AssistController's parameters as its FMU declares them (fmpy's variables)."""
-    import eps
+    from eps.fmu import fmu_path, unzipped
 
-    return {v.name: v for v in eps.unzipped(eps.fmu_path(MODEL, version))[0].modelVariables
+    return {v.name: v for v in unzipped(fmu_path(MODEL, version))[0].modelVariables
             if v.causality == "parameter"}
 
 

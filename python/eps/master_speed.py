@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-import eps
+from eps.fmu import fmu_path
 from eps import cornering, montecarlo, on_centre, parking
 from eps.ecos_run import own_tmpdir
 from eps.system import System
@@ -51,7 +51,7 @@ def ecos_run(system: System, version: int, scratch: str) -> tuple[float, float, 
     sim = None
     try:
         for c in system.components.values():
-            st.add_model(c.name, str(eps.fmu_path(c.model, version)), c.step)
+            st.add_model(c.name, str(fmu_path(c.model, version)), c.step)
         for c in system.connections:
             st.make_real_connection(f"{c.source}::{c.output}", f"{c.target}::{c.input}")
         st.add_parameter_set("run", {k.replace(".", "::", 1): v

@@ -52,7 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eps import ROOT
+from eps.fmu import ROOT
 from eps import parking
 from eps.system import MASTERS
 
@@ -141,17 +141,17 @@ def instances(case: int, own: dict | None = None, assisted: bool = False) -> dic
 
 def fmu_files(case: int, version: int, own: dict | None = None, assisted: bool = False) -> dict[str, Path]:
     """Each instance's FMU file: the project's, or one's own in its place."""
-    import eps
+    from eps.fmu import fmu_path
 
-    return {inst: Path(own[inst]) if inst in (own or {}) else eps.fmu_path(model, version)
+    return {inst: Path(own[inst]) if inst in (own or {}) else fmu_path(model, version)
             for inst, model in instances(case, own, assisted).items()}
 
 
 def starts(case: int, version: int, own: dict | None = None, assisted: bool = False) -> dict[str, dict]:
     """Every instance's variables with their declarations (fmpy's), from the FMU files."""
-    import eps
+    from eps.fmu import unzipped
 
-    return {inst: {v.name: v for v in eps.unzipped(path)[0].modelVariables}
+    return {inst: {v.name: v for v in unzipped(path)[0].modelVariables}
             for inst, path in fmu_files(case, version, own, assisted).items()}
 
 

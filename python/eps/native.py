@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eps import ROOT
+from eps.fmu import ROOT
 
 
 class Refused(ValueError):

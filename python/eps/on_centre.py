@@ -64,10 +64,10 @@ from pathlib import Path
 import numpy as np
 
 
-from eps import ROOT
-from eps import cornering
+from eps.fmu import ROOT
 from eps import law as lawfile
-from eps.parking import SOURCE_NAMES, VIRTUAL_SENSOR_OBSERVER, write_csv
+from eps.rig import (SOURCE_NAMES, TORQUE_SOURCES, VIRTUAL_SENSOR_OBSERVER, cornering_system, linear_assist,
+                     recorded_limits, write_csv)
 from eps.system import Diverged, add_master_option, simulate
 
 SPEED = 100.0 / 3.6        # ISO 13674-1: 100 km/h
@@ -234,23 +234,23 @@ def assist_parameters(kind: str, value: float | None, folder: Path, source: str 
     """(AssistController parameters or None, Observer parameters) for a law."""
     if kind == "off":
         return None, {}
-    if source not in cornering.TORQUE_SOURCES:
-        raise ValueError(f"torque source '{source}': expected {', '.join(cornering.TORQUE_SOURCES)}")
+    if source not in TORQUE_SOURCES:
+        raise ValueError(f"torque source '{source}': expected {', '.join(TORQUE_SOURCES)}")
     if kind == "linear":
-        assist, _ = cornering.linear_assist(value, folder, adapted=False)
+        assist, _ = linear_assist(value, folder, adapted=False)
     elif kind == "file":
         assist = lawfile.load(value)
         if "torqueSource" in assist:
             return assist, (dict(VIRTUAL_SENSOR_OBSERVER) if assist["torqueSource"] == 3 else {})
     else:
         assist = {"boostScale": value}
-    assist["torqueSource"] = cornering.TORQUE_SOURCES[source]
+    assist["torqueSource"] = TORQUE_SOURCES[source]
     return assist, (dict(VIRTUAL_SENSOR_OBSERVER) if source == "virtual" else {})
 
 
 def system(load: str = "direct", assisted: bool = False):
     """The rig of systems/cornering.toml without the path-following connections."""
-    return cornering.system(load, assisted).variant(remove=PATH_CONNECTIONS)
+    return cornering_system(load, assisted).variant(remove=PATH_CONNECTIONS)
 
 
 def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict | None = None,
@@ -264,7 +264,7 @@ def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict |
     (a Monte Carlo row's draws); an "assistController" entry puts the controller in.
     `master`: "fmpy" or "native" (the compiled master: the same numbers). `fmus`: FMU files
     of one's own in components' places; an own assistController puts the assist in."""
-    from eps import start_values
+    from eps.fmu import start_values
 
     if not (math.isfinite(amplitude) and 0.0 < amplitude <= 50.0):
         raise ValueError(f"amplitude {amplitude!r} rad: expected a number in (0, 50]")
@@ -299,7 +299,7 @@ def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict |
         sys_ = sys_.variant(steps={"observer": extra["observer"]["observerStep"]})
     limits = LIMITS if limits is None else limits
     return simulate(sys_, version, "nominal", extra, stop=cycles * PERIOD, record=record,
-                    sample=round(SAMPLE / sys_.base_step), limits=cornering.limit_list(limits, record),
+                    sample=round(SAMPLE / sys_.base_step), limits=recorded_limits(limits, record),
                     limits_from=LIMITS_FROM, log=log, master=master)
 
 
@@ -405,7 +405,7 @@ def main(argv=None):
     ap.add_argument("--assist", choices=["off", "curve", "linear"], default="off")
     ap.add_argument("--assist-gain", type=float, default=1.0, help="with --assist linear: the boost's gain G (default 1)")
     ap.add_argument("--boost-scale", type=float, default=1.0, help="with --assist curve: its boostScale (default 1)")
-    ap.add_argument("--torque-source", choices=list(cornering.TORQUE_SOURCES), default="sensor",
+    ap.add_argument("--torque-source", choices=list(TORQUE_SOURCES), default="sensor",
                     help="what the assist acts on: the torque sensor (default), the observer's driver-torque "
                          "estimate, or the virtual torque sensor")
     ap.add_argument("--load", choices=["direct", "motor"], default="direct",

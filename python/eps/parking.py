@@ -32,7 +32,6 @@ the currents), then its other inputs are set and it steps.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import time
 from pathlib import Path
@@ -41,10 +40,13 @@ import numpy as np
 
 
 
-from eps import ROOT
-from eps import Slave, start_values
+from eps.fmu import ROOT
+from eps.fmu import Slave, start_values
 from eps import law as lawfile
-from eps.system import MASTERS, Component, Limit, System, add_fmu_option, add_master_option, diverged, fmus_of
+from eps.rig import (ADAPTER_OUT, ASSIST_CASE_1, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, SOURCE_NAMES,
+                     VIRTUAL_SENSOR_OBSERVER, estimation_errors, force_error_limit, observer_instants, rms,
+                     write_csv)
+from eps.system import MASTERS, Limit, System, add_fmu_option, add_master_option, diverged, fmus_of
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -71,10 +73,6 @@ if (SYSTEM.parameter_sets["uncertain"]["scale"] != 1.2
 # 12-bit encoder angle noise (the description's noise set) and a fine rack sensor for the
 # ideal sensors (DOMAIN.md §6.4)
 NOISE = {"angle": SYSTEM.parameter_sets["noise"]["values"]["hardwareAdapter.angleNoise"], "rack": 1e-6}
-PLANT_OUT = ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
-             "torsionBarTorque", "rackForce"]
-OBS_OUT = ["steeringWheelSpeedEstimated", "steeringWheelAngleEstimated", "rackSpeedEstimated",
-           "rackPositionEstimated", "driverTorqueEstimated", "rackForceEstimated"]
 
 
 def plant_parameters(variant: str, nominal: dict[str, float]) -> dict[str, float]:
@@ -92,9 +90,6 @@ def rack_per_radian(version: int = 2) -> float:
     return p["screwLead"] / p["beltRatio"] / (2.0 * math.pi)
 
 
-ADAPTER_OUT = ["loadCurrent", "assistCurrent", "steeringWheelAngleMeasured", "steeringWheelSpeedMeasured",
-               "rackPositionMeasured", "rackSpeedMeasured", "torsionBarTorqueMeasured",
-               "loadCurrentMeasured", "assistCurrentMeasured"]
 EMULATOR = ROOT / "target" / "release" / "rig-emulator"
 # the rig-emulator's plant trace (truth) under the master's names
 TRACE = ["driverTorque", "steeringWheelAngleReference", "steeringWheelAngle", "steeringWheelSpeed",
@@ -278,15 +273,6 @@ def run_ideal(variant, version, seed, stop, driver, params, limits, limits_from,
     return {name: data[:, i] for i, name in enumerate(names)}, wall
 
 
-# the AssistController between the adapter's sensors and its assist current reference,
-# sampled with the plant (the adapter's assistCurrent already feeds plant and observer)
-ASSIST = {"components": [Component("assistController", "AssistController", H)],
-          "add": ["hardwareAdapter.torsionBarTorqueMeasured -> assistController.torsionBarTorqueMeasured",
-                  "hardwareAdapter.steeringWheelSpeedMeasured -> assistController.steeringWheelSpeedMeasured",
-                  "hardwareAdapter.steeringWheelAngleMeasured -> assistController.steeringWheelAngleMeasured",
-                  "observer.driverTorqueEstimated -> assistController.driverTorqueEstimated",
-                  "observer.torsionBarTorqueEstimated -> assistController.torsionBarTorqueEstimated",
-                  "assistController.assistCurrentReference -> hardwareAdapter.assistCurrentReference"]}
 # FrontAssembly on the rack as the rig measures it (as it must be over UDP)
 MEASURED_RACK = {"remove": ["plant.rackPosition -> frontAssembly.rackPosition",
                             "plant.rackSpeed -> frontAssembly.rackSpeed"],
@@ -311,7 +297,7 @@ def described(front: str = "plant", assisted: bool = False, observer_step: float
     elif front != "plant":
         raise ValueError(f"front {front!r}: allowed plant, measured")
     if assisted:
-        s = s.variant(**ASSIST)
+        s = s.variant(**ASSIST_CASE_1)
     if observer_step is not None:
         s = s.variant(steps={"observer": observer_step})
     return s
@@ -345,11 +331,6 @@ def run_described(variant, version, seed, stop, driver, adapter_params, ideal, f
         r["assistCurrentReference"] = np.zeros_like(r["time"])
     order = ["time", *[n for names in RECORD.values() for n in names]]
     return {n: r[n] for n in order}, wall
-
-
-def force_error_limit(bound: float) -> Limit:
-    """A bound on rackForceError: rackForce − rackForceReference, the load loop's tracking."""
-    return Limit("rackForceError", ("plant", "rackForce"), bound, minus=("frontAssembly", "rackForceReference"))
 
 
 def limit_list(limits: dict[str, float] | None) -> list[Limit]:
@@ -505,30 +486,6 @@ def run_jacobi(variant: str, version: int, stop: float, driver: dict):
         system.close(slaves)
 
 
-def rms(x):
-    return float(np.sqrt(np.mean(np.square(x))))
-
-
-def observer_instants(r, after):
-    """The rows at the observer's sample instants from `after` on: estimates are defined
-    there (between samples they are held)."""
-    k = np.arange(len(r["time"]))
-    return (r["time"] >= after) & (k % OBSERVER_EVERY == 0)
-
-
-def estimation_errors(r, m) -> dict:
-    """rms and max of T̂d − Td and F̂r − Fr over the rows `m`; the truth is the plant's
-    (Td as applied, Fr)."""
-    td_err = r["driverTorqueEstimated"][m] - r["driverTorque"][m]
-    fr_err = r["rackForceEstimated"][m] - r["rackForce"][m]
-    return {
-        "Td estimate rms [N.m]": rms(td_err),
-        "Td estimate max [N.m]": float(np.max(np.abs(td_err))),
-        "Fr estimate rms [N]": rms(fr_err),
-        "Fr estimate max [N]": float(np.max(np.abs(fr_err))),
-    }
-
-
 def errors(r, after=0.5):
     """Estimation and tracking errors; estimates at the observer's instants after `after`."""
     m = observer_instants(r, after)
@@ -542,17 +499,6 @@ def errors(r, after=0.5):
         "Fr reference peak [N]": peak,
         "angle tracking max [rad]": float(np.max(np.abs(r["steeringWheelAngleReference"] - r["steeringWheelAngle"]))),
     }
-
-
-def write_csv(r, path: Path):
-    """The columns of `r` as CSV, 10 significant digits, lines ended as csv.writer ends them
-    (CRLF). One format string per row: a 100 000-row run writes in a second or two."""
-    names = list(r)
-    rows = np.column_stack([np.asarray(r[n], dtype=float) for n in names]).tolist()
-    line = ",".join(["{:.10g}"] * len(names)) + "\r\n"
-    with open(path, "w", newline="") as f:
-        csv.writer(f).writerow(names)
-        f.writelines(line.format(*row) for row in rows)
 
 
 def plot(r, out: Path, variant: str):
@@ -636,17 +582,6 @@ def plot(r, out: Path, variant: str):
 
 
 # the AssistController's parameters for each --assist, and what each acts on
-ASSIST_SOURCES = {"off": None, "sensor": {}, "estimate": {"torqueSource": 2}, "virtual": {"torqueSource": 3}}
-# The virtual torque sensor needs the Observer at the assist's rate: at its 5 ms the estimate
-# lags the twist by 5-10 ms, and the linearised hands-free loop then holds a boost slope of
-# 3 at most (assisted_parking.py), against the shipped curve's 24; at 1 ms, 33. Its angle
-# differentiator's gain M1 is raised from 2e4 to 5e4: with 2e4 the state estimate trails
-# the wheel by up to 0.9 rad in the first boosted transient, and the boost runs away.
-VIRTUAL_SENSOR_OBSERVER = {"observerStep": 0.001, "differentiatorGainAngle": 5e4}
-SOURCE_NAMES = {"sensor": "torque sensor", "estimate": "driver-torque estimate",
-                "virtual": "virtual torque sensor"}
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variant", choices=["nominal", "uncertain", "noise"], default="nominal")

@@ -23,7 +23,7 @@ from pathlib import Path
 
 
 from eps import osp_run
-from eps import ROOT
+from eps.fmu import ROOT
 
 JACOBI_SET = "softArm"
 RECORD = {
@@ -39,7 +39,7 @@ RECORD = {
 
 def osp_file(set_name: str = JACOBI_SET) -> Path:
     """The packaged system structure of a parameter set of systems/parking.toml."""
-    from eps.parking import SYSTEM
+    from eps.rig import PARKING as SYSTEM
 
     if set_name not in SYSTEM.parameter_sets:
         raise SystemExit(f"parameter set '{set_name}': systems/parking.toml has {', '.join(SYSTEM.parameter_sets)}")

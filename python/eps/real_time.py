@@ -23,7 +23,7 @@ import re
 import subprocess
 import time
 
-from eps import ROOT
+from eps.fmu import ROOT
 from eps.native import binary
 from eps.parking import EMULATOR
 

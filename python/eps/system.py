@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eps import ROOT
+from eps.fmu import ROOT
 
 SYSTEMS = ROOT / "systems"
 # the masters `simulate` runs a system in
@@ -225,7 +225,7 @@ def open_slaves(system: System, version: int, log=None) -> dict:
     """One instance of each component's FMU (its own file where the component names one);
     `log` as eps.Slave takes it. Every connection's variables are checked to be there, with
     the right causality, before any runs."""
-    from eps import Slave
+    from eps.fmu import Slave
 
     slaves = {}
     try:
@@ -560,7 +560,8 @@ def _json_value(v):
 
 def _native(system, version, parameter_set, extra, stop, record, scheme, sample, limits, limits_from,
             limits_every, until, param_from, log):
-    from eps import FMUS, STATUS_LABELS, native
+    from eps.fmu import FMUS, STATUS_LABELS
+    from eps import native
 
     req = {
         "system": system.file(), "fmi": version, "fmuDir": str(FMUS),

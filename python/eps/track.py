@@ -10,7 +10,7 @@ import argparse
 import math
 from pathlib import Path
 
-from eps import ROOT
+from eps.fmu import ROOT
 
 OUT = ROOT / "resources" / "tracks" / "synthetic_track.csv"
 

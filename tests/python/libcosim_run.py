@@ -11,7 +11,7 @@ from libcosimpy.CosimManipulator import CosimManipulator
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimSlave import CosimLocalSlave
 
-from eps import step_value
+from plant_oracle import step_value
 
 STATES = ["steeringWheelSpeed", "steeringWheelAngle", "rackSpeed", "rackPosition",
           "torsionBarTorque"]

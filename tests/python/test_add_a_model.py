@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from eps import ROOT
+from eps.fmu import ROOT
 
 MODULE = "throwaway"
 NAME = "Throwaway"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from eps import FMUS, ROOT
+from eps.fmu import FMUS, ROOT
 
 NEWEST_GLIBC = (2, 17)
 ALLOWED_NEEDED = {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "libdl.so.2", "libpthread.so.0",

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from eps import Slave
+from eps.fmu import Slave
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -126,7 +126,7 @@ def test_neuromuscular_driver_aims_by_pursuit_and_pulls_the_wheel_there(version)
     25 m/s: the angle demand is the pursuit demand (to the right: positive), and with the
     wheel held at 0 the arm's torque pulls towards it and settles at the series stiffness
     of the muscles (co-contraction and reflex) and the grip."""
-    from eps import start_values
+    from eps.fmu import start_values
 
     start = start_values("Driver")
     want = pursuit_demand(1.0, 25.0, start)

@@ -4,7 +4,9 @@ parameter values the FMU exposes."""
 import numpy as np
 import pytest
 
-from eps import Slave, matrices, read_parameters
+from eps.fmu import Slave
+
+from eps.linear_plant import matrices, read_parameters
 
 
 def check(M, expected):

@@ -14,6 +14,7 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 import eps
+import eps.fmu
 
 
 
@@ -39,7 +40,7 @@ def test_an_fmu_file_is_unzipped_once_for_its_content_and_shared(tmp_path):
         "modelDescription.xml")
 
     old = Path(a)
-    week = time.time() - eps.UNUSED_FOR - 60
+    week = time.time() - eps.fmu.UNUSED_FOR - 60
     os.utime(old, (week, week))
     other = tmp_path / "Observer.fmu"
     with zipfile.ZipFile(eps.fmu_path("Observer", 2)) as z, zipfile.ZipFile(other, "w") as w:

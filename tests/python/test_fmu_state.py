@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from eps import Slave, models, step_value
+from eps.fmu import Slave, models
+
+from plant_oracle import step_value
 
 MODELS = models()
 

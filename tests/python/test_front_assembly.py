@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eps import ROOT, Slave
+from eps.fmu import ROOT, Slave
 from eps.front_assembly_sweep import AMPLITUDE, FREQUENCY, loop_half_width, parking_sweep
 
 # DOMAIN.md §2.3: ur [mm], δ_L, δe_L, γ_L, δ_R, δe_R, γ_R [deg]

@@ -20,7 +20,7 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from eps import parking
-from eps import ROOT, Slave
+from eps.fmu import ROOT, Slave
 
 DBC = ROOT / "resources" / "rig" / "eps_rig.dbc"
 STOP = parking.STOP
@@ -428,7 +428,7 @@ def test_bad_input_is_logged_once_per_kind(tmp_path):
     # fmpy's default logger prints every message: run the adapter in a child and read its output
     code = f"""
 from eps import parking
-from eps import Slave
+from eps.fmu import Slave
 emu = parking.start_emulator({args!r}, {ports!r})
 hw = Slave("HardwareAdapter", 2, logging_on=True)
 hw.init(backend=2, udpRemote="127.0.0.1:{ports[0]}", udpLocal="127.0.0.1:{ports[1]}")

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eps import fmu_path
+from eps.fmu import fmu_path
 from test_linear_response import grids, rel_err, scripted_run
 
 HERE = Path(__file__).parent

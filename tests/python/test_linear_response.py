@@ -9,8 +9,11 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from eps import STEPS, Slave, fmu_path, matrices, propagate, read_parameters, \
-    reference_outputs, step_segments, step_value
+from plant_oracle import STEPS, propagate, reference_outputs, step_segments, step_value
+
+from eps.fmu import Slave, fmu_path
+
+from eps.linear_plant import matrices, read_parameters
 
 STATES = ["steeringWheelSpeed", "steeringWheelAngle", "rackSpeed", "rackPosition"]
 INPUTS = ["driverTorque", "assistCurrent", "loadCurrent"]

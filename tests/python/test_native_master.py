@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 import foreign_fmu
-from eps import ROOT, cornering, montecarlo, native, on_centre, parking
+from eps.fmu import ROOT
+from eps import cornering, montecarlo, native, on_centre, parking
 from eps.system import Diverged, simulate
 
 RUN = Path(sys.executable).with_name("eps-run")

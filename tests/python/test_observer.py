@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from eps import Slave
+from eps.fmu import Slave
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -47,7 +47,7 @@ def test_the_virtual_torque_sensor_is_the_twist_of_the_estimate(version):
     every sample; on the linear plant it converges to the plant's torsion-bar torque, and
     unlike T̂d it holds no column inertia torque (the driver torque here has a 2 Hz part,
     whose Jc·θ̈c the plant's Tcc does not contain either)."""
-    from eps import start_values
+    from eps.fmu import start_values
 
     p = start_values("Observer")
     kc, rp = p["torsionBarStiffness"], p["pinionRadius"]

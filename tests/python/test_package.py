@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from eps import ROOT
+from eps.fmu import ROOT
 
 SCRIPTS = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
 BIN = Path(sys.executable).parent

@@ -7,7 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from eps import ROOT, block_page, models, signal_table
+from eps.fmu import ROOT, models
+
+from eps.block_page import block_page, signal_table
 
 MODELS = models()
 

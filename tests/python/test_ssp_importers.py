@@ -23,7 +23,7 @@ import pytest
 
 from eps import cornering
 from eps import parking
-from eps import ROOT
+from eps.fmu import ROOT
 from eps.system import System
 
 OMSIMULATOR = ROOT.parent / "shared" / "peers" / "OMSimulator"

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eps import ROOT, fmu_path
+from eps.fmu import ROOT, fmu_path
 
 from eps import cornering, parking
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from eps import cornering
-from eps import ROOT, Slave
+from eps.fmu import ROOT, Slave
 from eps.system import System
 
 SSP = ROOT / "fmus" / "Cornering.ssp"

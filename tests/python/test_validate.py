@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from eps import fmu_path, models
+from eps.fmu import fmu_path, models
 
 MODELS = models()
 

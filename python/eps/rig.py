@@ -1,0 +1,151 @@
+"""The rig's pieces the scenarios share (a layer above the masters, below the scenarios):
+the two rigs of systems/*.toml and their variants (the AssistController's place, the rack
+load straight from FrontAssembly), the assistance-law variants and torque sources, the
+recorded outputs, the limits, and the figures and the CSV every scenario writes."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from eps.fmu import start_values
+from eps.system import Component, Limit, System
+
+PARKING = System.load("parking")
+CORNERING = System.load("cornering")
+# the observer's samples, in base steps (5 ms / 1 ms)
+OBSERVER_EVERY = PARKING.every("observer")
+
+# ---- recorded outputs --------------------------------------------------------------------
+
+PLANT_OUT = ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
+             "torsionBarTorque", "rackForce"]
+OBS_OUT = ["steeringWheelSpeedEstimated", "steeringWheelAngleEstimated", "rackSpeedEstimated",
+           "rackPositionEstimated", "driverTorqueEstimated", "rackForceEstimated"]
+ADAPTER_OUT = ["loadCurrent", "assistCurrent", "steeringWheelAngleMeasured", "steeringWheelSpeedMeasured",
+               "rackPositionMeasured", "rackSpeedMeasured", "torsionBarTorqueMeasured",
+               "loadCurrentMeasured", "assistCurrentMeasured"]
+
+# ---- the AssistController's place and the rigs' variants ---------------------------------
+
+# the AssistController between the adapter's sensors and its assist current reference,
+# sampled with the plant (the adapter's assistCurrent already feeds plant and observer)
+ASSIST_CASE_1 = {"components": [Component("assistController", "AssistController", PARKING.base_step)],
+          "add": ["hardwareAdapter.torsionBarTorqueMeasured -> assistController.torsionBarTorqueMeasured",
+                  "hardwareAdapter.steeringWheelSpeedMeasured -> assistController.steeringWheelSpeedMeasured",
+                  "hardwareAdapter.steeringWheelAngleMeasured -> assistController.steeringWheelAngleMeasured",
+                  "observer.driverTorqueEstimated -> assistController.driverTorqueEstimated",
+                  "observer.torsionBarTorqueEstimated -> assistController.torsionBarTorqueEstimated",
+                  "assistController.assistCurrentReference -> hardwareAdapter.assistCurrentReference"]}
+# the rack load without the load loop: FrontAssembly's reference itself on the rack
+DIRECT = {"add": ["frontAssembly.rackForceReference -> plant.rackForceExternal"],
+          "values": {"plant.rackLoad": 2}}
+# the AssistController in Case 2: Case 1's, and the vehicle's speed for the curve's column
+ASSIST_CASE_2 = {"components": ASSIST_CASE_1["components"],
+          "add": ASSIST_CASE_1["add"] + ["vehicle.longitudinalSpeed -> assistController.longitudinalSpeed"]}
+
+
+def cornering_system(load: str = "motor", assisted: bool = False) -> System:
+    """The rig of systems/cornering.toml (`motor`, the paper's), or with the rack load
+    straight from FrontAssembly (`direct`); `assisted` adds the AssistController."""
+    if load == "motor":
+        s = CORNERING
+    elif load == "direct":
+        s = CORNERING.variant(**DIRECT)
+    else:
+        raise ValueError(f"load '{load}': expected motor or direct")
+    return s.variant(**ASSIST_CASE_2) if assisted else s
+
+
+def linear_assist(gain: float, folder: Path, adapted: bool = True) -> tuple[dict, dict]:
+    """A boost of `gain` times the input torque at every speed, as a boost table written
+    into `folder`, and the driver's gains for it: ({AssistController parameters},
+    {Driver parameters}). With `adapted`, Ka, Kc and KD are the defaults divided by
+    1 + gain, so that the driver's torque times the steering's gain is as unassisted."""
+    if not (np.isfinite(gain) and 0.0 <= gain <= 10.0):
+        raise ValueError(f"assist gain {gain}: expected a number in [0, 10]")
+    # absolute: the FMU resolves a relative file name in its own resources folder
+    table = (Path(folder) / f"linear_boost_{gain:g}.csv").resolve()
+    table.write_text("# a linear boost: assist = gain x input torque at every speed\n"
+                     "torque \\ speed [m/s], 0, 100\n0, 0, 0\n"
+                     f"100, {100 * gain!r}, {100 * gain!r}\n")
+    defaults = start_values("Driver")
+    driver = {g: defaults[g] / (1.0 + gain) for g in DRIVER_GAINS} if adapted else {}
+    return {"boostTable": str(table)}, driver
+
+# ---- assistance laws and torque sources --------------------------------------------------
+
+ASSIST_SOURCES = {"off": None, "sensor": {}, "estimate": {"torqueSource": 2}, "virtual": {"torqueSource": 3}}
+# The virtual torque sensor needs the Observer at the assist's rate: at its 5 ms the estimate
+# lags the twist by 5-10 ms, and the linearised hands-free loop then holds a boost slope of
+# 3 at most (assisted_parking.py), against the shipped curve's 24; at 1 ms, 33. Its angle
+# differentiator's gain M1 is raised from 2e4 to 5e4: with 2e4 the state estimate trails
+# the wheel by up to 0.9 rad in the first boosted transient, and the boost runs away.
+VIRTUAL_SENSOR_OBSERVER = {"observerStep": 0.001, "differentiatorGainAngle": 5e4}
+SOURCE_NAMES = {"sensor": "torque sensor", "estimate": "driver-torque estimate",
+                "virtual": "virtual torque sensor"}
+# AssistController's torqueSource items, as the scenarios name them (1, the sensor, is the default)
+TORQUE_SOURCES = {name: p.get("torqueSource", 1) for name, p in ASSIST_SOURCES.items() if p is not None}
+# the driver's torque gains, which a driver used to a boost of G divides by 1 + G
+DRIVER_GAINS = ("farGain", "nearGain", "kinestheticGain")
+
+
+# ---- limits ------------------------------------------------------------------------------
+
+def force_error_limit(bound: float) -> Limit:
+    """A bound on rackForceError: rackForce − rackForceReference, the load loop's tracking."""
+    return Limit("rackForceError", ("plant", "rackForce"), bound, minus=("frontAssembly", "rackForceReference"))
+
+
+def recorded_limits(limits: dict[str, float], record: dict[str, list[str]]) -> list[Limit]:
+    """Bounds ({name: bound}) on recorded signals, and rackForceError (rackForce −
+    rackForceReference), as the masters check them."""
+    where = {name: (comp, name) for comp, names in record.items() for name in names}
+    out = []
+    for name, bound in limits.items():
+        if name == "rackForceError":
+            out.append(force_error_limit(bound))
+        elif name in where:
+            out.append(Limit(name, where[name], bound))
+        else:
+            raise ValueError(f"limit on '{name}': not a recorded signal (allowed rackForceError, "
+                             f"{', '.join(sorted(where))})")
+    return out
+
+# ---- figures and output ------------------------------------------------------------------
+
+def rms(x):
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def observer_instants(r, after):
+    """The rows at the observer's sample instants from `after` on: estimates are defined
+    there (between samples they are held)."""
+    k = np.arange(len(r["time"]))
+    return (r["time"] >= after) & (k % OBSERVER_EVERY == 0)
+
+
+def estimation_errors(r, m) -> dict:
+    """rms and max of T̂d − Td and F̂r − Fr over the rows `m`; the truth is the plant's
+    (Td as applied, Fr)."""
+    td_err = r["driverTorqueEstimated"][m] - r["driverTorque"][m]
+    fr_err = r["rackForceEstimated"][m] - r["rackForce"][m]
+    return {
+        "Td estimate rms [N.m]": rms(td_err),
+        "Td estimate max [N.m]": float(np.max(np.abs(td_err))),
+        "Fr estimate rms [N]": rms(fr_err),
+        "Fr estimate max [N]": float(np.max(np.abs(fr_err))),
+    }
+
+
+def write_csv(r, path: Path):
+    """The columns of `r` as CSV, 10 significant digits, lines ended as csv.writer ends them
+    (CRLF). One format string per row: a 100 000-row run writes in a second or two."""
+    names = list(r)
+    rows = np.column_stack([np.asarray(r[n], dtype=float) for n in names]).tolist()
+    line = ",".join(["{:.10g}"] * len(names)) + "\r\n"
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerow(names)
+        f.writelines(line.format(*row) for row in rows)
