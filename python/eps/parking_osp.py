@@ -51,6 +51,26 @@ def osp_file(set_name: str = JACOBI_SET) -> Path:
     return path
 
 
+def run_jacobi(variant: str, version: int, stop: float, driver: dict):
+    """The schedule of OSP libcosim's fixed-step algorithm (`system.jacobi`) on
+    systems/parking.toml with the description's `softArm` set (parking_osp.py runs its
+    packaged OSP file in libcosim): at each 1 ms base step every FMU that is due steps from
+    the inputs it has; then each FMU that just completed a step has its outputs transferred
+    to the inputs it feeds. So an output is seen one step of its source later than in the
+    Gauss-Seidel schedule of `run`, and the stiff default arm is unstable with it."""
+    from eps import system
+    from eps.rig import PARKING as SYSTEM
+
+    if variant != "nominal":
+        raise ValueError("the Jacobi schedule is provided for the nominal plant (its softArm set)")
+    slaves = system.open_slaves(SYSTEM, version)
+    try:
+        system.initialise(SYSTEM, slaves, JACOBI_SET, {"driver": driver})
+        return system.jacobi(SYSTEM, slaves, stop, RECORD)
+    finally:
+        system.close(slaves)
+
+
 def main(out: Path, stop: float, set_name: str = JACOBI_SET):
     out.mkdir(parents=True, exist_ok=True)
     osp_run.main(osp_file(set_name), out / "parking_osp.json", stop, 1, RECORD)

@@ -25,7 +25,7 @@ import time
 
 from eps.fmu import ROOT
 from eps.native import binary
-from eps.parking import EMULATOR
+from eps.parking_udp import EMULATOR
 
 TICK = os.sysconf("SC_CLK_TCK")
 

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from eps import parking
+from eps import parking, parking_udp
 from eps.fmu import ROOT, Slave
 
 DBC = ROOT / "resources" / "rig" / "eps_rig.dbc"
@@ -241,7 +241,7 @@ WATCHDOG = 0.1
 def test_watchdog_stops_the_rig(tmp_path, version, capfd):
     ports = free_ports()
     record = tmp_path / "frames.csv"
-    emu = parking.start_emulator(["--record", str(record), "--stop-after", "2.0"], ports)
+    emu = parking_udp.start_emulator(["--record", str(record), "--stop-after", "2.0"], ports)
     hw = Slave("HardwareAdapter", version, instance_name="adapter")
     try:
         # 100 ms rather than the 20 ms default: on a loaded machine the emulator process
@@ -286,7 +286,7 @@ def test_rig_fault_stops_the_rig_or_is_reported(tmp_path):
     for stop_on_fault in (True, False):
         ports = free_ports()
         record = tmp_path / f"frames_{stop_on_fault}.csv"
-        emu = parking.start_emulator(["--record", str(record), "--fault-at", "0.5"], ports)
+        emu = parking_udp.start_emulator(["--record", str(record), "--fault-at", "0.5"], ports)
         hw = Slave("HardwareAdapter", 2, instance_name="adapter")
         failed_at = None
         try:
@@ -320,7 +320,7 @@ def test_rig_fault_stops_the_rig_or_is_reported(tmp_path):
 def test_reset_and_free_disable_the_rig(tmp_path):
     ports = free_ports()
     record = tmp_path / "frames.csv"
-    emu = parking.start_emulator(["--record", str(record)], ports)
+    emu = parking_udp.start_emulator(["--record", str(record)], ports)
     hw = Slave("HardwareAdapter", 2, instance_name="adapter")
     try:
         hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}")
@@ -351,11 +351,11 @@ def test_a_state_cannot_be_set_on_the_rig(tmp_path, version, capfd):
     socket), and the reset that follows disables the rig as usual."""
     ports = free_ports()
     record = tmp_path / "frames.csv"
-    emu = parking.start_emulator(["--record", str(record)], ports)
+    emu = parking_udp.start_emulator(["--record", str(record)], ports)
     hw = Slave("HardwareAdapter", version, instance_name="rigstate")
     try:
         hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}",
-                watchdogTimeout=parking.EMULATOR_WATCHDOG)
+                watchdogTimeout=parking_udp.EMULATOR_WATCHDOG)
         for _ in range(5):
             hw.set(loadCurrentReference=1.0)
             hw.step(parking.H)
@@ -398,7 +398,7 @@ def test_each_kind_of_bad_input_is_rejected_counted_and_logged(tmp_path):
         args += ["--inject", f"{kind}@{0.1 * (i + 1):.1f}"]
         args += ["--inject", f"{kind}@{0.1 * (i + 1) + 0.05:.2f}"]  # twice: counted, logged once
     ports = free_ports()
-    emu = parking.start_emulator(args, ports)
+    emu = parking_udp.start_emulator(args, ports)
     hw = Slave("HardwareAdapter", 2, instance_name="adapter")
     try:
         hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}")
@@ -427,9 +427,9 @@ def test_bad_input_is_logged_once_per_kind(tmp_path):
         args += ["--inject", f"{kind}@{0.05 * (i + 1):.2f}", "--inject", f"{kind}@{0.05 * (i + 1) + 0.02:.2f}"]
     # fmpy's default logger prints every message: run the adapter in a child and read its output
     code = f"""
-from eps import parking
+from eps import parking, parking_udp
 from eps.fmu import Slave
-emu = parking.start_emulator({args!r}, {ports!r})
+emu = parking_udp.start_emulator({args!r}, {ports!r})
 hw = Slave("HardwareAdapter", 2, logging_on=True)
 hw.init(backend=2, udpRemote="127.0.0.1:{ports[0]}", udpLocal="127.0.0.1:{ports[1]}")
 for k in range(600):
@@ -458,13 +458,13 @@ def test_a_late_emulator_changes_nothing(udp_run, monkeypatch):
     run is the uninterrupted one, row for row."""
     clean, _ = udp_run
     started = []
-    start = parking.start_emulator
+    start = parking_udp.start_emulator
 
     def keep(args, ports):
         started.append(start(args, ports))
         return started[-1]
 
-    monkeypatch.setattr(parking, "start_emulator", keep)
+    monkeypatch.setattr(parking_udp, "start_emulator", keep)
     paused = []
     done = threading.Event()
 
@@ -528,12 +528,12 @@ def test_fuzz_does_not_change_the_run(udp_run):
 
 def test_real_time_pacing_holds_the_wall_clock():
     ports = free_ports()
-    emu = parking.start_emulator([], ports)
+    emu = parking_udp.start_emulator([], ports)
     hw = Slave("HardwareAdapter", 2, instance_name="adapter")
     n = 300
     try:
         hw.init(backend=2, udpRemote=f"127.0.0.1:{ports[0]}", udpLocal=f"127.0.0.1:{ports[1]}",
-                realTimePacing=True, watchdogTimeout=parking.EMULATOR_WATCHDOG)
+                realTimePacing=True, watchdogTimeout=parking_udp.EMULATOR_WATCHDOG)
         t0 = time.perf_counter()
         for _ in range(n):
             hw.step(parking.H)

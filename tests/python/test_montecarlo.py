@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import eps
-from eps import montecarlo
+from eps import montecarlo, montecarlo_cluster
 from eps import parking
 
 SCRIPT = Path(montecarlo.__file__)
@@ -335,7 +335,7 @@ def test_a_task_that_raises_on_its_worker_is_an_error_row(tmp_path, monkeypatch)
         return real(task)
 
     # threads of this process: the patched function is the one the workers call
-    monkeypatch.setattr(montecarlo, "run_row", flaky)
+    monkeypatch.setattr(montecarlo_cluster, "run_row", flaky)
     client, cluster = montecarlo.connect(None, 2, "native")
     try:
         montecarlo.execute(s, tasks, client, tmp_path, progress=False)

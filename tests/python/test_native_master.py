@@ -18,7 +18,7 @@ import pytest
 
 import foreign_fmu
 from eps.fmu import ROOT
-from eps import cornering, montecarlo, native, on_centre, parking
+from eps import cornering, montecarlo, native, on_centre, parking, parking_udp
 from eps.system import Diverged, simulate
 
 RUN = Path(sys.executable).with_name("eps-run")
@@ -388,7 +388,7 @@ def test_real_time_paces_and_reports_its_lateness():
 def test_the_adapters_own_pacing_reports_its_lateness_when_it_terminates():
     """realTimePacing against rig-emulator, eps-run not pacing: the adapter's periods end on
     their deadlines (sleep, then spin) and its log says how late they were."""
-    emu = parking.start_emulator([], (20410, 20411))
+    emu = parking_udp.start_emulator([], (20410, 20411))
     try:
         p = eps_run(PARKING, "--stop", 0.5, "--verbose", "--record", "plant.rackPosition",
                     "--param", "hardwareAdapter.backend=2", "--param", "hardwareAdapter.udpRemote=127.0.0.1:20410",
