@@ -47,6 +47,13 @@ fn figure(r: &[(String, String)], key: &str) -> f64 {
 fn run() -> Result<(), String> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let perf = root.join("..").join("shared").join("perf");
+    if !perf.is_dir() {
+        // the peer lives beside the checkout, in the workplace; a clone alone has none
+        return Err(format!(
+            "{} is not beside this checkout: the peer benchmark needs its C EpsPlant FMU and fmubench",
+            perf.display()
+        ));
+    }
     let ours = root.join("fmus/fmi2/EpsPlant.fmu");
     if !ours.exists() {
         return Err(format!(

@@ -93,7 +93,7 @@ crate::declare_variables! {
     PreviewPoints = Var::int_parameter("previewPoints", 6, "pathFollowingNeuromuscular: number of preview points, evenly spread in time from previewNearTime to previewFarTime").range(1.0, 64.0),
     SteeringRatio = Var::parameter("steeringRatio", 18.3, "pathFollowingNeuromuscular: the car as the driver knows it: steering-wheel angle per road-wheel angle i_s (the shipped FrontAssembly and EpsPlant: about 18.3 on centre)").range(1.0, 100.0),
     Wheelbase = Var::parameter("wheelbase", 2.76, "pathFollowingNeuromuscular: wheelbase L of the car as the driver knows it (Vehicle's lf + lr)").unit(&M).range(0.5, 20.0),
-    UndersteerGradient = Var::parameter("understeerGradient", 0.0025, "pathFollowingNeuromuscular: understeer gradient K_us of the car as the driver knows it, δ = (L + K_us·u²)·κ (DOMAIN.md §7.3)").unit(&RAD_S2_PER_M).range(-0.1, 0.1),
+    UndersteerGradient = Var::parameter("understeerGradient", 0.0025, "pathFollowingNeuromuscular: understeer gradient K_us of the car as the driver knows it, δ = (L + K_us·u²)·κ (docs/sources.md §7.3)").unit(&RAD_S2_PER_M).range(-0.1, 0.1),
     MuscleStiffness = Var::parameter("muscleStiffness", 60.0, "pathFollowingNeuromuscular: intrinsic arm stiffness Km at the wheel, raised by co-contraction (typical: a few N·m/rad relaxed to tens co-contracted; Pick and Cole 2006, 2008)").unit(&N_M_PER_RAD).range(0.0, 1e4),
     ReflexStiffness = Var::parameter("reflexStiffness", 40.0, "pathFollowingNeuromuscular: stretch-reflex gain Kr on the arm's angle error (of the order of the intrinsic stiffness: a large reflex gain destabilises; Pick and Cole 2008, Hoult and Cole 2008)").unit(&N_M_PER_RAD).range(0.0, 1e4),
     ReflexDelay = Var::parameter("reflexDelay", 0.04, "pathFollowingNeuromuscular: stretch-reflex delay τr (spinal reflex: 30-50 ms), whole armStep samples").unit(&S).display("ms").range(0.0, 0.5),
@@ -113,7 +113,7 @@ pub static MODEL_TYPE: ModelType = ModelType {
     default_experiment: (0.0, 12.0, 1e-2),
     documentation: "<p>angleTracking: Td = K(θref − θc) + B(θ̇ref − θ̇c), θref a sine or a \
         CSV table. With the driver sampled every T, the damping term is stable for \
-        B·T/Jc &lt; 2.</p><p>pathFollowing: the two-point visual driver of DOMAIN.md \
+        B·T/Jc &lt; 2.</p><p>pathFollowing: the two-point visual driver of docs/sources.md \
         §5.2 (near and far angles, lead-lag, reaction delay, kinesthetic feedback, \
         neuromuscular lag) on the track of trackFile, sampled every driverStep. The \
         synthetic track of §7.3 (2050 m, 101.8 s) ships in resources/tracks.</p>\

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Driver" guid="{60f8246a-4ddf-c112-1c4c-e75665ad1124}" description="Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre), path following by a two-point visual driver (cornering), or by a preview path controller and a neuromuscular arm (any assistance law)" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Driver" guid="{8371b7eb-5a85-ad26-db04-284539888080}" description="Driver model (Nehaoua et al. 2013, sections V-B, V-C): steering-wheel angle tracking by an arm impedance (parking manoeuvre), path following by a two-point visual driver (cornering), or by a preview path controller and a neuromuscular arm (any assistance law)" generationTool="eps_testbed 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Driver" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -168,7 +168,7 @@
     <ScalarVariable name="wheelbase" valueReference="36" description="pathFollowingNeuromuscular: wheelbase L of the car as the driver knows it (Vehicle's lf + lr)" causality="parameter" variability="fixed">
       <Real unit="m" start="2.76" min="0.5" max="20"/>
     </ScalarVariable>
-    <ScalarVariable name="understeerGradient" valueReference="37" description="pathFollowingNeuromuscular: understeer gradient K_us of the car as the driver knows it, δ = (L + K_us·u²)·κ (DOMAIN.md §7.3)" causality="parameter" variability="fixed">
+    <ScalarVariable name="understeerGradient" valueReference="37" description="pathFollowingNeuromuscular: understeer gradient K_us of the car as the driver knows it, δ = (L + K_us·u²)·κ (docs/sources.md §7.3)" causality="parameter" variability="fixed">
       <Real unit="rad.s2/m" start="0.0025" min="-0.1" max="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="muscleStiffness" valueReference="38" description="pathFollowingNeuromuscular: intrinsic arm stiffness Km at the wheel, raised by co-contraction (typical: a few N·m/rad relaxed to tens co-contracted; Pick and Cole 2006, 2008)" causality="parameter" variability="fixed">

@@ -74,7 +74,7 @@ pub static MODEL_TYPE: ModelType = ModelType {
     default_experiment: (0.0, 12.0, 5e-3),
     documentation: "<p>Linear observer z' = Az + B ia + L(y − Cz) with L placed by decoupling \
         pole placement, a third-order Levant differentiator per output error, and the \
-        reconstruction x̂ = z + P̃⁻¹ω, ζ̂ = Q̃⁻¹(α − W̃P̃⁻¹ω) built with Ã = A − LC (DOMAIN.md \
+        reconstruction x̂ = z + P̃⁻¹ω, ζ̂ = Q̃⁻¹(α − W̃P̃⁻¹ω) built with Ã = A − LC (docs/sources.md \
         §6.2 corrects eqs 26 and 29). The outputs change at the internal step \
         <code>observerStep</code>.</p>",
     defaults_need_resources: false,

@@ -117,7 +117,7 @@ pub static MODEL_TYPE: ModelType = ModelType {
     description: "Vehicle (Nehaoua et al. 2013, section V-C): five degrees of freedom (longitudinal, lateral, yaw, roll, pitch), E90-like parameters, PAC2002 rear tyres, front tyre wrench from FrontAssembly, speed PI, RK4",
     variables: VARIABLES,
     default_experiment: (0.0, 10.0, 1e-2),
-    documentation: "<p>Five-DOF vehicle of DOMAIN.md §5.1 (ISO axes; roll positive leaning \
+    documentation: "<p>Five-DOF vehicle of docs/sources.md §5.1 (ISO axes; roll positive leaning \
         right, pitch positive nose down). The front tyres' wrench in body axes comes from \
         FrontAssembly; the rear tyres are PAC2002 from the .tir file in \
         <code>tyreFile</code> (free rolling, no rear steer), fading out below VXLOW so \
