@@ -11,7 +11,7 @@ systems/cornering.toml in an fmpy master (FMU2Slave/FMU3Slave, python/eps/system
     HardwareAdapter --loadCurrent, assistCurrent--> EpsPlant
     EpsPlant --steeringWheelAngle, steeringWheelSpeed--> Driver
 
-The Driver follows the synthetic track of DOMAIN.md §7.3 (its default `trackFile`) with
+The Driver follows the synthetic track of docs/sources.md §7.3 (its default `trackFile`) with
 the two-point visual driver of §5.2; the Vehicle starts on it at the track's 25 m/s. Assist
 off (ia = 0), as in the paper. The rack is loaded by the load motor, which the
 LoadController drives on the Observer's estimate, as in the paper.
@@ -27,7 +27,7 @@ What the set-up adds to the paper's (all in systems/cornering.toml):
 * FrontAssembly's rack friction keeps its 300 N but is smoothed over 20 mm/s
   (`rackFrictionSpeed`; the parking default is 2 mm/s). Rack speeds in cornering are a
   few mm/s, and with the sharp characteristic the friction sticks and slips. With the
-  driver of DOMAIN.md §5.2 (its tuned gains, unchanged) that makes a weaving limit cycle,
+  driver of docs/sources.md §5.2 (its tuned gains, unchanged) that makes a weaving limit cycle,
   which diverges in the S-bend.
 
 `--load direct` replaces the load loop by FrontAssembly's reference as EpsPlant's external

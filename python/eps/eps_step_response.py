@@ -1,6 +1,6 @@
 """EpsPlant steer response: the driver applies a torque step to the steering wheel (assist
 off, as in the paper) while the load motor reproduces a rack-centring spring
-Fr = Kr * ur (the master commands il = -Fr / K_F, K_F = 2*pi*eta*Nl*kt,l/p, DOMAIN.md §1.5
+Fr = Kr * ur (the master commands il = -Fr / K_F, K_F = 2*pi*eta*Nl*kt,l/p, docs/sources.md §1.5
 and the sign convention of §1.1).
 
 At rest the torques balance: Tcc = Td, Fr = Td/rp, ur = Fr/Kr, thetac = ur/rp + Td/Kc,
@@ -22,7 +22,7 @@ from eps.fmu import ROOT
 from eps.fmu import Slave
 from eps.linear_plant import read_parameters
 
-KR = 23_900.0  # rack-centring stiffness to emulate [N/m] (DOMAIN.md §1.3, Parmar & Hung)
+KR = 23_900.0  # rack-centring stiffness to emulate [N/m] (docs/sources.md §1.3, Parmar & Hung)
 TD = 5.0       # driver torque step [N.m]
 T_STEP = 0.5   # [s]
 STOP = 20.0    # [s]

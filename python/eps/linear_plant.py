@@ -24,7 +24,7 @@ def read_parameters(slave: Slave) -> dict[str, float]:
 
 def matrices(p: dict[str, float]):
     """A, B, D of eq (20) and As, Bs of eq (24), written from the paper's Appendix with the
-    corrections of DOMAIN.md §1.1 (B sign and kt,a; m'eq, b'eq with Jl, bl and 1/eta)."""
+    corrections of docs/sources.md §1.1 (B sign and kt,a; m'eq, b'eq with Jl, bl and 1/eta)."""
     Jc, bc, Kc, rp = p["columnInertia"], p["columnDamping"], p["torsionBarStiffness"], p["pinionRadius"]
     mr, br, Ja, ba = p["rackMass"], p["rackDamping"], p["assistMotorInertia"], p["assistMotorDamping"]
     Na, kta = p["assistGearRatio"], p["assistMotorTorqueConstant"]

@@ -3,7 +3,7 @@ the on-centre weave test's steering-feel figures (`--case on-centre`, on_centre.
 Dask cluster: N closed-loop runs over a set of plant parameters drawn about their
 defaults, one summary row per run.
 
-Each run draws the seven plant parameters of the paper's uncertainty study (DOMAIN.md
+Each run draws the seven plant parameters of the paper's uncertainty study (docs/sources.md
 §6.4: columnInertia, columnDamping, torsionBarStiffness, rackMass, rackDamping,
 assistMotorInertia, assistMotorDamping) uniformly within ±spread of the EpsPlant FMU's
 defaults, or on a Latin hypercube, while the Observer keeps the nominal model. `--vary

@@ -19,7 +19,7 @@ import numpy as np
 from eps.fmu import ROOT
 from eps import parking
 
-# the paper's uncertain plant parameters (DOMAIN.md §6.4), by their EpsPlant names
+# the paper's uncertain plant parameters (docs/sources.md §6.4), by their EpsPlant names
 PLANT = parking.UNCERTAIN
 # When a run has lost the loop. The rack beyond the plant's rackTravelLimit (80 mm: the
 # rig's end stops, which the plant does not model); the load force off its reference by

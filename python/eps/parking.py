@@ -65,14 +65,14 @@ if SYSTEM.every("frontAssembly") != SLOW_EVERY or any(
                      "and the plant, the adapter and the load PI at the base step")
 # the instances of Case 1 and their models
 INSTANCES = {c.name: c.model for c in SYSTEM.components.values()}
-# DOMAIN.md §6.4: +20 % on these plant parameters while the observer keeps the nominal
+# docs/sources.md §6.4: +20 % on these plant parameters while the observer keeps the nominal
 # (the description's uncertain set)
 UNCERTAIN = [k.split(".", 1)[1] for k in SYSTEM.parameter_sets["uncertain"]["scaled"]]
 if (SYSTEM.parameter_sets["uncertain"]["scale"] != 1.2
         or any(not k.startswith("plant.") for k in SYSTEM.parameter_sets["uncertain"]["scaled"])):
     raise ValueError("systems/parking.toml: the uncertain set is the plant's parameters times 1.2 here")
 # 12-bit encoder angle noise (the description's noise set) and a fine rack sensor for the
-# ideal sensors (DOMAIN.md §6.4)
+# ideal sensors (docs/sources.md §6.4)
 NOISE = {"angle": SYSTEM.parameter_sets["noise"]["values"]["hardwareAdapter.angleNoise"], "rack": 1e-6}
 
 

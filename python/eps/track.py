@@ -1,4 +1,4 @@
-"""Writes the synthetic track of DOMAIN.md §7.3 (`resources/tracks/synthetic_track.csv`):
+"""Writes the synthetic track of docs/sources.md §7.3 (`resources/tracks/synthetic_track.csv`):
 curvature piecewise linear in arc length (clothoid - arc - clothoid, +curvature = left),
 sampled every metre, and the speed profile v = min(25 m/s, sqrt(3 m/s^2 / |curvature|))
 limited by a forward pass at +1.5 m/s^2 and a backward pass at -2.5 m/s^2.
@@ -60,7 +60,7 @@ def main():
     v = speed_profile(k)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with open(args.out, "w") as f:
-        f.write("# synthetic track of DOMAIN.md 7.3, written by python/eps/track.py\n")
+        f.write("# synthetic track of docs/sources.md 7.3, written by python/eps/track.py\n")
         f.write("arcLength,curvature,speed\n")
         for row in zip(s, k, v):
             f.write(",".join(repr(x) for x in row) + "\n")
