@@ -65,7 +65,8 @@ from eps.rig import (CORNERING, ADAPTER_OUT, OBS_OUT, PLANT_OUT, TORQUE_SOURCES,
                      VIRTUAL_SENSOR_OBSERVER, cornering_system, estimation_errors, linear_assist,
                      observer_instants, recorded_limits, rms, write_csv)
 from eps import law as lawfile
-from eps.system import Diverged, Until, add_fmu_option, add_master_option, fmus_of, simulate
+from eps.rig import add_law_options, law_extras
+from eps.system import Diverged, Until, add_param_option, params_of, add_fmu_option, add_master_option, fmus_of, simulate
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -262,7 +263,8 @@ def main(argv=None):
                          "reference through the observer; direct: the plant's rack load is the reference")
     ap.add_argument("--assist", choices=["off", "linear", "curve"], default="off",
                     help="off (default, the paper's); linear: a boost of --assist-gain times the "
-                         "input torque, the driver adapted to it; curve: the shipped boost curve")
+                         "input torque, the driver adapted to it; curve: the shipped boost curve. Every law "
+                         "keeps the controller's lead filter, damping and fade unless switched off")
     ap.add_argument("--assist-gain", type=float, default=0.3, help="the linear boost's gain G (default 0.3)")
     ap.add_argument("--unadapted-driver", action="store_true",
                     help="with --assist linear: keep the driver's gains (they fit the unassisted steering)")
@@ -279,12 +281,15 @@ def main(argv=None):
     ap.add_argument("--friction-speed", type=float, default=None,
                     help="FrontAssembly's rackFrictionSpeed [m/s] (the nominal set's 0.02 if not given; "
                          "the FMU's default is 0.002)")
+    add_law_options(ap)
     lawfile.add_option(ap)
     add_fmu_option(ap)
+    add_param_option(ap)
     add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "cornering")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
+    extras = law_extras(ap, args)
     own_law = lawfile.from_args(ap, args, args.fmi)
     if own_law is not None and args.assist != "off":
         ap.error("--assist-file is the law: leave --assist out")
@@ -325,6 +330,19 @@ def main(argv=None):
         driver = {**driver, "driverMode": DRIVERS["neuromuscular"]}
         label += "_neuromuscular"
         limits = limits or {"lateralError": 1.5}
+    assisted = assist is not None or "assistController" in fmus
+    if extras and not assisted:
+        ap.error("--no-lead, --damping and --fade set the AssistController's extras: give --assist "
+                 "(or --fmu assistController=...) too")
+    try:
+        rig = system(args.load, assisted).variant(fmus=fmus)
+    except ValueError as e:
+        ap.error(f"--fmu: {e}")
+    given = params_of(ap, args, rig, args.fmi,
+                      optional={"assistController": "the AssistController's place joins Case 2 with --assist, "
+                                                    "--assist-file or --fmu assistController=..."})
+    if assisted:
+        assist = {**(assist or {}), **extras, **given.pop("assistController", {})}
     front = {}
     if args.friction_speed is not None:
         if not (np.isfinite(args.friction_speed) and args.friction_speed > 0):
@@ -332,7 +350,8 @@ def main(argv=None):
         front["rackFrictionSpeed"] = args.friction_speed
     try:
         r, wall = run(args.variant, args.fmi, args.stop, args.load, driver=driver, assist=assist,
-                      limits=limits, front=front, observer=observer, fmus=fmus, master=args.master)
+                      limits=limits, front=front, observer=observer, fmus=fmus, master=args.master,
+                      params=given or None)
     except Diverged as d:
         print(f"diverged: {d}")
         return None, None, None

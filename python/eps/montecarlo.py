@@ -143,7 +143,7 @@ def main(argv=None):
                     help="angle-encoder noise on the HardwareAdapter, seeded per run (default on)")
     ap.add_argument("--vary", action="append", default=[], metavar="C.P=LO:HI",
                     help="also draw parameter P of instance C within [LO, HI] (repeatable)")
-    ap.add_argument("--set", action="append", default=[], metavar="C.P=V",
+    ap.add_argument("--set", "--param", dest="set", action="append", default=[], metavar="C.P=V",
                     help="set a parameter in every run (repeatable)")
     ap.add_argument("--override", action="append", default=[], metavar="R:C.P=V",
                     help="set a parameter in run R only (repeatable): probe a suspect point")

@@ -68,7 +68,8 @@ from eps.fmu import ROOT
 from eps import law as lawfile
 from eps.rig import (SOURCE_NAMES, TORQUE_SOURCES, VIRTUAL_SENSOR_OBSERVER, cornering_system, linear_assist,
                      recorded_limits, write_csv)
-from eps.system import Diverged, add_master_option, simulate
+from eps.rig import add_law_options, law_extras
+from eps.system import Diverged, add_master_option, add_param_option, params_of, simulate
 
 SPEED = 100.0 / 3.6        # ISO 13674-1: 100 km/h
 FREQUENCY = 0.2            # Hz
@@ -383,13 +384,20 @@ def plot(rows: list[dict], out: Path, name: str = "on_centre_comparison.png") ->
 
 
 def compare(laws: list[str], version: int = 2, out: Path = Path("."), source: str = "sensor",
-            load: str = "direct", friction_speed: float | None = None, master: str = "fmpy") -> list[dict]:
+            load: str = "direct", friction_speed: float | None = None, master: str = "fmpy",
+            extras: dict | None = None, params: dict[str, dict] | None = None) -> list[dict]:
+    """The laws measured; `extras` (the AssistController's parameters) on every assisted law,
+    `params` (start values by component) on every run, an assistController's on the
+    assisted ones only."""
     rows = []
     for text in laws:
         kind, value = parse_law(text)
         assist, observer = assist_parameters(kind, value, out, source)
+        own = {c: v for c, v in (params or {}).items() if c != "assistController"}
+        if assist is not None:
+            assist = {**assist, **(extras or {}), **(params or {}).get("assistController", {})}
         r, f, tried, wall = measure(version, load=load, assist=assist, observer=observer,
-                                    friction_speed=friction_speed, master=master)
+                                    friction_speed=friction_speed, master=master, params=own or None)
         rows.append({"law": text, "label": law_label(kind, value, source), "figures": f,
                      "search": tried, "wall": wall, "series": r})
     return rows
@@ -419,6 +427,8 @@ def main(argv=None):
                     help="measure these laws (off, curve, curve:S, linear:G, file:PATH of an assist.toml) "
                          "and write the table and plots")
     lawfile.add_option(ap)
+    add_law_options(ap)
+    add_param_option(ap)
     ap.add_argument("--plots", type=Path, default=None, help="with --compare: where the comparison plot goes "
                     "(default --out)")
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "on_centre")
@@ -441,8 +451,16 @@ def main(argv=None):
                 lawfile.load(value, args.fmi)
         except ValueError as e:
             ap.error(str(e))
+    extras = law_extras(ap, args)
+    assisted = any(parse_law(law)[0] != "off" for law in laws)
+    if extras and not assisted:
+        ap.error("--no-lead, --damping and --fade set the AssistController's extras: give an assisted law too")
+    given = params_of(ap, args, system(args.load, assisted=assisted), args.fmi,
+                      optional={"assistController": "the AssistController's place joins with an assisted law "
+                                                    "(--assist, --compare, --assist-file)"})
     try:
-        rows = compare(laws, args.fmi, args.out, args.torque_source, args.load, args.friction_speed, args.master)
+        rows = compare(laws, args.fmi, args.out, args.torque_source, args.load, args.friction_speed, args.master,
+                       extras, given)
     except Diverged as d:
         print(f"diverged: {d}")
         return None

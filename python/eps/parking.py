@@ -9,7 +9,10 @@ fmpy master (FMU2Slave/FMU3Slave):
     EpsPlant --steeringWheelAngle, steeringWheelSpeed--> Driver
 
 Assist off (ia = 0), as in the paper; `--assist sensor|estimate|virtual` puts the AssistController
-in the loop (python/eps/assisted_parking.py compares them). Rates: plant, adapter and controller 1 ms, observer
+in the loop (python/eps/assisted_parking.py compares them), `--assist linear --assist-gain G`
+a linear boost on the torque sensor; every law keeps the controller's lead filter, damping
+and fade unless `--no-lead`, `--damping K`, `--fade T` say otherwise. `--param C.N=V` sets
+any component's parameter, checked against its FMU's description. Rates: plant, adapter and controller 1 ms, observer
 5 ms, driver and front assembly 10 ms. `--adapter simulated` (default) puts the
 HardwareAdapter's in-process rig between the controllers and the plant: the description in
 the Gauss-Seidel master of system.py, the variant being its parameter set of that name;
@@ -25,7 +28,9 @@ the currents), then its other inputs are set and it steps.
 
     eps-parking [--variant nominal|uncertain|noise] [--fmi 2|3]
                                       [--adapter simulated|udp|none] [--ideal]
-                                      [--assist off|sensor|estimate|virtual] [--master fmpy|native]
+                                      [--assist off|sensor|estimate|virtual|linear] [--assist-gain G]
+                                      [--no-lead] [--damping K] [--fade T] [--param C.N=V ...]
+                                      [--fmu C=PATH ...] [--assist-file FILE] [--master fmpy|native]
                                       [--out DIR]
 """
 
@@ -44,11 +49,14 @@ from eps.fmu import ROOT
 from eps.fmu import Slave, start_values
 from eps import law as lawfile
 from eps.parking_osp import run_jacobi
+from eps.parking_plots import plot
 from eps.parking_udp import run_udp
 from eps.rig import (ADAPTER_OUT, ASSIST_CASE_1, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, SOURCE_NAMES,
                      VIRTUAL_SENSOR_OBSERVER, estimation_errors, force_error_limit, observer_instants, rms,
                      write_csv)
-from eps.system import MASTERS, Limit, System, add_fmu_option, add_master_option, diverged, fmus_of
+from eps.rig import add_law_options, law_extras, linear_assist
+from eps.system import (MASTERS, Limit, System, add_fmu_option, add_master_option, add_param_option, diverged,
+                        fmus_of, params_of)
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -318,14 +326,30 @@ def run_described(variant, version, seed, stop, driver, adapter_params, ideal, f
     if assist is not None:
         extra["assistController"] = dict(assist)
     record = {c: names for c, names in RECORD.items() if c in sys_.components}
+    if "assistController" in record and has_output(sys_, version, "assistController", "assistTorque"):
+        record["assistController"] = [*record["assistController"], "assistTorque"]
     r, wall = system.simulate(sys_, version, variant, extra, stop=stop, record=record,
                               limits=limit_list(limits), limits_from=limits_from, limits_every=SLOW_EVERY,
                               param_from={"loadController.loadForceGain": "plant.loadForceGain"},
                               log=log, master=master)
     if "assistCurrentReference" not in r:
         r["assistCurrentReference"] = np.zeros_like(r["time"])
-    order = ["time", *[n for names in RECORD.values() for n in names]]
+    order = ["time", *[n for names in RECORD.values() for n in names], *(["assistTorque"] if "assistTorque" in r else [])]
     return {n: r[n] for n in order}, wall
+
+
+# places the rig has only when asked for, and how to ask
+OPTIONAL_PLACES = {"assistController": "the AssistController's place joins Case 1 with --assist, --assist-file or "
+                                       "--fmu assistController=..."}
+
+
+def has_output(sys_: System, version: int, component: str, name: str) -> bool:
+    """Whether the component's FMU (the project's, or one's own in its place) has that output."""
+    from eps.fmu import fmu_path, unzipped
+
+    c = sys_.components[component]
+    md, _ = unzipped(Path(c.fmu) if c.fmu else fmu_path(c.model, version))
+    return any(v.name == name and v.causality == "output" for v in md.modelVariables)
 
 
 def limit_list(limits: dict[str, float] | None) -> list[Limit]:
@@ -356,87 +380,6 @@ def errors(r, after=0.5):
     }
 
 
-def plot(r, out: Path, variant: str):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = r["time"]
-    deg = np.degrees
-    # Fig. 7(c): driver torque and torsion-bar torque against the steering-wheel angle
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    ax.plot(deg(r["steeringWheelAngle"]), r["driverTorque"], label="driver torque Td")
-    ax.plot(deg(r["steeringWheelAngle"]), r["torsionBarTorque"], "--", label="torsion-bar torque Tcc")
-    ax.set_xlabel("steering-wheel angle θc [deg]")
-    ax.set_ylabel("N·m")
-    ax.grid(True)
-    ax.legend()
-    ax.set_title(f"Parking at standstill ({variant}): torque vs angle (cf. Fig. 7(c))")
-    fig.tight_layout()
-    fig.savefig(out / f"parking_{variant}_torque_angle.png", dpi=110)
-    plt.close(fig)
-    # Fig. 8: states and estimates
-    fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
-    pairs = [("steeringWheelAngle", "steeringWheelAngleEstimated", "θc [deg]", deg),
-             ("steeringWheelSpeed", "steeringWheelSpeedEstimated", "θ̇c [deg/s]", deg),
-             ("rackPosition", "rackPositionEstimated", "ur [mm]", lambda x: 1e3 * x),
-             ("rackSpeed", "rackSpeedEstimated", "u̇r [mm/s]", lambda x: 1e3 * x)]
-    for a, (true, est, label, f) in zip(ax, pairs):
-        a.plot(t, f(r[true]), label="plant")
-        a.plot(t, f(r[est]), "--", label="estimate")
-        a.set_ylabel(label)
-        a.grid(True)
-    ax[0].legend(loc="upper right")
-    ax[-1].set_xlabel("time [s]")
-    fig.suptitle(f"States and their estimates ({variant}, cf. Fig. 8)")
-    fig.tight_layout()
-    fig.savefig(out / f"parking_{variant}_states.png", dpi=110)
-    plt.close(fig)
-    # Fig. 9: unknown inputs and their estimates, and the load-force tracking
-    fig, ax = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
-    ax[0].plot(t, r["driverTorque"], label="driver torque Td (applied)")
-    ax[0].plot(t, r["driverTorqueEstimated"], "--", label="estimate")
-    ax[0].set_ylabel("N·m")
-    ax[1].plot(t, 1e-3 * r["rackForceReference"], label="rackForceReference (front assembly)")
-    ax[1].plot(t, 1e-3 * r["rackForce"], label="rackForce (plant)")
-    ax[1].plot(t, 1e-3 * r["rackForceEstimated"], "--", label="estimate")
-    ax[1].set_ylabel("kN")
-    ax[1].set_xlabel("time [s]")
-    for a in ax:
-        a.grid(True)
-        a.legend(loc="upper right", fontsize=8)
-    fig.suptitle(f"Unknown inputs and their estimates ({variant}, cf. Fig. 9)")
-    fig.tight_layout()
-    fig.savefig(out / f"parking_{variant}_inputs.png", dpi=110)
-    plt.close(fig)
-    # the adapter's sensors: measured against true over a short window, and the errors
-    if "steeringWheelAngleMeasured" in r and np.any(r["steeringWheelAngleMeasured"] != 0.0):
-        w = (t >= 2.9) & (t <= 3.1)  # about the turn at the first peak, where the wheel is slow
-        fig, ax = plt.subplots(2, 2, figsize=(10, 6))
-        ax[0, 0].plot(t[w], deg(r["steeringWheelAngle"][w]), label="plant θc")
-        ax[0, 0].step(t[w], deg(r["steeringWheelAngleMeasured"][w]), where="post", label="encoder (4096/rev)")
-        ax[0, 0].set_ylabel("θc [deg]")
-        ax[1, 0].plot(t[w], 1e3 * r["rackPosition"][w], label="plant ur")
-        ax[1, 0].step(t[w], 1e3 * r["rackPositionMeasured"][w], where="post", label="load-motor encoder")
-        ax[1, 0].set_ylabel("ur [mm]")
-        ax[1, 0].set_xlabel("time [s]")
-        e_th = deg(r["steeringWheelAngleMeasured"] - r["steeringWheelAngle"])
-        e_ur = 1e6 * (r["rackPositionMeasured"] - r["rackPosition"])
-        ax[0, 1].hist(e_th, bins=60)
-        ax[0, 1].set_xlabel("θc measured − true [deg]")
-        ax[1, 1].hist(e_ur, bins=60)
-        ax[1, 1].set_xlabel("ur measured − true [µm]")
-        for a in ax[:, 0]:
-            a.grid(True)
-            a.legend(loc="upper left", fontsize=8)
-        fig.suptitle(f"HardwareAdapter sensors ({variant}): quantisation as the rig's frames carry it")
-        fig.tight_layout()
-        fig.savefig(out / f"parking_{variant}_sensors.png", dpi=110)
-        plt.close(fig)
-
-
-# the AssistController's parameters for each --assist, and what each acts on
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variant", choices=["nominal", "uncertain", "noise"], default="nominal")
@@ -448,24 +391,60 @@ def main(argv=None):
                          "UDP to rig-emulator (plant and driver there); none: ideal sensors")
     ap.add_argument("--ideal", action="store_true",
                     help="simulated adapter without quantisation, delay or current-loop lag")
-    ap.add_argument("--assist", choices=list(ASSIST_SOURCES), default="off",
+    ap.add_argument("--assist", choices=[*ASSIST_SOURCES, "linear"], default="off",
                     help="the AssistController (default curve) on the torque sensor, on the "
                          "driver-torque estimate, or on the virtual torque sensor (the torsion-bar "
-                         "torque of the observer's state estimate); off: assist off, as in the paper")
+                         "torque of the observer's state estimate); linear: a boost of --assist-gain "
+                         "times the torque sensor's; off: assist off, as in the paper. Every law keeps "
+                         "the controller's lead filter, damping and fade unless switched off")
+    ap.add_argument("--assist-gain", type=float, default=1.0, help="with --assist linear: the boost's gain G (default 1)")
+    add_law_options(ap)
     lawfile.add_option(ap)
     add_fmu_option(ap)
+    add_param_option(ap)
     add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "parking")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
+    places = [*SYSTEM.components, *OPTIONAL_PLACES]
+    for k in fmus:
+        if k not in places:
+            import difflib
+
+            near = [p for p in places if p.lower() == k.lower()] or difflib.get_close_matches(k, places, n=1)
+            ap.error(f"--fmu {k}=...: no place '{k}' in Case 1" + (f" (did you mean '{near[0]}'?)" if near else "")
+                     + f"; the places are {', '.join(places)}")
     own_law = lawfile.from_args(ap, args, args.fmi)
     if own_law is not None and args.assist not in ("off", "sensor"):
         ap.error("--assist-file: the file's law (its own torqueSource); leave --assist out")
     if args.master == "native" and args.adapter != "simulated":
         ap.error("--master native runs the described rig: --adapter simulated")
     args.out.mkdir(parents=True, exist_ok=True)
-    assist = ASSIST_SOURCES[args.assist] if own_law is None else own_law
-    params = {"observer": VIRTUAL_SENSOR_OBSERVER} if args.assist == "virtual" else None
+    if args.assist == "linear":
+        try:
+            assist, _ = linear_assist(args.assist_gain, args.out, adapted=False)
+        except ValueError as e:
+            ap.error(f"--assist-gain: {e}")
+    else:
+        assist = ASSIST_SOURCES[args.assist] if own_law is None else own_law
+    assisted = assist is not None or "assistController" in fmus
+    extras = law_extras(ap, args)
+    if extras and not assisted:
+        ap.error("--no-lead, --damping and --fade set the AssistController's extras: give --assist "
+                 "(or --fmu assistController=...) too")
+    try:
+        rig = described("measured" if args.adapter == "udp" else "plant", assisted).variant(fmus=fmus)
+    except ValueError as e:
+        ap.error(f"--fmu: {e}")
+    given = params_of(ap, args, rig, args.fmi, optional=OPTIONAL_PLACES)
+    if given and args.adapter == "udp":
+        ap.error("--param: over UDP the plant and the driver are the emulator's; use the simulated adapter")
+    if assisted:
+        # the law's own values, then the switches, then --param
+        assist = {**(assist or {}), **extras, **given.pop("assistController", {})}
+    params = {**given, "observer": {**(VIRTUAL_SENSOR_OBSERVER if args.assist == "virtual" else {}),
+                                    **given.get("observer", {})}}
+    params = {c: v for c, v in params.items() if v} or None
     r, wall = run(args.variant, args.fmi, args.seed, args.stop, adapter=args.adapter, ideal=args.ideal,
                   assist=assist, params=params, fmus=fmus, master=args.master)
     r = {k: v for k, v in r.items() if isinstance(v, np.ndarray)}
@@ -476,6 +455,8 @@ def main(argv=None):
                "udp": "rig-emulator over UDP"}[args.adapter]
     if own_law is not None:
         sensors += f", assisted by the law of {args.assist_file}"
+    elif args.assist == "linear":
+        sensors += f", assisted by a linear boost G = {args.assist_gain:g} on the torque sensor"
     elif args.assist != "off":
         sensors += f", assisted on the {SOURCE_NAMES[args.assist]}"
     for comp, path in fmus.items():
@@ -487,8 +468,22 @@ def main(argv=None):
     print(f"{'quantity (after 0.5 s)':32s} {'value':>12s}")
     for k, v in e.items():
         print(f"{k:32s} {v:12.4g}")
+    for k, v in effort(r).items():
+        print(f"{k:32s} {v:12.4g}")
     print(f"wrote {args.out}")
     return r, e, wall
+
+
+def effort(r, after: float = 0.5) -> dict[str, float]:
+    """What an assist is judged by, after the start-up (the assist's fade-in): the driver's
+    torque, and the assist's torque at the pinion where it is recorded."""
+    late = r["time"] >= after
+    out = {"driver torque peak [N.m]": float(np.max(np.abs(r["driverTorque"][late]))),
+           "driver torque rms [N.m]": rms(r["driverTorque"][late])}
+    if "assistTorque" in r:
+        out.update({"assist torque peak [N.m]": float(np.max(np.abs(r["assistTorque"][late]))),
+                    "assist torque rms [N.m]": rms(r["assistTorque"][late])})
+    return out
 
 
 if __name__ == "__main__":

@@ -149,3 +149,30 @@ def write_csv(r, path: Path):
     with open(path, "w", newline="") as f:
         csv.writer(f).writerow(names)
         f.writelines(line.format(*row) for row in rows)
+
+
+# ---- the law's options on the command line -------------------------------------------------
+
+def add_law_options(ap) -> None:
+    """The switches of the AssistController's extras, which every law has on by default."""
+    ap.add_argument("--no-lead", action="store_true",
+                    help="the AssistController's phase-lead filter off (on by default: 15 Hz zero, 60 Hz pole)")
+    ap.add_argument("--damping", type=float, default=None, metavar="KD",
+                    help="its damping gain Kd [N·m·s/rad] (default 0.1; 0: off)")
+    ap.add_argument("--fade", type=float, default=None, metavar="T",
+                    help="its fade-in time [s] (default 0.5; 0: the assist from the first step)")
+
+
+def law_extras(ap, args) -> dict:
+    """The AssistController's parameters of --no-lead, --damping and --fade."""
+    out = {}
+    if args.no_lead:
+        out["compensationFilter"] = False
+    for option, name, high in (("damping", "dampingGain", 100.0), ("fade", "assistFadeTime", 100.0)):
+        v = getattr(args, option)
+        if v is not None:
+            if not (np.isfinite(v) and 0.0 <= v <= high):
+                ap.error(f"--{option} {v}: allowed [0, {high:g}]")
+            out[name] = v
+    return out
+

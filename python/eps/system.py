@@ -36,8 +36,8 @@ from eps.schedules import (Diverged, Limit, Until, _record_names, _watched, chec
                            gauss_seidel, initialise, jacobi, open_slaves)
 
 __all__ = ["MASTERS", "SYSTEMS", "Component", "Connection", "Diverged", "Limit", "System", "Until",
-           "add_fmu_option", "add_master_option", "check_interfaces", "close", "diverged", "fmu_file", "fmus_of",
-           "gauss_seidel", "initialise", "jacobi", "open_slaves", "parse_fmus", "simulate"]
+           "add_fmu_option", "add_master_option", "add_param_option", "check_interfaces", "close", "diverged", "fmu_file", "fmus_of",
+           "gauss_seidel", "initialise", "jacobi", "open_slaves", "params_of", "parse_fmus", "parse_params", "simulate"]
 
 SYSTEMS = ROOT / "systems"
 # the masters `simulate` runs a system in
@@ -132,8 +132,12 @@ class System:
             comps[c.name] = c
         for name, fmu in (fmus or {}).items():
             if name not in comps:
-                raise ValueError(f"{self.name}: no component '{name}' to put {fmu} in "
-                                 f"(there are {', '.join(comps)})")
+                import difflib
+
+                near = [c for c in comps if c.lower() == name.lower()] or difflib.get_close_matches(name, comps, n=1)
+                hint = f" (did you mean '{near[0]}'?)" if near else ""
+                raise ValueError(f"{self.name}: no component '{name}' to put {fmu} in{hint}; "
+                                 f"there are {', '.join(comps)}")
             comps[name] = replace(comps[name], fmu=fmu_file(fmu, name))
         for name, step in (steps or {}).items():
             if name not in comps:
@@ -185,9 +189,17 @@ class System:
 
 
 def fmu_file(path: str | Path, component: str) -> Path:
+    """The file of an FMU of one's own, refused where it does not exist or is not a zip."""
+    import zipfile
+
     p = Path(path).expanduser().resolve()
-    if p.suffix != ".fmu" or not p.is_file():
-        raise ValueError(f"the FMU for '{component}': {path} is not an .fmu file")
+    if not p.exists():
+        raise ValueError(f"the FMU for '{component}': {path} does not exist")
+    if not p.is_file():
+        raise ValueError(f"the FMU for '{component}': {path} is not a file")
+    if not zipfile.is_zipfile(p):
+        raise ValueError(f"the FMU for '{component}': {path} is not a zip file (an FMU is one)"
+                         + (", it is empty" if p.stat().st_size == 0 else ""))
     return p
 
 
@@ -210,6 +222,98 @@ def add_fmu_option(ap):
                     help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
                          "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
                          "adds the assist's place to the rig")
+
+
+def add_param_option(ap):
+    """A scenario's --param COMPONENT.NAME=VALUE (repeatable); params_of reads it."""
+    ap.add_argument("--param", action="append", default=[], metavar="COMPONENT.NAME=VALUE",
+                    help="set a parameter of a component's FMU, the project's or your own (repeatable), "
+                         "checked against that FMU's model description")
+
+
+def _typed(v, text: str, where: str):
+    """`text` as the value of the variable `v` (fmpy's), or ValueError naming what is allowed."""
+    import difflib
+    import math
+
+    ty = v.type
+    if ty == "String":
+        return text
+    if ty == "Boolean":
+        if text.lower() in ("true", "1"):
+            return True
+        if text.lower() in ("false", "0"):
+            return False
+        raise ValueError(f"{where} = {text!r}: {v.name} is a Boolean: allowed true or false")
+    items = {i.name: int(i.value) for i in getattr(v.declaredType, "items", None) or []}
+    try:
+        value = int(text) if ty not in ("Real", "Float64", "Float32") else float(text)
+    except ValueError:
+        if text in items:
+            value = items[text]
+        else:
+            kind = "an integer" if ty not in ("Real", "Float64", "Float32") else "a number"
+            near = difflib.get_close_matches(text, items, n=1)
+            hint = f" (did you mean '{near[0]}'?)" if near else (f" or one of {', '.join(items)}" if items else "")
+            raise ValueError(f"{where} = {text!r}: {v.name} takes {kind}{hint}") from None
+    lo = float(v.min) if v.min is not None else -math.inf
+    hi = float(v.max) if v.max is not None else math.inf
+    if not (math.isfinite(value) and lo <= value <= hi):
+        unit = f" {v.unit}" if getattr(v, "unit", None) else ""
+        raise ValueError(f"{where} = {text}: out of range for {v.name}: allowed [{lo:g}, {hi:g}]{unit}")
+    return value
+
+
+def parse_params(items: list[str], system: "System", version: int,
+                 optional: dict[str, str] | None = None) -> dict[str, dict]:
+    """`COMPONENT.NAME=VALUE` items (a scenario's --param) as {component: {name: value}},
+    each value typed and checked against the description of that component's FMU (its own
+    file where the rig names one): an unknown component or parameter (with the closest
+    name), a value of the wrong type or out of the declared range is refused with what is
+    allowed."""
+    import difflib
+
+    from eps.fmu import fmu_path, unzipped
+
+    out: dict[str, dict] = {}
+    declared: dict[str, dict] = {}
+    for item in items:
+        key, eq, text = item.partition("=")
+        comp, dot, name = key.strip().partition(".")
+        if not (eq and dot and comp and name):
+            raise ValueError(f"--param {item!r}: expected COMPONENT.NAME=VALUE, e.g. assistController.boostScale=0.5")
+        if comp not in system.components:
+            places = [*system.components, *(optional or {})]
+            same = [p for p in places if p.lower() == comp.lower()]
+            near = same or difflib.get_close_matches(comp, places, n=1, cutoff=0.5)
+            if near and near[0] in (optional or {}) and near[0] not in system.components:
+                raise ValueError(f"--param {item}: no component '{comp}' in this run: {optional[near[0]]}")
+            hint = f" (did you mean '{near[0]}'?)" if near else ""
+            raise ValueError(f"--param {item}: no component '{comp}' in {system.name}{hint}; "
+                             f"allowed {', '.join(system.components)}")
+        c = system.components[comp]
+        if comp not in declared:
+            path = Path(c.fmu) if c.fmu else fmu_path(c.model, version)
+            declared[comp] = {v.name: v for v in unzipped(path)[0].modelVariables}
+        v = declared[comp].get(name)
+        if v is None or v.causality != "parameter":
+            params = sorted(n for n, x in declared[comp].items() if x.causality == "parameter")
+            near = difflib.get_close_matches(name, params, n=1)
+            hint = f" (did you mean '{near[0]}'?)" if near else ""
+            what = "no parameter" if v is None else f"'{name}' is an {v.causality}, not a parameter;"
+            raise ValueError(f"--param {item}: {comp} ({c.fmu or c.model}) has {what} '{name}'{hint}"
+                             if v is None else f"--param {item}: {comp}: {what} its parameters are "
+                             f"{', '.join(params)}")
+        out.setdefault(comp, {})[name] = _typed(v, text.strip(), f"--param {comp}.{name}")
+    return out
+
+
+def params_of(ap, args, system: "System", version: int, optional: dict[str, str] | None = None) -> dict[str, dict]:
+    """--param's values for `system`, or the command's usage line and the reason."""
+    try:
+        return parse_params(args.param, system, version, optional)
+    except ValueError as e:
+        ap.error(str(e))
 
 
 def add_master_option(ap, default: str = "fmpy"):

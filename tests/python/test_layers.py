@@ -20,7 +20,7 @@ LAYERS = [
     ("the masters' machinery", ["native", "schedules"]),
     ("the rig descriptions and the other masters", ["system", "osp_run", "ecos_run"]),
     ("the rig's shared pieces", ["rig", "law", "linear_plant"]),
-    ("the scenarios", ["parking", "parking_udp", "parking_osp", "cornering", "on_centre", "assisted_parking",
+    ("the scenarios", ["parking", "parking_udp", "parking_osp", "parking_plots", "cornering", "on_centre", "assisted_parking",
                        "assisted_cornering", "eps_step_response", "front_assembly_sweep", "track"]),
     ("the studies' definitions", ["montecarlo_study", "calibrate_targets"]),
     ("the studies' runs", ["montecarlo_cluster", "montecarlo_report", "calibrate_search"]),
@@ -28,7 +28,7 @@ LAYERS = [
     ("the commands", ["calibrate", "montecarlo_scaling", "master_speed", "commands", "block_page"]),
 ]
 # what a module may import of its own layer: a scenario's parts, an assisted variant's base
-BUILDS_ON = {"parking": {"parking_udp", "parking_osp"}, "assisted_parking": {"parking"},
+BUILDS_ON = {"parking": {"parking_udp", "parking_osp", "parking_plots"}, "assisted_parking": {"parking"},
              "assisted_cornering": {"cornering"}}
 MAX_LINES = 500
 FACE_LINES = 40

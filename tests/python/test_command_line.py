@@ -1,0 +1,112 @@
+"""The scenario commands as a user drives them: the project's linear law in Case 1 with its
+extras switched off (the assist torque checked against G times the sensor's torque of the
+step before, the controller's sample-and-hold), the driver's and the assist's torque
+figures checked against the CSV, `--param` on the project's FMUs (checked against the
+Python API's run), and the one-line errors of bad options, places and files."""
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from eps import parking
+
+BIN = Path(sys.executable).parent
+
+
+def command(name, *args, timeout=300):
+    return subprocess.run([str(BIN / name), *map(str, args)], capture_output=True, text=True, timeout=timeout)
+
+
+def columns(path: Path) -> dict[str, np.ndarray]:
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return {name: np.array([float(r[i]) for r in rows[1:]]) for i, name in enumerate(rows[0])}
+
+
+def printed(stdout: str, label: str) -> float:
+    line = next(ln for ln in stdout.splitlines() if ln.startswith(label))
+    return float(line.split()[-1])
+
+
+@pytest.fixture(scope="module")
+def linear_case_1(tmp_path_factory):
+    out = tmp_path_factory.mktemp("linear")
+    p = command("eps-parking", "--assist", "linear", "--assist-gain", 0.5, "--no-lead", "--damping", 0,
+                "--fade", 0, "--master", "native", "--out", out)
+    assert p.returncode == 0, p.stdout + p.stderr
+    return p.stdout, columns(out / "parking_nominal.csv")
+
+
+def test_the_linear_law_without_its_extras_is_g_times_the_sensor(linear_case_1):
+    """No lead filter, no damping, no fade: the controller's assist torque at each step is
+    G = 0.5 times the torque sensor's reading it sampled a step before (it holds its output
+    between samples, with no direct feedthrough), below its 30 A current limit."""
+    _, c = linear_case_1
+    ta, tm = c["assistTorque"], c["torsionBarTorqueMeasured"]
+    assert np.max(np.abs(ta)) > 5.0
+    # the CSV's ten digits
+    np.testing.assert_allclose(ta[1:], 0.5 * tm[:-1], rtol=2e-9, atol=1e-9)
+    assert np.max(np.abs(c["assistCurrentReference"])) < 30.0
+
+
+def test_case_1_prints_the_torques_an_assist_is_judged_by(linear_case_1):
+    stdout, c = linear_case_1
+    late = c["time"] >= 0.5
+    for label, series in (("driver torque", c["driverTorque"]), ("assist torque", c["assistTorque"])):
+        x = series[late]
+        assert printed(stdout, f"{label} peak [N.m]") == pytest.approx(np.max(np.abs(x)), rel=1e-3)
+        assert printed(stdout, f"{label} rms [N.m]") == pytest.approx(np.sqrt(np.mean(x ** 2)), rel=1e-3)
+    # the assist takes a third of the rack's torque at G = 0.5: the driver's peak is well under
+    # the unassisted 30 N·m
+    assert printed(stdout, "driver torque peak [N.m]") < 25.0
+
+
+def test_param_sets_a_parameter_as_the_python_api_does(tmp_path):
+    p = command("eps-parking", "--assist", "sensor", "--param", "assistController.boostScale=0.5",
+                "--param", "plant.rackMass=40", "--stop", 4, "--master", "native", "--out", tmp_path)
+    assert p.returncode == 0, p.stdout + p.stderr
+    c = columns(tmp_path / "parking_nominal.csv")
+    r, _ = parking.run("nominal", 2, stop=4.0, assist={"boostScale": 0.5}, params={"plant": {"rackMass": 40.0}},
+                       master="native")
+    # the CSV's ten significant digits
+    np.testing.assert_allclose(c["driverTorque"], r["driverTorque"], rtol=1e-9, atol=1e-12)
+    plain, _ = parking.run("nominal", 2, stop=4.0, assist={}, master="native")
+    assert not np.allclose(c["driverTorque"], plain["driverTorque"][: len(c["driverTorque"])])
+
+
+@pytest.mark.parametrize("name, args, message", [
+    ("eps-parking", ["--param", "assistcontroller.gain=1"],
+     "no component 'assistcontroller' in this run: the AssistController's place joins Case 1 with --assist"),
+    ("eps-parking", ["--assist", "sensor", "--param", "assistController.boostScal=1"],
+     "has no parameter 'boostScal' (did you mean 'boostScale'?)"),
+    ("eps-parking", ["--assist", "sensor", "--param", "assistController.boostScale=20"],
+     "out of range for boostScale: allowed [0, 10]"),
+    ("eps-parking", ["--param", "plant.rackMass=heavy"], "rackMass takes a number"),
+    ("eps-parking", ["--param", "plant.rackMass"], "expected COMPONENT.NAME=VALUE"),
+    ("eps-parking", ["--param", "plant.rackForce=1"], "'rackForce' is an output, not a parameter"),
+    ("eps-parking", ["--no-lead"], "give --assist (or --fmu assistController=...) too"),
+    ("eps-parking", ["--assist", "linear", "--assist-gain", "20"], "--assist-gain: assist gain 20.0"),
+    ("eps-parking", ["--assist", "sensor", "--damping", "-1"], "--damping -1.0: allowed [0, 100]"),
+    ("eps-parking", ["--fmu", "assistcontroller=MyAssist.fmu"], "does not exist"),
+    ("eps-parking", ["--fmu", "assistController={empty}"], "is not a zip file (an FMU is one), it is empty"),
+    ("eps-parking", ["--fmu", "assistcontroller={fmu}"],
+     "no place 'assistcontroller' in Case 1 (did you mean 'assistController'?)"),
+    ("eps-cornering", ["--param", "vehicle.mass=1e9"], "out of range for mass: allowed [100, 100000] kg"),
+    ("eps-cornering", ["--param", "assistController.dampingGain=0"], "joins Case 2 with --assist"),
+    ("eps-on-centre", ["--param", "frontAssembly.rackFrictio=250"], "(did you mean 'rackFriction'?)"),
+])
+def test_a_bad_option_is_one_line_and_exit_2(tmp_path, name, args, message):
+    empty = tmp_path / "empty.fmu"
+    empty.write_bytes(b"")
+    from eps.fmu import fmu_path
+
+    args = [a.format(empty=empty, fmu=fmu_path("AssistController", 2)) for a in args]
+    p = command(name, *args, "--out", tmp_path / "out", timeout=120)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "Traceback" not in p.stderr
+    last = p.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"{name}: error: ") and message in last, p.stderr
