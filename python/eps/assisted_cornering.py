@@ -33,7 +33,7 @@ from eps.fmu import ROOT
 from eps import cornering
 from eps.rig import VIRTUAL_SENSOR_OBSERVER
 from eps import law as lawfile
-from eps.system import Diverged, add_master_option
+from eps.system import Diverged, add_master_option, add_param_option, params_of
 
 # law: (label, AssistController parameters or a linear gain, the Observer's)
 LAWS = {
@@ -75,10 +75,14 @@ def one(task: dict) -> dict:
         if status >= 3:
             errors.append(message)
 
+    given = task.get("params") or {}
+    if assist is not None:
+        assist = {**assist, **given.get("assistController", {})}
+    others = {c: v for c, v in given.items() if c != "assistController"}
     try:
         r, wall = cornering.run("nominal", version, driver={"driverMode": cornering.DRIVERS[driver_name]},
                                 assist=assist, observer=observer, front={"rackFrictionSpeed": friction},
-                                limits={"lateralError": 1.5}, log=log, master=master)
+                                limits={"lateralError": 1.5}, log=log, master=master, params=others or None)
     except Diverged as d:
         return {**row, "completed": False, "lost": str(d), "lostAt": d.time}
     except Exception as x:  # noqa: BLE001 - a run that fails is a row with the FMU's reason
@@ -96,10 +100,11 @@ def one(task: dict) -> dict:
 
 
 def study(drivers, laws, frictions, version=2, workers=2, out: Path = Path("."), master: str = "native",
-          assist_file: dict | None = None) -> list[dict]:
-    """`laws` by name (LAWS, or "file": `assist_file`'s parameters)."""
+          assist_file: dict | None = None, params: dict[str, dict] | None = None) -> list[dict]:
+    """`laws` by name (LAWS, or "file": `assist_file`'s parameters); `params` (start values
+    by component) on every run, an assistController's on the assisted ones."""
     tasks = [{"driver": d, "law": law, "friction": f, "fmi": version, "out": str(out), "master": master,
-              "assistFile": assist_file} for d in drivers for f in frictions for law in laws]
+              "assistFile": assist_file, "params": params} for d in drivers for f in frictions for law in laws]
     if workers > 1:
         with multiprocessing.get_context("spawn").Pool(workers) as pool:
             return pool.map(one, tasks, chunksize=1)
@@ -163,10 +168,12 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=None,
                     help="processes running the runs (default: 1 with the native master, 2 with fmpy)")
     lawfile.add_option(ap)
+    add_param_option(ap)
     add_master_option(ap, default="native")
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "assisted_cornering")
     args = ap.parse_args(argv)
     own_law = lawfile.from_args(ap, args, args.fmi)
+    given = params_of(ap, args, cornering.system("motor", assisted=True), args.fmi)
     drivers = [d.strip() for d in args.drivers.split(",")]
     if args.laws is None:
         laws = ["file"] if own_law is not None else list(LAWS)
@@ -189,7 +196,7 @@ def main(argv=None):
     if workers < 1:
         ap.error("--workers: at least 1")
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = study(drivers, laws, frictions, args.fmi, workers, args.out, args.master, own_law)
+    rows = study(drivers, laws, frictions, args.fmi, workers, args.out, args.master, own_law, given)
     text = table(rows)
     print(text)
     for r in rows:

@@ -30,7 +30,7 @@ import numpy as np
 from eps.fmu import ROOT
 from eps import parking
 from eps import law as lawfile
-from eps.system import add_master_option
+from eps.system import add_master_option, add_param_option, params_of
 
 H = parking.H
 # the runs of the comparison: name, AssistController parameters (None: assist off) and
@@ -75,12 +75,18 @@ def summary(r) -> dict:
     }
 
 
-def compare(version: int = 2, runs=RUNS, master: str = "fmpy"):
-    """{name: (record, summary)} of the parking runs."""
+def compare(version: int = 2, runs=RUNS, master: str = "fmpy", given: dict[str, dict] | None = None):
+    """{name: (record, summary)} of the parking runs; `given` (start values by component)
+    on every run, an assistController's on the assisted ones."""
     out = {}
+    given = given or {}
     for name, assist, observer in runs:
-        params = {"observer": observer} if observer else None
-        r, _ = parking.run("nominal", version, assist=assist, params=params, log=quiet, master=master)
+        params = {c: dict(v) for c, v in given.items() if c != "assistController"}
+        if observer:
+            params["observer"] = {**observer, **params.get("observer", {})}
+        if assist is not None:
+            assist = {**assist, **given.get("assistController", {})}
+        r, _ = parking.run("nominal", version, assist=assist, params=params or None, log=quiet, master=master)
         out[name] = (r, summary(r))
     return out
 
@@ -272,13 +278,15 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     lawfile.add_option(ap)
+    add_param_option(ap)
     add_master_option(ap)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "assist")
     args = ap.parse_args(argv)
     own_law = lawfile.from_args(ap, args, args.fmi)
+    given = params_of(ap, args, parking.described(assisted=True), args.fmi)
     args.out.mkdir(parents=True, exist_ok=True)
     runs = RUNS + ([("the law of --assist-file", own_law, None)] if own_law is not None else [])
-    results = compare(args.fmi, runs, master=args.master)
+    results = compare(args.fmi, runs, master=args.master, given=given)
     names = list(results)
     print(f"Parking at standstill, FMI {args.fmi}, simulated rig, default boost curve (figures after {AFTER} s)"
           + (f"; 'file': the law of {args.assist_file}" if own_law is not None else "") + ":")

@@ -1,15 +1,56 @@
 """The commands of pyproject.toml's [project.scripts], one per scenario. Each runs the
 module's main(), which returns its results to the tests that call it; a command exits 0
 when main() returns (an entry point would otherwise take those results for an exit
-status), and with main()'s error otherwise."""
+status), and with main()'s error otherwise.
+
+An expected failure ends a command with one line on stderr, `eps-…: error: …`, naming the
+file, component and variable where they are known: a bad value, file or rig (an interface
+that does not match, a value an FMU refuses to take) with exit status 2, as argparse's own
+errors; a run that failed (an FMU's error during it, an FMU that crashed the compiled
+master, a bound left) with 1. `--traceback` (or EPS_TRACEBACK=1) shows the whole trace
+instead. Anything else is a fault of the project's, and keeps its trace."""
 
 import importlib
+import os
+import sys
+from pathlib import Path
+
+
+def _failure(e: BaseException) -> tuple[int, str] | None:
+    """(exit status, one line) of an expected failure, or None."""
+    from eps.native import Crashed
+    from eps.schedules import Diverged
+
+    try:
+        from fmpy.fmi1 import FMICallException
+    except ImportError:  # pragma: no cover - fmpy is a requirement
+        FMICallException = ()
+    if isinstance(e, FMICallException):
+        notes = "; ".join(getattr(e, "__notes__", []))
+        # refused before the first step (a value, a file): the rig's; during the run: the run's
+        during = "DoStep" in str(getattr(e, "function", ""))
+        return (1 if during else 2), f"{e}" + (f" ({notes})" if notes else "") + " (the FMU's messages are above)"
+    if isinstance(e, (Crashed, Diverged)):
+        return 1, str(e)
+    if isinstance(e, (ValueError, FileNotFoundError)):
+        return 2, str(e)
+    return None
 
 
 def _command(module: str, function: str = "main"):
-    """The entry point that runs `module.function()` and exits 0."""
+    """The entry point that runs `module.function()` and exits 0, or 1 or 2 with one line."""
     def run() -> int:
-        getattr(importlib.import_module(module), function)()
+        trace = "--traceback" in sys.argv[1:] or os.environ.get("EPS_TRACEBACK", "") not in ("", "0")
+        sys.argv[1:] = [a for a in sys.argv[1:] if a != "--traceback"]
+        try:
+            getattr(importlib.import_module(module), function)()
+        except Exception as e:  # noqa: BLE001 - sorted into expected failures and faults
+            failure = None if trace else _failure(e)
+            if failure is None:
+                raise
+            status, text = failure
+            print(f"{Path(sys.argv[0]).name}: error: {' '.join(text.split())}", file=sys.stderr)
+            return status
         return 0
 
     run.__doc__ = f"{module}.{function}()"

@@ -87,6 +87,16 @@ class _Values:
         return self._vals[self._slot[key]]
 
 
+def declared_dependencies(md) -> dict[str, list[str]]:
+    """Each output's direct dependencies as a model description (fmpy's) declares them, by
+    the standard's rule (FMI 2.0 §2.2.8, FMI 3.0 §2.4.8): an output without a
+    `dependencies` attribute depends on every input, an empty one on none. An output the
+    ModelStructure does not list depends on every input too (the callers' default)."""
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    return {u.variable.name: list(inputs) if u.dependencies is None else [d.name for d in u.dependencies]
+            for u in md.outputs}
+
+
 def gauss_seidel(system, slaves: dict, stop: float, record: dict[str, list[str]],
                  until=None, watch: dict[str, list[str]] | None = None):
     """Runs the system from t = 0 to `stop` and returns ({column: values at each base step},
@@ -111,8 +121,7 @@ def gauss_seidel(system, slaves: dict, stop: float, record: dict[str, list[str]]
     deps = {}
     for n, s in slaves.items():
         inputs = [v.name for v in s.md.modelVariables if v.causality == "input"]
-        declared = {u.variable.name: inputs if u.dependencies is None else [d.name for d in u.dependencies]
-                    for u in s.md.outputs}
+        declared = declared_dependencies(s.md)
         for x in needed[n]:
             listed = declared.get(x, inputs) if s.vars[x].causality == "output" else []
             deps[(n, x)] = [i for i in listed if (n, i) in source]

@@ -110,3 +110,31 @@ def test_a_bad_option_is_one_line_and_exit_2(tmp_path, name, args, message):
     assert "Traceback" not in p.stderr
     last = p.stderr.strip().splitlines()[-1]
     assert last.startswith(f"{name}: error: ") and message in last, p.stderr
+
+
+def test_a_failed_rig_or_run_is_one_line_and_traceback_shows_the_trace(tmp_path):
+    """An FMU in a place whose interface it lacks, and a value the FMU refuses at its
+    initialisation: exit 2 with one line; an FMU that crashes the compiled master during
+    the run: exit 1 with one line naming it; --traceback gives the whole trace instead."""
+    import foreign_fmu
+    from eps.fmu import fmu_path
+
+    wrong = command("eps-parking", "--fmu", f"assistController={fmu_path('LoadController', 2)}", "--stop", 1,
+                    "--out", tmp_path / "a")
+    assert wrong.returncode == 2 and "Traceback" not in wrong.stderr, wrong.stderr
+    (line,) = wrong.stderr.strip().splitlines()
+    assert line.startswith("eps-parking: error: Parking: assistController (") and "needs the input" in line
+    refused = command("eps-parking", "--assist", "sensor", "--param", "assistController.leadZeroFrequency=100",
+                      "--stop", 1, "--out", tmp_path / "b")
+    assert refused.returncode == 2 and "Traceback" not in refused.stderr
+    assert refused.stderr.strip().splitlines()[-1].startswith("eps-parking: error: fmi2ExitInitializationMode failed")
+    assert "leadZeroFrequency = 100 Hz" in refused.stdout  # the FMU's own message, as it logged it
+    crash = foreign_fmu.linear_assist(tmp_path / "crash")
+    crashed = command("eps-parking", "--fmu", f"assistController={crash}", "--param", "assistController.crashTime=1",
+                      "--master", "native", "--stop", 2, "--out", tmp_path / "c")
+    assert crashed.returncode == 1 and "Traceback" not in crashed.stderr, crashed.stderr
+    last = crashed.stderr.strip().splitlines()[-1]
+    assert last.startswith("eps-parking: error: ") and "crashed the compiled master" in last, last
+    traced = command("eps-parking", "--assist", "sensor", "--param", "assistController.leadZeroFrequency=100",
+                     "--stop", 1, "--out", tmp_path / "d", "--traceback")
+    assert traced.returncode != 0 and "Traceback (most recent call last)" in traced.stderr
