@@ -66,7 +66,7 @@ from eps.rig import (CORNERING, ADAPTER_OUT, OBS_OUT, PLANT_OUT, TORQUE_SOURCES,
                      observer_instants, recorded_limits, rms, write_csv)
 from eps import law as lawfile
 from eps.rig import add_law_options, law_extras
-from eps.system import Diverged, Until, add_param_option, params_of, add_fmu_option, add_master_option, fmus_of, simulate
+from eps.system import Diverged, Until, add_param_option, check_places, params_of, add_fmu_option, add_master_option, fmus_of, simulate
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -289,6 +289,7 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "cornering")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
+    check_places(ap, fmus, list(system("motor", assisted=True).components), "Case 2")
     extras = law_extras(ap, args)
     own_law = lawfile.from_args(ap, args, args.fmi)
     if own_law is not None and args.assist != "off":

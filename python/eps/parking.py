@@ -55,8 +55,8 @@ from eps.rig import (ADAPTER_OUT, ASSIST_CASE_1, ASSIST_SOURCES, OBS_OUT, PLANT_
                      VIRTUAL_SENSOR_OBSERVER, estimation_errors, force_error_limit, observer_instants, rms,
                      write_csv)
 from eps.rig import add_law_options, law_extras, linear_assist
-from eps.system import (MASTERS, Limit, System, add_fmu_option, add_master_option, add_param_option, diverged,
-                        fmus_of, params_of)
+from eps.system import (MASTERS, Limit, System, add_fmu_option, add_master_option, add_param_option,
+                        check_places, diverged, fmus_of, params_of)
 
 # the rig: systems/parking.toml (its FMUs, rates, connections and sets)
 SYSTEM = System.load("parking")
@@ -406,14 +406,7 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "parking")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
-    places = [*SYSTEM.components, *OPTIONAL_PLACES]
-    for k in fmus:
-        if k not in places:
-            import difflib
-
-            near = [p for p in places if p.lower() == k.lower()] or difflib.get_close_matches(k, places, n=1)
-            ap.error(f"--fmu {k}=...: no place '{k}' in Case 1" + (f" (did you mean '{near[0]}'?)" if near else "")
-                     + f"; the places are {', '.join(places)}")
+    check_places(ap, fmus, [*SYSTEM.components, *OPTIONAL_PLACES], "Case 1")
     own_law = lawfile.from_args(ap, args, args.fmi)
     if own_law is not None and args.assist not in ("off", "sensor"):
         ap.error("--assist-file: the file's law (its own torqueSource); leave --assist out")

@@ -36,7 +36,7 @@ from eps.schedules import (Diverged, Limit, Until, _record_names, _watched, chec
                            gauss_seidel, initialise, jacobi, open_slaves)
 
 __all__ = ["MASTERS", "SYSTEMS", "Component", "Connection", "Diverged", "Limit", "System", "Until",
-           "add_fmu_option", "add_master_option", "add_param_option", "check_interfaces", "close", "diverged", "fmu_file", "fmus_of",
+           "add_fmu_option", "add_master_option", "add_param_option", "check_places", "check_interfaces", "close", "diverged", "fmu_file", "fmus_of",
            "gauss_seidel", "initialise", "jacobi", "open_slaves", "params_of", "parse_fmus", "parse_params", "simulate"]
 
 SYSTEMS = ROOT / "systems"
@@ -222,6 +222,17 @@ def add_fmu_option(ap):
                     help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
                          "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
                          "adds the assist's place to the rig")
+
+
+def check_places(ap, fmus: dict, places: list[str], rig: str) -> None:
+    """Refuses an --fmu place the rig does not have, with the closest one and every place."""
+    import difflib
+
+    for k in fmus:
+        if k not in places:
+            near = [p for p in places if p.lower() == k.lower()] or difflib.get_close_matches(k, places, n=1)
+            ap.error(f"--fmu {k}=...: no place '{k}' in {rig}" + (f" (did you mean '{near[0]}'?)" if near else "")
+                     + f"; the places are {', '.join(places)}")
 
 
 def add_param_option(ap):

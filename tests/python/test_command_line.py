@@ -96,6 +96,8 @@ def test_param_sets_a_parameter_as_the_python_api_does(tmp_path):
     ("eps-parking", ["--fmu", "assistcontroller={fmu}"],
      "no place 'assistcontroller' in Case 1 (did you mean 'assistController'?)"),
     ("eps-cornering", ["--param", "vehicle.mass=1e9"], "out of range for mass: allowed [100, 100000] kg"),
+    ("eps-cornering", ["--fmu", "assistcontroller={fmu}"],
+     "no place 'assistcontroller' in Case 2 (did you mean 'assistController'?)"),
     ("eps-cornering", ["--param", "assistController.dampingGain=0"], "joins Case 2 with --assist"),
     ("eps-on-centre", ["--param", "frontAssembly.rackFrictio=250"], "(did you mean 'rackFriction'?)"),
 ])
