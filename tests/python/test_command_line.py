@@ -140,3 +140,15 @@ def test_a_failed_rig_or_run_is_one_line_and_traceback_shows_the_trace(tmp_path)
     traced = command("eps-parking", "--assist", "sensor", "--param", "assistController.leadZeroFrequency=100",
                      "--stop", 1, "--out", tmp_path / "d", "--traceback")
     assert traced.returncode != 0 and "Traceback (most recent call last)" in traced.stderr
+
+
+def test_the_csv_has_the_columns_the_docs_list(linear_case_1):
+    """docs/swap_a_block.md lists Case 1's columns: these, in this order, assistTorque last
+    with the assist."""
+    from eps.rig import ADAPTER_OUT, OBS_OUT, PLANT_OUT
+
+    _, c = linear_case_1
+    assert list(c) == ["time", "steeringWheelAngleReference", "driverTorque", "rackForceReference",
+                       "loadCurrentReference", "assistCurrentReference", *PLANT_OUT, *OBS_OUT, *ADAPTER_OUT,
+                       "assistTorque"]
+    assert (len(PLANT_OUT), len(OBS_OUT), len(ADAPTER_OUT)) == (6, 6, 9)

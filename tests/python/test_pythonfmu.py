@@ -85,6 +85,13 @@ def columns(path: Path) -> dict[str, np.ndarray]:
     return {name: np.array([float(r[i]) for r in rows[1:]]) for i, name in enumerate(rows[0])}
 
 
+def texts(path: Path) -> dict[str, list[str]]:
+    """The CSV's columns as written (ten significant digits)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return {name: [r[i] for r in rows[1:]] for i, name in enumerate(rows[0])}
+
+
 def test_pythonfmu_writes_no_dependencies_and_the_rule_reads_it(laws):
     silent, none = laws
     inputs = {"torsionBarTorqueMeasured", "steeringWheelSpeedMeasured", "steeringWheelAngleMeasured",
@@ -131,20 +138,20 @@ def test_a_law_without_the_attribute_is_fed_the_same_steps_input(laws, tmp_path)
 
 @pytest.mark.parametrize("case", ["parking", "cornering"])
 def test_the_pythonfmu_law_and_the_projects_linear_law_agree(laws, tmp_path, case):
-    """At G = 0.5, set with --param on the user's FMU and with --assist-gain on the project's,
-    the project's linear law with its lead filter, damping and fade off: it samples its input
-    and holds its output, as the user's FMU declaring no feedthrough is read. The driver's
-    torque and the wheel's angle are the same, to the CSV's ten digits."""
+    """At G = 0.5 set with --param on both (the user's gain, the project's unit linear boost
+    scaled by boostScale), the project's law with its lead filter, damping and fade off: it
+    samples its input and holds its output, as the user's FMU declaring no feedthrough is
+    read. The driver's torque and the wheel's angle are the same, digit for digit in the CSV."""
     _, none = laws
     mine, project = tmp_path / "mine", tmp_path / "project"
     extra = ["--driver", "neuromuscular", "--stop", 12] if case == "cornering" else ["--stop", 8]
     command(f"eps-{case}", "--fmu", f"assistController={none}", "--param", "assistController.gain=0.5",
             *extra, "--out", mine)
-    command(f"eps-{case}", "--assist", "linear", "--assist-gain", 0.5, "--no-lead", "--damping", 0, "--fade", 0,
-            *extra, "--out", project)
-    a = columns(next(mine.glob(f"{case}_*.csv")))
-    b = columns(next(project.glob(f"{case}_*.csv")))
-    assert np.max(np.abs(a["driverTorque"])) > 0.5
+    command(f"eps-{case}", "--assist", "linear", "--assist-gain", 1, "--param", "assistController.boostScale=0.5",
+            "--no-lead", "--damping", 0, "--fade", 0, *extra, "--out", project)
+    a, b = (texts(next(d.glob(f"{case}_*.csv"))) for d in (mine, project))
+    assert max(abs(float(x)) for x in a["driverTorque"]) > 0.5
     for name in ("driverTorque", "steeringWheelAngle"):
-        np.testing.assert_allclose(a[name], b[name], rtol=1e-8, atol=1e-9, err_msg=name)
+        assert len(a[name]) == len(b[name]) > 1000
+        assert a[name] == b[name], name
     shutil.rmtree(mine)
