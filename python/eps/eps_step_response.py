@@ -20,6 +20,7 @@ from pathlib import Path
 
 from eps.fmu import ROOT
 from eps.fmu import Slave
+from eps.system import add_param_option, block, params_of
 from eps.linear_plant import read_parameters
 
 KR = 23_900.0  # rack-centring stiffness to emulate [N/m] (docs/sources.md §1.3, Parmar & Hung)
@@ -31,10 +32,12 @@ OUT = ["steeringWheelAngle", "steeringWheelSpeed", "rackPosition", "rackSpeed",
        "torsionBarTorque", "rackForce", "loadMotorSpeed"]
 
 
-def run(version: int = 2):
+def run(version: int = 2, params: dict | None = None):
+    """The step response; `params`: EpsPlant's parameters over its defaults (the
+    reference reads them back from the FMU)."""
     s = Slave("EpsPlant", version, instance_name="steer")
     try:
-        s.init()
+        s.init(**(params or {}))
         p = read_parameters(s)
         kf = 2 * math.pi * p["screwEfficiency"] * p["beltRatio"] * p["loadMotorTorqueConstant"] / p["screwLead"]
         rows = []
@@ -101,10 +104,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "eps_step_response")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    add_param_option(ap)
     args = ap.parse_args(argv)
+    given = params_of(ap, args, block("plant", "EpsPlant"), args.fmi)
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    p, kf, rows = run(args.fmi)
+    p, kf, rows = run(args.fmi, given.get("plant"))
     wall = time.perf_counter() - t0
     with open(args.out / "eps_step_response.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))

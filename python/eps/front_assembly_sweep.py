@@ -18,6 +18,7 @@ import math
 from pathlib import Path
 
 
+from eps.system import add_param_option, block, params_of
 from eps.fmu import ROOT
 from eps.fmu import Slave
 
@@ -28,10 +29,10 @@ AMPLITUDE = 0.065  # [m]
 FREQUENCY = 0.1    # [Hz]
 
 
-def kinematic_sweep(version=2, n=321, travel=0.08):
+def kinematic_sweep(version=2, n=321, travel=0.08, **params):
     s = Slave("FrontAssembly", version, instance_name="kinematics")
     try:
-        s.init()
+        s.init(**params)
         rows = []
         for k in range(n):
             ur = -travel + 2 * travel * k / (n - 1)
@@ -119,10 +120,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "front_assembly")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    add_param_option(ap)
     args = ap.parse_args(argv)
+    given = params_of(ap, args, block("frontAssembly", "FrontAssembly"), args.fmi).get("frontAssembly", {})
     args.out.mkdir(parents=True, exist_ok=True)
-    kin = kinematic_sweep(args.fmi)
-    park = parking_sweep(args.fmi)
+    kin = kinematic_sweep(args.fmi, **given)
+    park = parking_sweep(args.fmi, **given)
     write_csv(kin, args.out / "front_assembly_kinematics.csv")
     write_csv(park, args.out / "front_assembly_parking.csv")
     plot(kin, park, args.out)

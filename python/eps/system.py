@@ -36,7 +36,7 @@ from eps.schedules import (Diverged, Limit, Until, _record_names, _watched, chec
                            gauss_seidel, initialise, jacobi, open_slaves)
 
 __all__ = ["MASTERS", "SYSTEMS", "Component", "Connection", "Diverged", "Limit", "System", "Until",
-           "add_fmu_option", "add_master_option", "add_param_option", "check_places", "check_interfaces", "close", "diverged", "fmu_file", "fmus_of",
+           "add_fmu_option", "add_master_option", "add_param_option", "block", "check_places", "check_interfaces", "close", "diverged", "fmu_file", "fmus_of",
            "gauss_seidel", "initialise", "jacobi", "open_slaves", "params_of", "parse_fmus", "parse_params", "simulate"]
 
 SYSTEMS = ROOT / "systems"
@@ -317,6 +317,12 @@ def parse_params(items: list[str], system: "System", version: int,
                              f"{', '.join(params)}")
         out.setdefault(comp, {})[name] = _typed(v, text.strip(), f"--param {comp}.{name}")
     return out
+
+
+def block(component: str, model: str) -> "System":
+    """A rig of one FMU (a block alone), for --param."""
+    return System(name=f"the {model} alone", description="", base_step=1e-3, stop_time=1.0,
+                  components={component: Component(component, model, 1e-3)}, connections=(), parameter_sets={})
 
 
 def params_of(ap, args, system: "System", version: int, optional: dict[str, str] | None = None) -> dict[str, dict]:
