@@ -100,6 +100,10 @@ def test_param_sets_a_parameter_as_the_python_api_does(tmp_path):
      "no place 'assistcontroller' in Case 2 (did you mean 'assistController'?)"),
     ("eps-cornering", ["--param", "assistController.dampingGain=0"], "joins Case 2 with --assist"),
     ("eps-on-centre", ["--param", "frontAssembly.rackFrictio=250"], "(did you mean 'rackFriction'?)"),
+    ("eps-step-response", ["--param", "plant.rackMas=40"], "(did you mean 'rackMass'?)"),
+    ("eps-front-assembly-sweep", ["--param", "plant.rackMass=40"], "allowed frontAssembly"),
+    ("eps-assisted-parking", ["--param", "assistControler.boostScale=0.5"], "(did you mean 'assistController'?)"),
+    ("eps-assisted-cornering", ["--param", "driver.farGain=-5"], "out of range for farGain"),
 ])
 def test_a_bad_option_is_one_line_and_exit_2(tmp_path, name, args, message):
     empty = tmp_path / "empty.fmu"
