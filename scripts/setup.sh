@@ -7,7 +7,8 @@
 #   in a venv under ~/.cache/eps_testbed that .venv/build-tools points at,
 # - the scenario layer (pyproject.toml: the `eps` package of python/ and its commands,
 #   eps-parking and the others) into .venv, editable,
-# - the compiled master (tools/run), built and linked as .venv/bin/eps-run.
+# - the compiled master (tools/run), built and linked as .venv/bin/eps-run, and rig-emulator
+#   (the rig over UDP), as .venv/bin/rig-emulator.
 # Safe to run repeatedly: it only installs what is missing or changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -96,5 +97,8 @@ fi
 (
   source scripts/caches.sh
   cargo build --release --quiet -p eps_run --bin eps-run
+  # the rig over UDP (eps-parking --adapter udp, eps-real-time) plays against it
+  cargo build --release --quiet --bin rig-emulator
 )
 ln -sfn "$(readlink -f "${CARGO_TARGET_DIR:-target}/release/eps-run")" .venv/bin/eps-run
+ln -sfn "$(readlink -f "${CARGO_TARGET_DIR:-target}/release/rig-emulator")" .venv/bin/rig-emulator

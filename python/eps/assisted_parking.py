@@ -31,6 +31,7 @@ from eps.fmu import ROOT
 from eps import parking
 from eps import law as lawfile
 from eps.system import add_master_option, add_param_option, params_of
+from eps.cli import description
 
 H = parking.H
 # the runs of the comparison: name, AssistController parameters (None: assist off) and
@@ -275,7 +276,7 @@ def plot(results: dict, free: dict, out: Path):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     lawfile.add_option(ap)
     add_param_option(ap)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from eps.cli import description
 from eps.fmu import fmu_path, model_folders, models
 
 def signal_table(model: str) -> list[str]:
@@ -56,7 +57,7 @@ def main(argv=None):
     their FMUs' descriptions."""
     import argparse
 
-    ap = argparse.ArgumentParser(description=main.__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(main.__doc__))
     ap.add_argument("model", nargs="+", choices=models())
     for model in ap.parse_args(argv).model:
         update_block_page(model)

@@ -20,6 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from eps.cli import description
+
 
 @contextlib.contextmanager
 def own_tmpdir():
@@ -73,7 +75,7 @@ def run(ssp: Path, stop: float, parameter_set: str | None = "nominal", record=()
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("ssp", type=Path)
     ap.add_argument("out", type=Path)
     ap.add_argument("stop", type=float)

@@ -34,6 +34,7 @@ from eps.fmu import fmu_path
 from eps import cornering, montecarlo, on_centre, parking
 from eps.ecos_run import own_tmpdir
 from eps.system import System
+from eps.cli import description
 
 # what a Case 1 row's figures are computed from (parking.errors)
 RECORD = ["plant.steeringWheelAngle", "plant.rackPosition", "plant.rackForce", "plant.driverTorque",
@@ -102,7 +103,7 @@ def study(master: str, runs: int, version: int) -> dict[str, float]:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--study", type=int, default=0, metavar="N",

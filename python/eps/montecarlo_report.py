@@ -36,6 +36,12 @@ def summary(study: Study, rows: list[dict], nominal_row: dict | None = None) -> 
             for col in SHOWN[study.case]:
                 c = sensitivities(ok, col, names)
                 lines.append(f"{col:26s} " + " ".join(f"{v:8.2f}" for v in c))
+            if len(ok) < TRUSTED_RUNS:
+                b = bins_for(len(ok))
+                lines.append(f"note: {len(ok)} ok runs give {b} bins of about {len(ok) // b} runs: the indices "
+                             f"above are rough (an idle parameter scores about {(b - 1) / len(ok):.2f}, and a "
+                             f"strong one may score far from its value in a larger study); {TRUSTED_RUNS} runs "
+                             f"or more give {bins_for(TRUSTED_RUNS)} bins of 20")
     for r in rows:
         if r["outcome"] != "ok":
             lines.append(f"run {r['run']} (seed {r['seed']}) {r['outcome']}: {r['reason']}")
@@ -49,6 +55,15 @@ def short(name: str) -> str:
     return "".join(words).lower()[:8] if len(base) > 8 else base
 
 
+# the sensitivity index bins its runs in groups of about 20 (2 to 10 bins); below this many
+# runs it has fewer than 5 bins, and the summary says the indices are rough
+TRUSTED_RUNS = 100
+
+
+def bins_for(runs: int) -> int:
+    return max(2, min(10, runs // 20))
+
+
 def sensitivities(rows: list[dict], col: str, names: list[str]) -> list[float]:
     """First-order sensitivity index of `col` to each parameter: the share of its variance
     that the parameter explains alone, Var(E[y | x]) / Var(y), with E[y | x] the mean over
@@ -56,7 +71,7 @@ def sensitivities(rows: list[dict], col: str, names: list[str]) -> list[float]:
     way. A parameter that does not matter scores about (bins − 1) / N (0.045 at N = 200)."""
     y = np.array([r[col] for r in rows])
     var = float(np.sum((y - y.mean()) ** 2))
-    bins = max(2, min(10, len(rows) // 20))
+    bins = bins_for(len(rows))
     out = []
     for n in names:
         x = np.array([r[n] for r in rows])

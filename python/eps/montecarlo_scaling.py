@@ -18,10 +18,11 @@ from pathlib import Path
 
 from eps import montecarlo
 from eps.system import add_master_option
+from eps.cli import description
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--runs", type=int, default=40)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--case", type=int, choices=[1, 2], default=1)

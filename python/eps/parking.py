@@ -45,6 +45,7 @@ import numpy as np
 
 
 
+from eps.cli import description
 from eps.fmu import ROOT
 from eps.fmu import Slave, start_values
 from eps import law as lawfile
@@ -381,7 +382,7 @@ def errors(r, after=0.5):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--variant", choices=["nominal", "uncertain", "noise"], default="nominal")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--seed", type=int, default=1)
@@ -389,6 +390,8 @@ def main(argv=None):
     ap.add_argument("--adapter", choices=["simulated", "udp", "none"], default="simulated",
                     help="simulated: HardwareAdapter with its in-process rig (default); udp: over "
                          "UDP to rig-emulator (plant and driver there); none: ideal sensors")
+    ap.add_argument("--udp-ports", default="20000,20001", metavar="EMULATOR,ADAPTER",
+                    help="with --adapter udp: the loopback ports of rig-emulator and of the adapter (default 20000,20001)")
     ap.add_argument("--ideal", action="store_true",
                     help="simulated adapter without quantisation, delay or current-loop lag")
     ap.add_argument("--assist", choices=[*ASSIST_SOURCES, "linear"], default="off",
@@ -438,8 +441,14 @@ def main(argv=None):
     params = {**given, "observer": {**(VIRTUAL_SENSOR_OBSERVER if args.assist == "virtual" else {}),
                                     **given.get("observer", {})}}
     params = {c: v for c, v in params.items() if v} or None
+    try:
+        ports = tuple(int(x) for x in args.udp_ports.split(","))
+        if len(ports) != 2 or not all(1024 <= x <= 65535 for x in ports) or ports[0] == ports[1]:
+            raise ValueError
+    except ValueError:
+        ap.error(f"--udp-ports {args.udp_ports}: expected two different ports in 1024-65535, e.g. 20000,20001")
     r, wall = run(args.variant, args.fmi, args.seed, args.stop, adapter=args.adapter, ideal=args.ideal,
-                  assist=assist, params=params, fmus=fmus, master=args.master)
+                  assist=assist, params=params, fmus=fmus, master=args.master, ports=ports)
     r = {k: v for k, v in r.items() if isinstance(v, np.ndarray)}
     write_csv(r, args.out / f"parking_{args.variant}.csv")
     plot(r, args.out, args.variant)

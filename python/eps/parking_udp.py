@@ -17,7 +17,21 @@ H = PARKING.base_step
 OBSERVER_EVERY = PARKING.every("observer")
 SLOW_EVERY = PARKING.every("driver")
 EMULATOR_WATCHDOG = 1.0
-EMULATOR = ROOT / "target" / "release" / "rig-emulator"
+def emulator() -> Path:
+    """The rig-emulator command: $EPS_RIG_EMULATOR; the one beside this Python
+    (scripts/setup.sh links it into .venv/bin); cargo's release build (its target folder,
+    $CARGO_TARGET_DIR or target/). The last is returned, to be named, when none exists."""
+    import os
+    import sys
+
+    if os.environ.get("EPS_RIG_EMULATOR"):
+        return Path(os.environ["EPS_RIG_EMULATOR"])
+    built = Path(os.environ.get("CARGO_TARGET_DIR") or ROOT / "target") / "release" / "rig-emulator"
+    for p in (Path(sys.executable).with_name("rig-emulator"), ROOT / ".venv" / "bin" / "rig-emulator", built):
+        if p.is_file():
+            return p
+    return built
+
 # the rig-emulator's plant trace (truth) under the master's names
 TRACE = ["driverTorque", "steeringWheelAngleReference", "steeringWheelAngle", "steeringWheelSpeed",
          "rackPosition", "rackSpeed", "torsionBarTorque", "rackForce"]
@@ -27,9 +41,11 @@ def start_emulator(args: list[str], ports: tuple[int, int]):
     """Starts rig-emulator on loopback and waits until it listens."""
     import subprocess
 
-    if not EMULATOR.exists():
-        raise FileNotFoundError(f"{EMULATOR} is missing: run `cargo build --release --bins` first")
-    cmd = [str(EMULATOR), "--listen", f"127.0.0.1:{ports[0]}", "--adapter", f"127.0.0.1:{ports[1]}",
+    exe = emulator()
+    if not exe.exists():
+        raise FileNotFoundError(f"rig-emulator is missing ({exe}): scripts/setup.sh builds it into .venv/bin "
+                                "(or `cargo build --release --bin rig-emulator`; EPS_RIG_EMULATOR names another)")
+    cmd = [str(exe), "--listen", f"127.0.0.1:{ports[0]}", "--adapter", f"127.0.0.1:{ports[1]}",
            "--idle-exit", "2", *args]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = p.stdout.readline()

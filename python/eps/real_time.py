@@ -25,7 +25,8 @@ import time
 
 from eps.fmu import ROOT
 from eps.native import binary
-from eps.parking_udp import EMULATOR
+from eps.parking_udp import emulator
+from eps.cli import description
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -45,7 +46,7 @@ def may_raise_priority() -> bool:
 def one(seconds: float, pacing: str, priority: int | None, port: int) -> tuple[str, float]:
     """One run: (the lateness line, steal seconds during it)."""
     pri = ["--priority", str(priority)] if priority else []
-    emu = subprocess.Popen([str(EMULATOR), "--listen", f"127.0.0.1:{port}", "--adapter", f"127.0.0.1:{port + 1}",
+    emu = subprocess.Popen([str(emulator()), "--listen", f"127.0.0.1:{port}", "--adapter", f"127.0.0.1:{port + 1}",
                             "--idle-exit", "2", *pri], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         line = emu.stdout.readline()
@@ -77,13 +78,13 @@ def one(seconds: float, pacing: str, priority: int | None, port: int) -> tuple[s
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--seconds", type=float, default=30.0, help="simulated (and wall) time of each run")
     ap.add_argument("--priority", type=int, default=50, help="the SCHED_FIFO priority of the second series")
     ap.add_argument("--port", type=int, default=20300, help="the emulator's port (the adapter's is the next)")
     args = ap.parse_args(argv)
-    if not EMULATOR.exists():
-        ap.error(f"{EMULATOR} is missing: cargo build --release --bins")
+    if not emulator().exists():
+        ap.error(f"rig-emulator is missing ({emulator()}): scripts/setup.sh builds it into .venv/bin")
     if not (0 < args.seconds <= 3600):
         ap.error(f"--seconds {args.seconds}: expected (0, 3600]")
     priorities: list[int | None] = [None]

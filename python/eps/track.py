@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 from eps.fmu import ROOT
+from eps.cli import description
 
 OUT = ROOT / "resources" / "tracks" / "synthetic_track.csv"
 
@@ -53,7 +54,7 @@ def speed_profile(k):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args()
     s, k = curvature_profile()

@@ -156,3 +156,58 @@ def test_the_csv_has_the_columns_the_docs_list(linear_case_1):
                        "loadCurrentReference", "assistCurrentReference", *PLANT_OUT, *OBS_OUT, *ADAPTER_OUT,
                        "assistTorque"]
     assert (len(PLANT_OUT), len(OBS_OUT), len(ADAPTER_OUT)) == (6, 6, 9)
+
+
+def test_the_rig_over_udp_runs_from_the_command_line(tmp_path):
+    """scripts/setup.sh builds rig-emulator and links it beside the venv's Python, where the
+    scenarios look for it; eps-parking --adapter udp then runs and prints its table."""
+    import socket
+
+    from eps.parking_udp import emulator
+
+    assert (BIN / "rig-emulator").exists(), "scripts/setup.sh links rig-emulator into .venv/bin"
+    assert emulator() == BIN / "rig-emulator"
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
+    for s in socks:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    p = command("eps-parking", "--adapter", "udp", "--stop", 2, "--udp-ports", f"{ports[0]},{ports[1]}",
+                "--out", tmp_path)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "rig-emulator over UDP" in p.stdout and "Td estimate rms [N.m]" in p.stdout
+    assert (tmp_path / "parking_nominal.csv").stat().st_size > 1000
+    bad = command("eps-parking", "--adapter", "udp", "--udp-ports", "5", "--out", tmp_path)
+    assert bad.returncode == 2 and "--udp-ports 5: expected two different ports" in bad.stderr
+
+
+def _scripts() -> dict[str, str]:
+    import tomllib
+
+    from eps.fmu import ROOT
+
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+
+
+@pytest.mark.parametrize("name", sorted(_scripts()))
+def test_every_help_opens_with_a_whole_paragraph(name):
+    """The description `--help` prints is the module's first paragraph, whole: a sentence
+    that ends, not its first line cut mid-sentence."""
+    import importlib
+
+    from eps import commands
+    from eps.cli import description
+
+    p = command(name, "--help", timeout=120)
+    assert p.returncode == 0, p.stderr
+    text = p.stdout.split("\n\n")
+    described = " ".join(text[1].split())
+    target = getattr(commands, _scripts()[name].split(":")[1]).__doc__  # "module.function()"
+    module, function = target.removesuffix("()").rsplit(".", 1)
+    m = importlib.import_module(module)
+    # the module's docstring, or the entry function's (eps-block-page's); argparse re-wraps it
+    # (a line may break after a hyphen), so the words are compared without their spaces
+    docs = [description(d) for d in (m.__doc__, getattr(m, function).__doc__) if d]
+    assert "".join(described.split()) in ["".join(d.split()) for d in docs], (described, docs)
+    assert described.endswith((".", ")")) and len(described) > 40, described

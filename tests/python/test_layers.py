@@ -16,7 +16,7 @@ from eps.fmu import ROOT
 PACKAGE = ROOT / "python" / "eps"
 # from the bottom up; docs/architecture.md draws the same table
 LAYERS = [
-    ("the FMU", ["fmu"]),
+    ("the FMU, and the commands' text", ["fmu", "cli"]),
     ("the masters' machinery", ["native", "schedules"]),
     ("the rig descriptions and the other masters", ["system", "osp_run", "ecos_run"]),
     ("the rig's shared pieces", ["rig", "law", "linear_plant"]),

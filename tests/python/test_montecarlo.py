@@ -426,3 +426,20 @@ def test_the_studys_cluster_listens_on_loopback_only(master):
         cluster.close()
     assert len(mine) >= 2, lines
     assert all(a.startswith("127.0.0.1:") for a in mine), mine
+
+
+def test_the_summary_says_when_the_sensitivity_indices_are_rough(study):
+    """Below 100 ok runs the index has fewer than 5 bins: the summary says so, with the
+    bins and the score of a parameter that does not matter."""
+    from eps import montecarlo_report
+
+    out, _ = study
+    s = montecarlo.load_study(out)
+    rows = montecarlo.read_rows(out / "runs.csv")
+    ok = [r for r in rows if r["outcome"] == "ok"]
+    text = montecarlo_report.summary(s, rows)
+    assert len(ok) < montecarlo_report.TRUSTED_RUNS
+    assert f"note: {len(ok)} ok runs give 2 bins of about {len(ok) // 2} runs" in text, text
+    assert f"an idle parameter scores about {1 / len(ok):.2f}" in text
+    many = [dict(r, run=i) for i in range(15) for r in ok][:120]
+    assert "note:" not in montecarlo_report.summary(s, many)
