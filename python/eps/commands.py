@@ -5,9 +5,9 @@ status), and with main()'s error otherwise.
 
 An expected failure ends a command with one line on stderr, `eps-…: error: …`, naming the
 file, component and variable where they are known: a bad value, file or rig (an interface
-that does not match, a value an FMU refuses to take) with exit status 2, as argparse's own
-errors; a run that failed (an FMU's error during it, an FMU that crashed the compiled
-master, a bound left) with 1. `--traceback` (or EPS_TRACEBACK=1) shows the whole trace
+that does not match, an FMU refusing to be instantiated or initialised) with exit status 2,
+as argparse's own errors; a run that failed (an FMU's error during it, an FMU that crashed
+the compiled master, a bound left) with 1. `--traceback` (or EPS_TRACEBACK=1) shows the whole trace
 instead. Anything else is a fault of the project's, and keeps its trace."""
 
 import importlib
@@ -27,9 +27,13 @@ def _failure(e: BaseException) -> tuple[int, str] | None:
         FMICallException = ()
     if isinstance(e, FMICallException):
         notes = "; ".join(getattr(e, "__notes__", []))
-        # refused before the first step (a value, a file): the rig's; during the run: the run's
-        during = "DoStep" in str(getattr(e, "function", ""))
-        return (1 if during else 2), f"{e}" + (f" ({notes})" if notes else "") + " (the FMU's messages are above)"
+        # refused before the first step (a value, a file: the rig's, 2) or during the run (1):
+        # the compiled master says when (time None: before the first step); the fmpy master
+        # names the call, and only instantiation and initialisation come before the steps
+        function = str(getattr(e, "function", ""))
+        before = getattr(e, "time", False) is None or any(
+            k in function for k in ("Instantiate", "SetupExperiment", "InitializationMode"))
+        return (2 if before else 1), f"{e}" + (f" ({notes})" if notes else "") + " (the FMU's messages are above)"
     if isinstance(e, (Crashed, Diverged)):
         return 1, str(e)
     if isinstance(e, (ValueError, FileNotFoundError)):

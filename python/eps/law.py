@@ -27,9 +27,10 @@ class LawError(ValueError):
 
 
 def read_table(path: Path) -> tuple[list[float], list[float], list[list[float]]]:
-    """(speeds, input torques, rows of assist at each speed) of a boost table; comment
-    lines (#) and blank lines are skipped."""
-    lines = [ln for ln in Path(path).read_text().splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    """(speeds, input torques, rows of assist at each speed) of a boost table; as the
+    AssistController reads it, text after a # is a comment and empty lines are skipped."""
+    lines = [ln.split("#", 1)[0] for ln in Path(path).read_text().splitlines()]
+    lines = [ln for ln in lines if ln.strip()]
     if len(lines) < 2:
         raise LawError(f"boost table {path}: expected a header line and at least one row")
     speeds = [float(x) for x in lines[0].split(",")[1:]]

@@ -211,3 +211,15 @@ def test_every_help_opens_with_a_whole_paragraph(name):
     docs = [description(d) for d in (m.__doc__, getattr(m, function).__doc__) if d]
     assert "".join(described.split()) in ["".join(d.split()) for d in docs], (described, docs)
     assert described.endswith((".", ")")) and len(described) > 40, described
+
+
+def test_an_fmu_error_during_the_run_is_exit_1(tmp_path):
+    """Case 2 with the sharp friction and the paper's driver diverges (docs/cornering.md):
+    the adapter refuses a torque out of its range at 42 s, during the run: exit 1, one line
+    naming the call, the component and the time."""
+    p = command("eps-cornering", "--load", "direct", "--friction-speed", 0.002, "--master", "native",
+                "--out", tmp_path)
+    assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
+    last = p.stderr.strip().splitlines()[-1]
+    assert last.startswith("eps-cornering: error: fmi2SetReal failed") and "hardwareAdapter" in last, last
+    assert "at t = 42." in last
