@@ -23,7 +23,6 @@ each law.
 
 from __future__ import annotations
 
-import argparse
 import json
 import multiprocessing
 from pathlib import Path
@@ -34,7 +33,7 @@ from eps import cornering
 from eps.rig import VIRTUAL_SENSOR_OBSERVER
 from eps import law as lawfile
 from eps.system import Diverged, add_master_option, add_param_option, params_of
-from eps.cli import description
+from eps.cli import parser
 
 # law: (label, AssistController parameters or a linear gain, the Observer's)
 LAWS = {
@@ -161,7 +160,7 @@ def plot(rows: list[dict], out: Path, driver: str = "neuromuscular", friction: f
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--drivers", default="paper,neuromuscular")
     ap.add_argument("--laws", default=None, help=f"of {', '.join(LAWS)} (default all; with --assist-file: file)")
     ap.add_argument("--friction", default="0.02,0.002")

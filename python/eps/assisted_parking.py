@@ -20,7 +20,6 @@ without its phase-lead filter.
 
 from __future__ import annotations
 
-import argparse
 import math
 from pathlib import Path
 
@@ -31,7 +30,7 @@ from eps.fmu import ROOT
 from eps import parking
 from eps import law as lawfile
 from eps.system import add_master_option, add_param_option, params_of
-from eps.cli import description
+from eps.cli import parser
 
 H = parking.H
 # the runs of the comparison: name, AssistController parameters (None: assist off) and
@@ -276,7 +275,7 @@ def plot(results: dict, free: dict, out: Path):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     lawfile.add_option(ap)
     add_param_option(ap)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from eps.cli import description
+from eps.cli import parser
 from eps.fmu import fmu_path, model_folders, models
 
 def signal_table(model: str) -> list[str]:
@@ -55,9 +55,8 @@ def update_block_page(model: str) -> None:
 def main(argv=None):
     """`eps-block-page MODEL...`: rewrites the variable tables of the models' pages from
     their FMUs' descriptions."""
-    import argparse
 
-    ap = argparse.ArgumentParser(description=description(main.__doc__))
+    ap = parser(main.__doc__)
     ap.add_argument("model", nargs="+", choices=models())
     for model in ap.parse_args(argv).model:
         update_block_page(model)

@@ -51,7 +51,6 @@ it and what holds it back, and exit status 1.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from dataclasses import asdict
@@ -62,7 +61,7 @@ from eps import law as lawfile
 from eps.calibrate_report import fmt, point_params, report
 from eps.calibrate_search import KNOBS, Evaluator, Settings, boost_table, search, shipped_point
 from eps.calibrate_targets import FAILED, TargetsError, loss_of, meets, onCentre_figures, read_targets
-from eps.cli import description
+from eps.cli import parser
 
 # the parts, under this module's names (calibrate.read_targets, calibrate.KNOBS, …)
 __all__ = ["FAILED", "KNOBS", "TargetsError", "boost_table", "loss_of", "main", "meets", "onCentre_figures",
@@ -71,8 +70,7 @@ __all__ = ["FAILED", "KNOBS", "TargetsError", "boost_table", "loss_of", "main", 
 # ---- the command -------------------------------------------------------------------------
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__),
-                                 epilog="docs/calibration.md: the targets, what is tuned, how to read the report")
+    ap = parser(__doc__, epilog="docs/calibration.md: the targets, what is tuned, how to read the report")
     ap.add_argument("--targets", type=Path, required=True, help="the targets file (TOML)")
     ap.add_argument("--out", type=Path, required=True, help="where the law and the report go; a second call continues")
     ap.add_argument("--workers", type=int, default=2, help="evaluations in parallel (threads, default 2)")

@@ -54,7 +54,6 @@ python/eps/assisted_cornering.py compares both drivers under the laws.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
@@ -67,7 +66,7 @@ from eps.rig import (CORNERING, ADAPTER_OUT, OBS_OUT, PLANT_OUT, TORQUE_SOURCES,
 from eps import law as lawfile
 from eps.rig import add_law_options, law_extras
 from eps.system import Diverged, Until, add_param_option, check_places, params_of, add_fmu_option, add_master_option, fmus_of, simulate
-from eps.cli import description
+from eps.cli import parser
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -255,7 +254,7 @@ def plot(r, out: Path, variant: str):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--variant", choices=["nominal", "uncertain"], default="nominal")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--stop", type=float, default=STOP)

@@ -11,7 +11,6 @@ ecos may end its own process on a failure in an FMU: the tests run this as a chi
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import json
 import math
@@ -20,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from eps.cli import description
+from eps.cli import parser
 
 
 @contextlib.contextmanager
@@ -75,7 +74,7 @@ def run(ssp: Path, stop: float, parameter_set: str | None = "nominal", record=()
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("ssp", type=Path)
     ap.add_argument("out", type=Path)
     ap.add_argument("stop", type=float)

@@ -11,14 +11,13 @@ which the summary compares with the simulation. Writes a CSV and a plot.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 import time
 from pathlib import Path
 
 
-from eps.cli import description
+from eps.cli import parser
 from eps.fmu import ROOT
 from eps.fmu import Slave
 from eps.system import add_param_option, block, params_of
@@ -102,7 +101,7 @@ def plot(rows, path: Path):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "eps_step_response")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     add_param_option(ap)

@@ -12,7 +12,6 @@ Writes CSVs and plots.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 from pathlib import Path
@@ -21,7 +20,7 @@ from pathlib import Path
 from eps.system import add_param_option, block, params_of
 from eps.fmu import ROOT
 from eps.fmu import Slave
-from eps.cli import description
+from eps.cli import parser
 
 KIN = ["steerAngleFrontLeft", "steerAngleFrontRight", "camberFrontLeft", "camberFrontRight",
        "kingpinAngleFrontLeft", "kingpinAngleFrontRight", "steeringGearRatioFrontLeft",
@@ -118,7 +117,7 @@ def loop_half_width(rows):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "front_assembly")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     add_param_option(ap)

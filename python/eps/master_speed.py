@@ -19,7 +19,6 @@ Prints each figure's median and the ratios.
 
 from __future__ import annotations
 
-import argparse
 import os
 import re
 import statistics
@@ -34,7 +33,7 @@ from eps.fmu import fmu_path
 from eps import cornering, montecarlo, on_centre, parking
 from eps.ecos_run import own_tmpdir
 from eps.system import System
-from eps.cli import description
+from eps.cli import parser
 
 # what a Case 1 row's figures are computed from (parking.errors)
 RECORD = ["plant.steeringWheelAngle", "plant.rackPosition", "plant.rackForce", "plant.driverTorque",
@@ -103,7 +102,7 @@ def study(master: str, runs: int, version: int) -> dict[str, float]:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--study", type=int, default=0, metavar="N",

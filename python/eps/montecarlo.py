@@ -48,7 +48,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 
-from eps.cli import description
+from eps.cli import parser
 from eps.fmu import ROOT
 from eps.system import MASTERS
 from eps.montecarlo_cluster import connect, execute
@@ -129,8 +129,7 @@ def same(a, b) -> bool:
 
 def main(argv=None):
     began = time.perf_counter()
-    ap = argparse.ArgumentParser(description=description(__doc__),
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = parser(__doc__)
     ap.add_argument("--case", type=case_number, default=1, metavar="CASE",
                     help="1 or parking (default), 2 or cornering, on-centre (or 3): the weave test's figures")
     ap.add_argument("--runs", type=int, default=200, help="number of runs N (default 200)")

@@ -8,7 +8,6 @@ second for each and the ratio, and checks that both sizes wrote the same table.
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import io
 import statistics
@@ -18,11 +17,11 @@ from pathlib import Path
 
 from eps import montecarlo
 from eps.system import add_master_option
-from eps.cli import description
+from eps.cli import parser
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--runs", type=int, default=40)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--case", type=int, choices=[1, 2], default=1)

@@ -56,7 +56,6 @@ steeringWheelAngle [rad], driverTorque [N·m], lateralAcceleration [m/s²], yawR
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 from pathlib import Path
@@ -70,7 +69,7 @@ from eps.rig import (SOURCE_NAMES, TORQUE_SOURCES, VIRTUAL_SENSOR_OBSERVER, corn
                      recorded_limits, write_csv)
 from eps.rig import add_law_options, law_extras
 from eps.system import Diverged, add_master_option, add_param_option, params_of, simulate
-from eps.cli import description
+from eps.cli import parser
 
 SPEED = 100.0 / 3.6        # ISO 13674-1: 100 km/h
 FREQUENCY = 0.2            # Hz
@@ -410,7 +409,7 @@ def slug(law: str) -> str:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--assist", choices=["off", "curve", "linear"], default="off")
     ap.add_argument("--assist-gain", type=float, default=1.0, help="with --assist linear: the boost's gain G (default 1)")
     ap.add_argument("--boost-scale", type=float, default=1.0, help="with --assist curve: its boostScale (default 1)")

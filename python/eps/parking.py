@@ -36,7 +36,6 @@ the currents), then its other inputs are set and it steps.
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from pathlib import Path
@@ -45,7 +44,7 @@ import numpy as np
 
 
 
-from eps.cli import description
+from eps.cli import parser
 from eps.fmu import ROOT
 from eps.fmu import Slave, start_values
 from eps import law as lawfile
@@ -382,7 +381,7 @@ def errors(r, after=0.5):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--variant", choices=["nominal", "uncertain", "noise"], default="nominal")
     ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
     ap.add_argument("--seed", type=int, default=1)

@@ -17,7 +17,6 @@ the steal time the hypervisor took from this machine meanwhile.
 
 from __future__ import annotations
 
-import argparse
 import os
 import re
 import subprocess
@@ -26,7 +25,7 @@ import time
 from eps.fmu import ROOT
 from eps.native import binary
 from eps.parking_udp import emulator
-from eps.cli import description
+from eps.cli import parser
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -78,7 +77,7 @@ def one(seconds: float, pacing: str, priority: int | None, port: int) -> tuple[s
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--seconds", type=float, default=30.0, help="simulated (and wall) time of each run")
     ap.add_argument("--priority", type=int, default=50, help="the SCHED_FIFO priority of the second series")
     ap.add_argument("--port", type=int, default=20300, help="the emulator's port (the adapter's is the next)")

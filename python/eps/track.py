@@ -6,12 +6,11 @@ limited by a forward pass at +1.5 m/s^2 and a backward pass at -2.5 m/s^2.
     eps-track [--out FILE]
 """
 
-import argparse
 import math
 from pathlib import Path
 
 from eps.fmu import ROOT
-from eps.cli import description
+from eps.cli import parser
 
 OUT = ROOT / "resources" / "tracks" / "synthetic_track.csv"
 
@@ -54,7 +53,7 @@ def speed_profile(k):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=description(__doc__))
+    ap = parser(__doc__)
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args()
     s, k = curvature_profile()

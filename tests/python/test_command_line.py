@@ -211,6 +211,12 @@ def test_every_help_opens_with_a_whole_paragraph(name):
     docs = [description(d) for d in (m.__doc__, getattr(m, function).__doc__) if d]
     assert "".join(described.split()) in ["".join(d.split()) for d in docs], (described, docs)
     assert described.endswith((".", ")")) and len(described) > 40, described
+    # the defaults are shown: every help has some, and an option without a help of its own
+    # gets its default as its help (eps-parking's --fmi, --stop)
+    assert "default" in p.stdout or name == "eps-block-page"  # its one argument has none
+    if name == "eps-parking":
+        flat = " ".join(p.stdout.split())
+        assert "--fmi {2,3} default: 2" in flat and "--stop STOP default: 24.0" in flat, flat
 
 
 def test_an_fmu_error_during_the_run_is_exit_1(tmp_path):
