@@ -132,7 +132,7 @@ def main(argv=None):
             robust_rows = None
             if args.robust:
                 # the final law over the draws: rows too (numbered 0), replayed by a second call
-                robust = Evaluator(settings, out, client, draws, args.robust, progress=False)
+                robust = Evaluator(settings, out, client, draws, args.robust, progress=False, cache=ev.cache)
                 robust_rows = robust.rows([robust.task(x, 0, d) for d in range(len(draws))])
         except KeyboardInterrupt:
             raise SystemExit(f"interrupted: {len(ev.cache)} evaluations in {ev.path}; the same command continues") from None

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from eps import law as lawfile
+from eps.montecarlo_study import drop_partial_line
 from eps.calibrate_targets import (CORNERING_DRIVER, CORNERING_FIGURES, PARKING_FIGURES, ROAD, SCENARIOS, loss_of,
                                    onCentre_figures)
 
@@ -94,11 +95,11 @@ def run_scenarios(task: dict, series: bool = False) -> dict:
                     out["onCentreSeries"] = r
             elif scenario == "parking":
                 r, _ = parking.run("nominal", version, assist=params, params=plant, log=quiet, master=master)
-                td, ia = r["driverTorque"], r["assistCurrent"]
+                ia = r["assistCurrent"]
                 limit = params.get("currentLimit", 30.0)
                 # after the start-up the parking summaries skip (the assist's fade-in)
                 late = r["time"] >= AFTER
-                out.update(driverTorquePeak=float(np.max(np.abs(td[late]))),
+                out.update(driverTorquePeak=parking.effort(r, AFTER)["driver torque peak [N.m]"],
                            columnSpeedAbove5Hz=high_frequency_share(r["steeringWheelSpeed"][late]),
                            assistCurrentPeak=float(np.max(np.abs(ia))),
                            assistCurrentLimitedShare=float(np.mean(np.abs(ia) >= 0.99 * limit)))
@@ -200,16 +201,15 @@ class Evaluator:
     """Evaluates populations of points on the cluster, each (point, draw) once: the rows of
     DIR/evaluations.csv answer again without a run."""
 
-    def __init__(self, settings: Settings, out: Path, client, draws: list[dict], budget: int, progress: bool):
+    def __init__(self, settings: Settings, out: Path, client, draws: list[dict], budget: int, progress: bool,
+                 cache: dict[tuple, dict] | None = None):
+        """`cache`: another evaluator's rows of the same table (read once, shared)."""
         self.s, self.client, self.draws = settings, client, draws
         self.path = out / "evaluations.csv"
         self.cols = columns(settings.targets)
-        self.cache: dict[tuple, dict] = {}
-        if self.path.exists() and self.path.stat().st_size:
-            text = self.path.read_text()
-            if not text.endswith("\n"):
-                # a process killed in the middle of a row leaves a part of it: drop that part
-                self.path.write_text(text[:text.rfind("\n") + 1])
+        self.cache: dict[tuple, dict] = {} if cache is None else cache
+        if cache is None and self.path.exists() and self.path.stat().st_size:
+            drop_partial_line(self.path)
             with open(self.path, newline="") as f:
                 for r in csv.DictReader(f):
                     row = {k: decode(k, v) for k, v in r.items()}
@@ -238,7 +238,7 @@ class Evaluator:
     def rows(self, tasks: list[dict]) -> list[dict]:
         """The rows of the tasks, from the table or run on the cluster (each new row
         appended as it completes)."""
-        from distributed import as_completed
+        from eps.montecarlo_cluster import completed
 
         out = {}
         todo = []
@@ -257,21 +257,16 @@ class Evaluator:
                 w = csv.DictWriter(f, fieldnames=self.cols, extrasaction="ignore")
                 if fresh:
                     w.writeheader()
-                futures = [self.client.submit(evaluate, t, pure=False) for t in todo]
-                try:
-                    # results gathered on the client's loop: a Ctrl-C lands in a queue wait
-                    for fut, row in as_completed(futures, with_results=True, raise_errors=False):
-                        if fut.status != "finished":
-                            raise RuntimeError(f"an evaluation was lost: {row}")
-                        w.writerow({k: encode(v) for k, v in row.items()})
-                        f.flush()
-                        k = key_of([row[kn.name] for kn in KNOBS], row["draw"])
-                        self.cache[k] = out[k] = row
-                        self.ran += 1
-                        if self.bar:
-                            self.bar.update()
-                finally:
-                    self.client.cancel(futures)
+                for _, row, x in completed(self.client, evaluate, todo):
+                    if x is not None:
+                        raise RuntimeError(f"an evaluation was lost: {type(x).__name__}: {x}")
+                    w.writerow({k: encode(v) for k, v in row.items()})
+                    f.flush()
+                    k = key_of([row[kn.name] for kn in KNOBS], row["draw"])
+                    self.cache[k] = out[k] = row
+                    self.ran += 1
+                    if self.bar:
+                        self.bar.update()
         return [out[key_of(t["x"], t["draw"])] for t in tasks]
 
     def __call__(self, func, points) -> list[float]:

@@ -53,7 +53,8 @@ from eps.fmu import ROOT
 from eps.system import MASTERS
 from eps.montecarlo_cluster import connect, execute
 from eps.montecarlo_report import plot, report, sensitivities, summary
-from eps.montecarlo_study import (CASES, LIMITS, LIMITS_FROM, PLANT, SETTINGS, Study, draws, fmu_digest, load_study,
+from eps.montecarlo_study import (CASES, LIMITS, LIMITS_FROM, PLANT, SETTINGS, Study, draws, drop_partial_line,
+                                  fmu_digest, load_study,
                                   nominal_run, nominal_values, plan, read_rows, rerun, run_row, sort_table, title,
                                   validate)
 
@@ -207,10 +208,7 @@ def main(argv=None):
             raise SystemExit(f"--resume: the FMUs changed since the study in {out} began; "
                              "its rows would mix two builds")
         if table.exists():
-            text = table.read_text()
-            if text and not text.endswith("\n"):
-                # a process killed in the middle of a row leaves a part of it: drop that part
-                table.write_text(text[:text.rfind("\n") + 1])
+            if drop_partial_line(table):
                 print(f"resuming: dropped an incomplete last line of {table}")
             try:
                 done = {r["run"] for r in read_rows(table)}

@@ -123,11 +123,30 @@ def connect(scheduler: str | None, workers: int, master: str = "native"):
     return Client(cluster), cluster
 
 
+def completed(client, function, tasks: list, keys: list[str] | None = None):
+    """(task, result, error) of each task as it completes on the cluster (error: the
+    exception of a lost worker or a cancelled task, else None); the tasks left are
+    cancelled when the caller stops. `keys`: the futures' keys (default: fresh ones)."""
+    from distributed import as_completed
+
+    futures = {(client.submit(function, t, key=k, retries=0) if k else client.submit(function, t, pure=False)): t
+               for t, k in zip(tasks, keys or [None] * len(tasks))}
+    try:
+        # results gathered on the client's loop, not by fut.result() here: a Ctrl-C then
+        # lands in a plain queue wait, never inside distributed's sync(), whose cancel
+        # callback fails (and logs a traceback) when interrupted before it starts
+        for fut, result in as_completed(futures, with_results=True, raise_errors=False):
+            if fut.status == "finished":
+                yield futures[fut], result, None
+            else:
+                yield futures[fut], None, result[1] if isinstance(result, tuple) else result
+    finally:
+        client.cancel(list(futures))
+
+
 def execute(study: Study, tasks: list[dict], client, out: Path, progress: bool = True) -> float:
     """Runs the tasks on the cluster, appending each row to out/runs.csv as it completes;
     returns the wall time."""
-    from distributed import as_completed
-
     if not in_process(client):
         # workers of their own get the study's files; threads of this process have them
         client.register_plugin(bench_plugin(bundle(study.fmi, tasks[0]["master"] if tasks else "native",
@@ -142,22 +161,15 @@ def execute(study: Study, tasks: list[dict], client, out: Path, progress: bool =
             w.writeheader()
         # keys unique to the study, so that two studies sharing a cluster never share a result
         tag = hashlib.sha256(json.dumps(asdict(study), sort_keys=True).encode()).hexdigest()[:12]
-        futures = {client.submit(run_row, t, key=f"eps-run-{tag}-{t['run']}", retries=0): t for t in tasks}
+        keys = [f"eps-run-{tag}-{t['run']}" for t in tasks]
         bar, bad = None, 0
         if progress:
             from tqdm import tqdm
 
             bar = tqdm(total=len(tasks), unit="run", file=sys.stderr, dynamic_ncols=True)
         try:
-            # results gathered on the client's loop, not by fut.result() here: a Ctrl-C then
-            # lands in a plain queue wait, never inside distributed's sync(), whose cancel
-            # callback fails (and logs a traceback) when interrupted before it starts
-            for fut, result in as_completed(futures, with_results=True, raise_errors=False):
-                t = futures[fut]
-                if fut.status == "finished":
-                    row = result
-                else:  # a lost worker, a cancelled task: a row too
-                    x = result[1] if isinstance(result, tuple) else result
+            for t, row, x in completed(client, run_row, tasks, keys):
+                if x is not None:  # a lost worker, a cancelled task: a row too
                     row = {"run": t["run"], "seed": t["seed"], **t["columns"],
                            **{k: math.nan for k in t["metrics"]}, "outcome": "error",
                            "diverged": False, "divergedAt": math.nan,
@@ -171,7 +183,6 @@ def execute(study: Study, tasks: list[dict], client, out: Path, progress: bool =
         finally:
             if bar:
                 bar.close()
-            client.cancel(list(futures))
     return time.perf_counter() - wall
 
 

@@ -304,6 +304,16 @@ def encode(row: dict) -> dict:
     return {k: (repr(float(v)) if isinstance(v, (float, np.floating)) else v) for k, v in row.items()}
 
 
+def drop_partial_line(path: Path) -> bool:
+    """A process killed in the middle of a row leaves a part of it: drops that part.
+    Whether there was one."""
+    text = path.read_text()
+    if not text or text.endswith("\n"):
+        return False
+    path.write_text(text[:text.rfind("\n") + 1])
+    return True
+
+
 def read_rows(path: Path) -> list[dict]:
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))

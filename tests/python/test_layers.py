@@ -23,7 +23,8 @@ LAYERS = [
     ("the scenarios", ["parking", "parking_udp", "parking_osp", "parking_plots", "cornering", "on_centre", "assisted_parking",
                        "assisted_cornering", "eps_step_response", "front_assembly_sweep", "track"]),
     ("the studies' definitions", ["montecarlo_study", "calibrate_targets"]),
-    ("the studies' runs", ["montecarlo_cluster", "montecarlo_report", "calibrate_search"]),
+    ("the studies' cluster", ["montecarlo_cluster"]),
+    ("the studies' runs", ["montecarlo_report", "calibrate_search"]),
     ("the studies", ["montecarlo", "calibrate_report", "real_time"]),
     ("the commands", ["calibrate", "montecarlo_scaling", "master_speed", "commands", "block_page"]),
 ]
