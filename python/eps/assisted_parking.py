@@ -60,12 +60,13 @@ def high_frequency_share(x: np.ndarray, above: float = 5.0) -> float:
 
 def summary(r) -> dict:
     e = parking.errors(r, after=AFTER)
+    effort = parking.effort(r, after=AFTER)
     late = r["time"] >= AFTER
     td = r["driverTorque"]
     return {
         "Td peak, whole run [N.m]": float(np.max(np.abs(td))),
-        f"Td peak after {AFTER} s [N.m]": float(np.max(np.abs(td[late]))),
-        "Td rms [N.m]": parking.rms(td[late]),
+        f"Td peak after {AFTER} s [N.m]": effort["driver torque peak [N.m]"],
+        "Td rms [N.m]": effort["driver torque rms [N.m]"],
         "dTd/dt rms [N.m/s]": parking.rms(np.diff(td[late]) / H),
         "column speed above 5 Hz [share]": high_frequency_share(r["steeringWheelSpeed"][late]),
         "assist current peak [A]": float(np.max(np.abs(r["assistCurrent"]))),
