@@ -9,6 +9,8 @@ import re
 import tomllib
 from pathlib import Path
 
+from eps.cli import did_you_mean
+
 
 
 SCENARIOS = ("onCentre", "parking", "cornering")
@@ -89,10 +91,7 @@ def read_targets(path: Path) -> dict:
                 settings["speed"] = float(value)
                 continue
             if key not in figures:
-                import difflib
-
-                near = difflib.get_close_matches(key, figures, n=1)
-                hint = f" (did you mean '{near[0]}'?)" if near else ""
+                hint = did_you_mean(key, figures)
                 extra = ", speed" if section == "onCentre" else ""
                 fail(section, key, f"{where}: unknown figure{hint}; allowed {', '.join(figures)}{extra}")
             if key == "holdsTheRoad":

@@ -39,3 +39,21 @@ def parser(doc: str, **kw):
             return super().format_help()
 
     return Parser(description=description(doc), formatter_class=_defaults_shown(), **kw)
+
+
+def closest(name: str, choices, cutoff: float = 0.6) -> str | None:
+    """The choice a misspelt name meant: the one equal to it but for case, else difflib's
+    closest above `cutoff`; None when there is none."""
+    import difflib
+
+    choices = list(choices)
+    same = [c for c in choices if c.lower() == name.lower()]
+    near = same or difflib.get_close_matches(name, choices, n=1, cutoff=cutoff)
+    return near[0] if near else None
+
+
+def did_you_mean(name: str, choices, cutoff: float = 0.6) -> str:
+    """The hint for an error message, ` (did you mean 'x'?)`, or nothing when no choice is
+    close."""
+    near = closest(name, choices, cutoff)
+    return f" (did you mean '{near}'?)" if near else ""

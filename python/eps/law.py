@@ -9,13 +9,14 @@ eps-montecarlo."""
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import math
 import os
 import tempfile
 import tomllib
 from pathlib import Path
+
+from eps.cli import did_you_mean
 
 SECTION = "assistController"
 MODEL = "AssistController"
@@ -81,9 +82,7 @@ def check(params: dict, where: str, version: int = 2) -> None:
     for name, value in params.items():
         v = decl.get(name)
         if v is None:
-            near = difflib.get_close_matches(name, decl, n=1)
-            hint = f" (did you mean '{near[0]}'?)" if near else ""
-            raise LawError(f"{where}: '{name}' is not a parameter of the AssistController{hint}; "
+            raise LawError(f"{where}: '{name}' is not a parameter of the AssistController{did_you_mean(name, decl)}; "
                            f"allowed {', '.join(sorted(decl))}")
         if v.type == "String":
             if not isinstance(value, str):

@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from eps.cli import closest, did_you_mean
 from eps.fmu import ROOT
 # the fmpy schedules and the limits, under this module's names too (eps.system.Diverged, …)
 from eps.schedules import (Diverged, Limit, Until, _record_names, _watched, check_interfaces, close, diverged,
@@ -132,11 +133,7 @@ class System:
             comps[c.name] = c
         for name, fmu in (fmus or {}).items():
             if name not in comps:
-                import difflib
-
-                near = [c for c in comps if c.lower() == name.lower()] or difflib.get_close_matches(name, comps, n=1)
-                hint = f" (did you mean '{near[0]}'?)" if near else ""
-                raise ValueError(f"{self.name}: no component '{name}' to put {fmu} in{hint}; "
+                raise ValueError(f"{self.name}: no component '{name}' to put {fmu} in{did_you_mean(name, comps)}; "
                                  f"there are {', '.join(comps)}")
             comps[name] = replace(comps[name], fmu=fmu_file(fmu, name))
         for name, step in (steps or {}).items():
@@ -226,13 +223,10 @@ def add_fmu_option(ap):
 
 def check_places(ap, fmus: dict, places: list[str], rig: str) -> None:
     """Refuses an --fmu place the rig does not have, with the closest one and every place."""
-    import difflib
-
     for k in fmus:
         if k not in places:
-            near = [p for p in places if p.lower() == k.lower()] or difflib.get_close_matches(k, places, n=1)
-            ap.error(f"--fmu {k}=...: no place '{k}' in {rig}" + (f" (did you mean '{near[0]}'?)" if near else "")
-                     + f"; the places are {', '.join(places)}")
+            ap.error(f"--fmu {k}=...: no place '{k}' in {rig}{did_you_mean(k, places)}; "
+                     f"the places are {', '.join(places)}")
 
 
 def add_param_option(ap):
@@ -244,7 +238,6 @@ def add_param_option(ap):
 
 def _typed(v, text: str, where: str):
     """`text` as the value of the variable `v` (fmpy's), or ValueError naming what is allowed."""
-    import difflib
     import math
 
     ty = v.type
@@ -264,8 +257,7 @@ def _typed(v, text: str, where: str):
             value = items[text]
         else:
             kind = "an integer" if ty not in ("Real", "Float64", "Float32") else "a number"
-            near = difflib.get_close_matches(text, items, n=1)
-            hint = f" (did you mean '{near[0]}'?)" if near else (f" or one of {', '.join(items)}" if items else "")
+            hint = did_you_mean(text, items) or (f" or one of {', '.join(items)}" if items else "")
             raise ValueError(f"{where} = {text!r}: {v.name} takes {kind}{hint}") from None
     lo = float(v.min) if v.min is not None else -math.inf
     hi = float(v.max) if v.max is not None else math.inf
@@ -282,8 +274,6 @@ def parse_params(items: list[str], system: "System", version: int,
     file where the rig names one): an unknown component or parameter (with the closest
     name), a value of the wrong type or out of the declared range is refused with what is
     allowed."""
-    import difflib
-
     from eps.fmu import fmu_path, unzipped
 
     out: dict[str, dict] = {}
@@ -295,11 +285,10 @@ def parse_params(items: list[str], system: "System", version: int,
             raise ValueError(f"--param {item!r}: expected COMPONENT.NAME=VALUE, e.g. assistController.boostScale=0.5")
         if comp not in system.components:
             places = [*system.components, *(optional or {})]
-            same = [p for p in places if p.lower() == comp.lower()]
-            near = same or difflib.get_close_matches(comp, places, n=1, cutoff=0.5)
-            if near and near[0] in (optional or {}) and near[0] not in system.components:
-                raise ValueError(f"--param {item}: no component '{comp}' in this run: {optional[near[0]]}")
-            hint = f" (did you mean '{near[0]}'?)" if near else ""
+            meant = closest(comp, places, cutoff=0.5)
+            if meant in (optional or {}) and meant not in system.components:
+                raise ValueError(f"--param {item}: no component '{comp}' in this run: {optional[meant]}")
+            hint = f" (did you mean '{meant}'?)" if meant else ""
             raise ValueError(f"--param {item}: no component '{comp}' in {system.name}{hint}; "
                              f"allowed {', '.join(system.components)}")
         c = system.components[comp]
@@ -309,12 +298,11 @@ def parse_params(items: list[str], system: "System", version: int,
         v = declared[comp].get(name)
         if v is None or v.causality != "parameter":
             params = sorted(n for n, x in declared[comp].items() if x.causality == "parameter")
-            near = difflib.get_close_matches(name, params, n=1)
-            hint = f" (did you mean '{near[0]}'?)" if near else ""
-            what = "no parameter" if v is None else f"'{name}' is an {v.causality}, not a parameter;"
-            raise ValueError(f"--param {item}: {comp} ({c.fmu or c.model}) has {what} '{name}'{hint}"
-                             if v is None else f"--param {item}: {comp}: {what} its parameters are "
-                             f"{', '.join(params)}")
+            if v is None:
+                raise ValueError(f"--param {item}: {comp} ({c.fmu or c.model}) has no parameter "
+                                 f"'{name}'{did_you_mean(name, params)}")
+            raise ValueError(f"--param {item}: {comp}: '{name}' is an {v.causality}, not a parameter; "
+                             f"its parameters are {', '.join(params)}")
         out.setdefault(comp, {})[name] = _typed(v, text.strip(), f"--param {comp}.{name}")
     return out
 
