@@ -33,7 +33,7 @@ from eps import cornering
 from eps.rig import VIRTUAL_SENSOR_OBSERVER
 from eps import law as lawfile
 from eps.system import Diverged, add_master_option, add_param_option, params_of
-from eps.cli import parser
+from eps.cli import LAW, OUTPUT, RUN, STUDY, group, parser
 
 # law: (label, AssistController parameters or a linear gain, the Observer's)
 LAWS = {
@@ -161,16 +161,16 @@ def plot(rows: list[dict], out: Path, driver: str = "neuromuscular", friction: f
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--drivers", default="paper,neuromuscular")
-    ap.add_argument("--laws", default=None, help=f"of {', '.join(LAWS)} (default all; with --assist-file: file)")
-    ap.add_argument("--friction", default="0.02,0.002")
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
-    ap.add_argument("--workers", type=int, default=None,
+    group(ap, RUN).add_argument("--drivers", default="paper,neuromuscular")
+    group(ap, LAW).add_argument("--laws", default=None, help=f"of {', '.join(LAWS)} (default all; with --assist-file: file)")
+    group(ap, RUN).add_argument("--friction", default="0.02,0.002")
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, STUDY).add_argument("--workers", type=int, default=None,
                     help="processes running the runs (default: 1 with the native master, 2 with fmpy)")
     lawfile.add_option(ap)
     add_param_option(ap)
     add_master_option(ap, default="native")
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "assisted_cornering")
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=ROOT / "out" / "assisted_cornering")
     args = ap.parse_args(argv)
     own_law = lawfile.from_args(ap, args, args.fmi)
     given = params_of(ap, args, cornering.system("motor", assisted=True), args.fmi)

@@ -30,7 +30,7 @@ from eps.fmu import ROOT
 from eps import parking
 from eps import law as lawfile
 from eps.system import add_master_option, add_param_option, params_of
-from eps.cli import parser
+from eps.cli import OUTPUT, RUN, group, parser
 
 H = parking.H
 # the runs of the comparison: name, AssistController parameters (None: assist off) and
@@ -277,11 +277,11 @@ def plot(results: dict, free: dict, out: Path):
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
     lawfile.add_option(ap)
     add_param_option(ap)
     add_master_option(ap)
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "assist")
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=ROOT / "out" / "assist")
     args = ap.parse_args(argv)
     own_law = lawfile.from_args(ap, args, args.fmi)
     given = params_of(ap, args, parking.described(assisted=True), args.fmi)

@@ -61,7 +61,7 @@ from eps import law as lawfile
 from eps.calibrate_report import fmt, point_params, report
 from eps.calibrate_search import KNOBS, Evaluator, Settings, boost_table, search, shipped_point
 from eps.calibrate_targets import FAILED, TargetsError, loss_of, meets, onCentre_figures, read_targets
-from eps.cli import parser
+from eps.cli import OUTPUT, RUN, STUDY, group, parser
 
 # the parts, under this module's names (calibrate.read_targets, calibrate.KNOBS, …)
 __all__ = ["FAILED", "KNOBS", "TargetsError", "boost_table", "loss_of", "main", "meets", "onCentre_figures",
@@ -71,18 +71,18 @@ __all__ = ["FAILED", "KNOBS", "TargetsError", "boost_table", "loss_of", "main", 
 
 def main(argv=None):
     ap = parser(__doc__, epilog="docs/calibration.md: the targets, what is tuned, how to read the report")
-    ap.add_argument("--targets", type=Path, required=True, help="the targets file (TOML)")
-    ap.add_argument("--out", type=Path, required=True, help="where the law and the report go; a second call continues")
-    ap.add_argument("--workers", type=int, default=2, help="evaluations in parallel (threads, default 2)")
-    ap.add_argument("--budget", type=int, default=300, help="laws to evaluate at most (default 300)")
-    ap.add_argument("--population", type=int, default=12, help="laws per generation of the search (default 12)")
-    ap.add_argument("--seed", type=int, default=1, help="the search's seed (default 1)")
-    ap.add_argument("--robust", type=int, default=0, metavar="DRAWS", help="run the final law over this many plant draws")
-    ap.add_argument("--spread", type=float, default=0.1, help="the draws' spread, a fraction of each default (0.1)")
-    ap.add_argument("--robust-objective", choices=["nominal", "worst"], default="nominal",
+    group(ap, STUDY).add_argument("--targets", type=Path, required=True, help="the targets file (TOML)")
+    group(ap, OUTPUT).add_argument("--out", type=Path, required=True, help="where the law and the report go; a second call continues")
+    group(ap, STUDY).add_argument("--workers", type=int, default=2, help="evaluations in parallel (threads, default 2)")
+    group(ap, STUDY).add_argument("--budget", type=int, default=300, help="laws to evaluate at most (default 300)")
+    group(ap, STUDY).add_argument("--population", type=int, default=12, help="laws per generation of the search (default 12)")
+    group(ap, STUDY).add_argument("--seed", type=int, default=1, help="the search's seed (default 1)")
+    group(ap, STUDY).add_argument("--robust", type=int, default=0, metavar="DRAWS", help="run the final law over this many plant draws")
+    group(ap, STUDY).add_argument("--spread", type=float, default=0.1, help="the draws' spread, a fraction of each default (0.1)")
+    group(ap, STUDY).add_argument("--robust-objective", choices=["nominal", "worst"], default="nominal",
                     help="calibrate on the nominal plant (default), or for the worst of the draws")
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
-    ap.add_argument("--no-progress", action="store_true")
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, OUTPUT).add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     if args.workers < 1:
         ap.error(f"--workers {args.workers}: at least 1")

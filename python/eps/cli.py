@@ -1,5 +1,15 @@
 """What every command's parser shares: its description, the whole first paragraph of the
-module's docstring (argparse otherwise gets one line of it, cut mid-sentence)."""
+module's docstring (argparse otherwise gets one line of it, cut mid-sentence), its options
+in named groups, the same titles in every command."""
+
+# the groups' titles, in the order a command's help lists them where it has them
+RUN = "the run"
+RIG = "the rig"
+LAW = "the assistance law"
+BLOCKS = "your own blocks and parameters"
+STUDY = "the study"
+OUTPUT = "the output"
+GROUPS = (RUN, RIG, LAW, BLOCKS, STUDY, OUTPUT)
 
 
 def description(doc: str) -> str:
@@ -28,7 +38,8 @@ def _defaults_shown():
 
 def parser(doc: str, **kw):
     """A command's ArgumentParser: its description the docstring's first paragraph, each
-    option's default shown (also an option's without a help text of its own)."""
+    option's default shown (also an option's without a help text of its own), the groups of
+    GROUPS in their order."""
     import argparse
 
     class Parser(argparse.ArgumentParser):
@@ -38,7 +49,20 @@ def parser(doc: str, **kw):
                     a.help = "default: %(default)s"
             return super().format_help()
 
-    return Parser(description=description(doc), formatter_class=_defaults_shown(), **kw)
+    ap = Parser(description=description(doc), formatter_class=_defaults_shown(), **kw)
+    for title in GROUPS:  # made in this order; argparse leaves out the empty ones
+        ap.add_argument_group(title)
+    return ap
+
+
+def group(ap, title: str):
+    """The parser's option group of this title, made on first use, so that the shared
+    options' helpers (the law's, --fmu and --param, --master) and the command's own options
+    land in the same group."""
+    for g in ap._action_groups:
+        if g.title == title:
+            return g
+    return ap.add_argument_group(title)
 
 
 def closest(name: str, choices, cutoff: float = 0.6) -> str | None:

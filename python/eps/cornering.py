@@ -66,7 +66,7 @@ from eps.rig import (CORNERING, ADAPTER_OUT, OBS_OUT, PLANT_OUT, TORQUE_SOURCES,
 from eps import law as lawfile
 from eps.rig import add_law_options, law_extras
 from eps.system import Diverged, Until, add_param_option, check_places, params_of, add_fmu_option, add_master_option, fmus_of, simulate
-from eps.cli import parser
+from eps.cli import LAW, OUTPUT, RIG, RUN, group, parser
 
 TRACK_LENGTH = 2050.0
 JACOBI_STOP = 102.5    # a Jacobi run (libcosim) cannot stop on an output: just past the end
@@ -255,30 +255,30 @@ def plot(r, out: Path, variant: str):
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--variant", choices=["nominal", "uncertain"], default="nominal")
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
-    ap.add_argument("--stop", type=float, default=STOP)
-    ap.add_argument("--load", choices=["motor", "direct"], default="motor",
+    group(ap, RUN).add_argument("--variant", choices=["nominal", "uncertain"], default="nominal")
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, RUN).add_argument("--stop", type=float, default=STOP)
+    group(ap, RIG).add_argument("--load", choices=["motor", "direct"], default="motor",
                     help="motor (default, the paper's): the load motor tracks FrontAssembly's "
                          "reference through the observer; direct: the plant's rack load is the reference")
-    ap.add_argument("--assist", choices=["off", "linear", "curve"], default="off",
+    group(ap, LAW).add_argument("--assist", choices=["off", "linear", "curve"], default="off",
                     help="off (default, the paper's); linear: a boost of --assist-gain times the "
                          "input torque, the driver adapted to it; curve: the shipped boost curve. Every law "
                          "keeps the controller's lead filter, damping and fade unless switched off")
-    ap.add_argument("--assist-gain", type=float, default=0.3, help="the linear boost's gain G (default 0.3)")
-    ap.add_argument("--unadapted-driver", action="store_true",
+    group(ap, LAW).add_argument("--assist-gain", type=float, default=0.3, help="the linear boost's gain G (default 0.3)")
+    group(ap, RUN).add_argument("--unadapted-driver", action="store_true",
                     help="with --assist linear: keep the driver's gains (they fit the unassisted steering)")
-    ap.add_argument("--torque-source", choices=list(TORQUE_SOURCES), default="sensor",
+    group(ap, LAW).add_argument("--torque-source", choices=list(TORQUE_SOURCES), default="sensor",
                     help="what the assist acts on: the torque sensor (default), the observer's "
                          "driver-torque estimate, or the virtual torque sensor (the torsion-bar torque "
                          "of the observer's state estimate)")
-    ap.add_argument("--boost-scale", type=float, default=1.0,
+    group(ap, LAW).add_argument("--boost-scale", type=float, default=1.0,
                     help="with --assist curve: the AssistController's boostScale (default 1)")
-    ap.add_argument("--driver", choices=list(DRIVERS), default="paper",
+    group(ap, RUN).add_argument("--driver", choices=list(DRIVERS), default="paper",
                     help="paper (default): the two-point visual driver of the nominal set, whose torque "
                          "gains fit one steering; neuromuscular: a preview path controller and a "
                          "neuromuscular arm, one parameter set for any assistance law")
-    ap.add_argument("--friction-speed", type=float, default=None,
+    group(ap, RIG).add_argument("--friction-speed", type=float, default=None,
                     help="FrontAssembly's rackFrictionSpeed [m/s] (the nominal set's 0.02 if not given; "
                          "the FMU's default is 0.002)")
     add_law_options(ap)
@@ -286,7 +286,7 @@ def main(argv=None):
     add_fmu_option(ap)
     add_param_option(ap)
     add_master_option(ap)
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "cornering")
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=ROOT / "out" / "cornering")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
     check_places(ap, fmus, list(system("motor", assisted=True).components), "Case 2")

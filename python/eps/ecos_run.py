@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from eps.cli import parser
+from eps.cli import OUTPUT, RUN, group, parser
 
 
 @contextlib.contextmanager
@@ -78,10 +78,10 @@ def main(argv=None):
     ap.add_argument("ssp", type=Path)
     ap.add_argument("out", type=Path)
     ap.add_argument("stop", type=float)
-    ap.add_argument("--parameter-set", default="nominal")
-    ap.add_argument("--record", nargs="*", default=[])
-    ap.add_argument("--every", type=int, default=1)
-    ap.add_argument("--base-step", type=float, default=1e-3)
+    group(ap, RUN).add_argument("--parameter-set", default="nominal")
+    group(ap, OUTPUT).add_argument("--record", nargs="*", default=[])
+    group(ap, OUTPUT).add_argument("--every", type=int, default=1)
+    group(ap, RUN).add_argument("--base-step", type=float, default=1e-3)
     args = ap.parse_args(argv)
     r = run(args.ssp, args.stop, args.parameter_set, args.record, args.every, args.base_step)
     args.out.write_text(json.dumps(r))

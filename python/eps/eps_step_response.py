@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 
-from eps.cli import parser
+from eps.cli import OUTPUT, RUN, group, parser
 from eps.fmu import ROOT
 from eps.fmu import Slave
 from eps.system import add_param_option, block, params_of
@@ -102,8 +102,8 @@ def plot(rows, path: Path):
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "eps_step_response")
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=ROOT / "out" / "eps_step_response")
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
     add_param_option(ap)
     args = ap.parse_args(argv)
     given = params_of(ap, args, block("plant", "EpsPlant"), args.fmi)

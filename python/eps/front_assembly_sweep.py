@@ -20,7 +20,7 @@ from pathlib import Path
 from eps.system import add_param_option, block, params_of
 from eps.fmu import ROOT
 from eps.fmu import Slave
-from eps.cli import parser
+from eps.cli import OUTPUT, RUN, group, parser
 
 KIN = ["steerAngleFrontLeft", "steerAngleFrontRight", "camberFrontLeft", "camberFrontRight",
        "kingpinAngleFrontLeft", "kingpinAngleFrontRight", "steeringGearRatioFrontLeft",
@@ -118,8 +118,8 @@ def loop_half_width(rows):
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "front_assembly")
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=ROOT / "out" / "front_assembly")
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
     add_param_option(ap)
     args = ap.parse_args(argv)
     given = params_of(ap, args, block("frontAssembly", "FrontAssembly"), args.fmi).get("frontAssembly", {})

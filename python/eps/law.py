@@ -16,7 +16,7 @@ import tempfile
 import tomllib
 from pathlib import Path
 
-from eps.cli import did_you_mean
+from eps.cli import LAW, did_you_mean, group
 
 SECTION = "assistController"
 MODEL = "AssistController"
@@ -162,7 +162,7 @@ def unpacked(law: dict) -> dict:
 
 def add_option(ap) -> None:
     """The scenario commands' `--assist-file FILE`."""
-    ap.add_argument("--assist-file", type=Path, default=None, metavar="FILE",
+    group(ap, LAW).add_argument("--assist-file", type=Path, default=None, metavar="FILE",
                     help="an assistance law as eps-calibrate writes it (assist.toml: the AssistController's "
                          "parameters, its boostTable beside it); docs/calibration.md")
 

@@ -33,7 +33,7 @@ from eps.fmu import fmu_path
 from eps import cornering, montecarlo, on_centre, parking
 from eps.ecos_run import own_tmpdir
 from eps.system import System
-from eps.cli import parser
+from eps.cli import RUN, group, parser
 
 # what a Case 1 row's figures are computed from (parking.errors)
 RECORD = ["plant.steeringWheelAngle", "plant.rackPosition", "plant.rackForce", "plant.driverTorque",
@@ -103,11 +103,11 @@ def study(master: str, runs: int, version: int) -> dict[str, float]:
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
-    ap.add_argument("--study", type=int, default=0, metavar="N",
+    group(ap, RUN).add_argument("--rounds", type=int, default=5)
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, RUN).add_argument("--study", type=int, default=0, metavar="N",
                     help="also a whole study of N Case 1 runs in each master, once per round")
-    ap.add_argument("--no-ecos", action="store_true", help="leave ecos out")
+    group(ap, RUN).add_argument("--no-ecos", action="store_true", help="leave ecos out")
     args = ap.parse_args(argv)
     system = System.load("parking")
     nominal = montecarlo.Study(runs=1, spread=0.0, noise="off", fmi=args.fmi)

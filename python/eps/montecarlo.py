@@ -48,7 +48,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 
-from eps.cli import parser
+from eps.cli import BLOCKS, LAW, OUTPUT, RUN, STUDY, group, parser
 from eps.fmu import ROOT
 from eps.system import MASTERS
 from eps.montecarlo_cluster import connect, execute
@@ -131,41 +131,41 @@ def same(a, b) -> bool:
 def main(argv=None):
     began = time.perf_counter()
     ap = parser(__doc__)
-    ap.add_argument("--case", type=case_number, default=1, metavar="CASE",
+    group(ap, RUN).add_argument("--case", type=case_number, default=1, metavar="CASE",
                     help="1 or parking (default), 2 or cornering, on-centre (or 3): the weave test's figures")
-    ap.add_argument("--runs", type=int, default=200, help="number of runs N (default 200)")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+    group(ap, STUDY).add_argument("--runs", type=int, default=200, help="number of runs N (default 200)")
+    group(ap, STUDY).add_argument("--workers", type=int, default=os.cpu_count() or 1,
                     help="worker processes of the LocalCluster (default: one per core)")
-    ap.add_argument("--spread", type=float, default=0.2,
+    group(ap, STUDY).add_argument("--spread", type=float, default=0.2,
                     help="plant parameters within ±spread of their defaults (default 0.2)")
-    ap.add_argument("--sampling", choices=["uniform", "lhs"], default="uniform")
-    ap.add_argument("--seed", type=int, default=1, help="the study's seed (default 1)")
-    ap.add_argument("--noise", choices=["on", "off"], default="on",
+    group(ap, STUDY).add_argument("--sampling", choices=["uniform", "lhs"], default="uniform")
+    group(ap, STUDY).add_argument("--seed", type=int, default=1, help="the study's seed (default 1)")
+    group(ap, RUN).add_argument("--noise", choices=["on", "off"], default="on",
                     help="angle-encoder noise on the HardwareAdapter, seeded per run (default on)")
-    ap.add_argument("--vary", action="append", default=[], metavar="C.P=LO:HI",
+    group(ap, STUDY).add_argument("--vary", action="append", default=[], metavar="C.P=LO:HI",
                     help="also draw parameter P of instance C within [LO, HI] (repeatable)")
-    ap.add_argument("--set", "--param", dest="set", action="append", default=[], metavar="C.P=V",
+    group(ap, BLOCKS).add_argument("--set", "--param", dest="set", action="append", default=[], metavar="C.P=V",
                     help="set a parameter in every run (repeatable)")
-    ap.add_argument("--override", action="append", default=[], metavar="R:C.P=V",
+    group(ap, STUDY).add_argument("--override", action="append", default=[], metavar="R:C.P=V",
                     help="set a parameter in run R only (repeatable): probe a suspect point")
-    ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
+    group(ap, BLOCKS).add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
                     help="an FMU of your own in a component's place, in every run (repeatable); an "
                          "assistController puts the assist's place into Case 1")
-    ap.add_argument("--assist-file", type=Path, default=None, metavar="FILE",
+    group(ap, LAW).add_argument("--assist-file", type=Path, default=None, metavar="FILE",
                     help="an assistance law (assist.toml of eps-calibrate) in every run; in Case 1 it puts "
                          "the assist's place in")
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
-    ap.add_argument("--master", choices=MASTERS, default="native",
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, RUN).add_argument("--master", choices=MASTERS, default="native",
                     help="native (default): the compiled master, eps-run; fmpy: the fmpy master (the same rows)")
-    ap.add_argument("--scheduler", metavar="ADDRESS", help="an existing cluster, tcp://host:port")
-    ap.add_argument("--resume", action="store_true", help="continue the study in --out, skipping its rows")
-    ap.add_argument("--rerun", type=int, metavar="R", help="run row R alone, print it and compare it with the table")
-    ap.add_argument("--report", action="store_true",
+    group(ap, STUDY).add_argument("--scheduler", metavar="ADDRESS", help="an existing cluster, tcp://host:port")
+    group(ap, STUDY).add_argument("--resume", action="store_true", help="continue the study in --out, skipping its rows")
+    group(ap, STUDY).add_argument("--rerun", type=int, metavar="R", help="run row R alone, print it and compare it with the table")
+    group(ap, OUTPUT).add_argument("--report", action="store_true",
                     help="no runs: print the summary and redraw the plots of the study in --out")
-    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
-    ap.add_argument("--no-plots", action="store_true",
+    group(ap, OUTPUT).add_argument("--no-progress", action="store_true", help="no progress bar")
+    group(ap, OUTPUT).add_argument("--no-plots", action="store_true",
                     help="the table and the summary only (a headless batch); --report draws the plots later")
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "montecarlo")
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=ROOT / "out" / "montecarlo")
     args = ap.parse_args(argv)
     out = args.out
     if args.report:

@@ -17,14 +17,14 @@ from pathlib import Path
 
 from eps import montecarlo
 from eps.system import add_master_option
-from eps.cli import parser
+from eps.cli import RUN, group, parser
 
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--runs", type=int, default=40)
-    ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--case", type=int, choices=[1, 2], default=1)
+    group(ap, RUN).add_argument("--runs", type=int, default=40)
+    group(ap, RUN).add_argument("--rounds", type=int, default=3)
+    group(ap, RUN).add_argument("--case", type=int, choices=[1, 2], default=1)
     add_master_option(ap, default="native")
     args = ap.parse_args(argv)
     rates: dict[int, list[float]] = {1: [], 2: []}

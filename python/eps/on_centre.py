@@ -69,7 +69,7 @@ from eps.rig import (SOURCE_NAMES, TORQUE_SOURCES, VIRTUAL_SENSOR_OBSERVER, corn
                      recorded_limits, write_csv)
 from eps.rig import add_law_options, law_extras
 from eps.system import Diverged, add_master_option, add_param_option, params_of, simulate
-from eps.cli import parser
+from eps.cli import LAW, OUTPUT, RIG, RUN, group, parser
 
 SPEED = 100.0 / 3.6        # ISO 13674-1: 100 km/h
 FREQUENCY = 0.2            # Hz
@@ -410,28 +410,28 @@ def slug(law: str) -> str:
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--assist", choices=["off", "curve", "linear"], default="off")
-    ap.add_argument("--assist-gain", type=float, default=1.0, help="with --assist linear: the boost's gain G (default 1)")
-    ap.add_argument("--boost-scale", type=float, default=1.0, help="with --assist curve: its boostScale (default 1)")
-    ap.add_argument("--torque-source", choices=list(TORQUE_SOURCES), default="sensor",
+    group(ap, LAW).add_argument("--assist", choices=["off", "curve", "linear"], default="off")
+    group(ap, LAW).add_argument("--assist-gain", type=float, default=1.0, help="with --assist linear: the boost's gain G (default 1)")
+    group(ap, LAW).add_argument("--boost-scale", type=float, default=1.0, help="with --assist curve: its boostScale (default 1)")
+    group(ap, LAW).add_argument("--torque-source", choices=list(TORQUE_SOURCES), default="sensor",
                     help="what the assist acts on: the torque sensor (default), the observer's driver-torque "
                          "estimate, or the virtual torque sensor")
-    ap.add_argument("--load", choices=["direct", "motor"], default="direct",
+    group(ap, RIG).add_argument("--load", choices=["direct", "motor"], default="direct",
                     help="direct (default): FrontAssembly's rack force on the rack; motor: the load motor "
                          "and its loop, as in Case 2")
-    ap.add_argument("--friction-speed", type=float, default=None,
+    group(ap, RIG).add_argument("--friction-speed", type=float, default=None,
                     help="FrontAssembly's rackFrictionSpeed [m/s] (default: the FMU's, 0.002)")
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
     add_master_option(ap)
-    ap.add_argument("--compare", nargs="+", metavar="LAW",
+    group(ap, LAW).add_argument("--compare", nargs="+", metavar="LAW",
                     help="measure these laws (off, curve, curve:S, linear:G, file:PATH of an assist.toml) "
                          "and write the table and plots")
     lawfile.add_option(ap)
     add_law_options(ap)
     add_param_option(ap)
-    ap.add_argument("--plots", type=Path, default=None, help="with --compare: where the comparison plot goes "
+    group(ap, OUTPUT).add_argument("--plots", type=Path, default=None, help="with --compare: where the comparison plot goes "
                     "(default --out)")
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "on_centre")
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=ROOT / "out" / "on_centre")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.friction_speed is not None and not (math.isfinite(args.friction_speed) and args.friction_speed > 0):

@@ -44,7 +44,7 @@ import numpy as np
 
 
 
-from eps.cli import parser
+from eps.cli import LAW, OUTPUT, RIG, RUN, group, parser
 from eps.fmu import ROOT
 from eps.fmu import Slave, start_values
 from eps import law as lawfile
@@ -382,30 +382,30 @@ def errors(r, after=0.5):
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--variant", choices=["nominal", "uncertain", "noise"], default="nominal")
-    ap.add_argument("--fmi", type=int, choices=[2, 3], default=2)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--stop", type=float, default=STOP)
-    ap.add_argument("--adapter", choices=["simulated", "udp", "none"], default="simulated",
+    group(ap, RUN).add_argument("--variant", choices=["nominal", "uncertain", "noise"], default="nominal")
+    group(ap, RUN).add_argument("--fmi", type=int, choices=[2, 3], default=2)
+    group(ap, RUN).add_argument("--seed", type=int, default=1)
+    group(ap, RUN).add_argument("--stop", type=float, default=STOP)
+    group(ap, RIG).add_argument("--adapter", choices=["simulated", "udp", "none"], default="simulated",
                     help="simulated: HardwareAdapter with its in-process rig (default); udp: over "
                          "UDP to rig-emulator (plant and driver there); none: ideal sensors")
-    ap.add_argument("--udp-ports", default="20000,20001", metavar="EMULATOR,ADAPTER",
+    group(ap, RIG).add_argument("--udp-ports", default="20000,20001", metavar="EMULATOR,ADAPTER",
                     help="with --adapter udp: the loopback ports of rig-emulator and of the adapter (default 20000,20001)")
-    ap.add_argument("--ideal", action="store_true",
+    group(ap, RIG).add_argument("--ideal", action="store_true",
                     help="simulated adapter without quantisation, delay or current-loop lag")
-    ap.add_argument("--assist", choices=[*ASSIST_SOURCES, "linear"], default="off",
+    group(ap, LAW).add_argument("--assist", choices=[*ASSIST_SOURCES, "linear"], default="off",
                     help="the AssistController (default curve) on the torque sensor, on the "
                          "driver-torque estimate, or on the virtual torque sensor (the torsion-bar "
                          "torque of the observer's state estimate); linear: a boost of --assist-gain "
                          "times the torque sensor's; off: assist off, as in the paper. Every law keeps "
                          "the controller's lead filter, damping and fade unless switched off")
-    ap.add_argument("--assist-gain", type=float, default=1.0, help="with --assist linear: the boost's gain G (default 1)")
+    group(ap, LAW).add_argument("--assist-gain", type=float, default=1.0, help="with --assist linear: the boost's gain G (default 1)")
     add_law_options(ap)
     lawfile.add_option(ap)
     add_fmu_option(ap)
     add_param_option(ap)
     add_master_option(ap)
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "parking")
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=ROOT / "out" / "parking")
     args = ap.parse_args(argv)
     fmus = fmus_of(ap, args)
     check_places(ap, fmus, [*SYSTEM.components, *OPTIONAL_PLACES], "Case 1")

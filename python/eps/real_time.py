@@ -25,7 +25,7 @@ import time
 from eps.fmu import ROOT
 from eps.native import binary
 from eps.parking_udp import emulator
-from eps.cli import parser
+from eps.cli import RUN, group, parser
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -78,9 +78,9 @@ def one(seconds: float, pacing: str, priority: int | None, port: int) -> tuple[s
 
 def main(argv=None):
     ap = parser(__doc__)
-    ap.add_argument("--seconds", type=float, default=30.0, help="simulated (and wall) time of each run")
-    ap.add_argument("--priority", type=int, default=50, help="the SCHED_FIFO priority of the second series")
-    ap.add_argument("--port", type=int, default=20300, help="the emulator's port (the adapter's is the next)")
+    group(ap, RUN).add_argument("--seconds", type=float, default=30.0, help="simulated (and wall) time of each run")
+    group(ap, RUN).add_argument("--priority", type=int, default=50, help="the SCHED_FIFO priority of the second series")
+    group(ap, RUN).add_argument("--port", type=int, default=20300, help="the emulator's port (the adapter's is the next)")
     args = ap.parse_args(argv)
     if not emulator().exists():
         ap.error(f"rig-emulator is missing ({emulator()}): scripts/setup.sh builds it into .venv/bin")

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from eps.cli import LAW, group
 from eps.fmu import start_values
 from eps.system import Component, Limit, System
 
@@ -155,6 +156,7 @@ def write_csv(r, path: Path):
 
 def add_law_options(ap) -> None:
     """The switches of the AssistController's extras, which every law has on by default."""
+    ap = group(ap, LAW)
     ap.add_argument("--no-lead", action="store_true",
                     help="the AssistController's phase-lead filter off (on by default: 15 Hz zero, 60 Hz pole)")
     ap.add_argument("--damping", type=float, default=None, metavar="KD",

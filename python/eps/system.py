@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eps.cli import closest, did_you_mean
+from eps.cli import BLOCKS, RUN, closest, did_you_mean, group
 from eps.fmu import ROOT
 # the fmpy schedules and the limits, under this module's names too (eps.system.Diverged, …)
 from eps.schedules import (Diverged, Limit, Until, _record_names, _watched, check_interfaces, close, diverged,
@@ -215,7 +215,7 @@ def parse_fmus(items: list[str]) -> dict[str, Path]:
 
 def add_fmu_option(ap):
     """A scenario's --fmu COMPONENT=PATH (repeatable); fmus_of reads it."""
-    ap.add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
+    group(ap, BLOCKS).add_argument("--fmu", action="append", default=[], metavar="COMPONENT=PATH",
                     help="an FMU of your own in a component's place (e.g. assistController=MyAssist.fmu, "
                          "observer=MyObserver.fmu; docs/swap_a_block.md), repeatable; an assistController "
                          "adds the assist's place to the rig")
@@ -231,7 +231,7 @@ def check_places(ap, fmus: dict, places: list[str], rig: str) -> None:
 
 def add_param_option(ap):
     """A scenario's --param COMPONENT.NAME=VALUE (repeatable); params_of reads it."""
-    ap.add_argument("--param", action="append", default=[], metavar="COMPONENT.NAME=VALUE",
+    group(ap, BLOCKS).add_argument("--param", action="append", default=[], metavar="COMPONENT.NAME=VALUE",
                     help="set a parameter of a component's FMU, the project's or your own (repeatable), "
                          "checked against that FMU's model description")
 
@@ -323,7 +323,7 @@ def params_of(ap, args, system: "System", version: int, optional: dict[str, str]
 
 def add_master_option(ap, default: str = "fmpy"):
     """A scenario's --master fmpy|native."""
-    ap.add_argument("--master", choices=MASTERS, default=default,
+    group(ap, RUN).add_argument("--master", choices=MASTERS, default=default,
                     help=f"fmpy: the fmpy master; native: the compiled master (eps-run), the same numbers "
                          f"bit for bit at the FMUs' own speed (default {default})")
 

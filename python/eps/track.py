@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 from eps.fmu import ROOT
-from eps.cli import parser
+from eps.cli import OUTPUT, group, parser
 
 OUT = ROOT / "resources" / "tracks" / "synthetic_track.csv"
 
@@ -54,7 +54,7 @@ def speed_profile(k):
 
 def main():
     ap = parser(__doc__)
-    ap.add_argument("--out", type=Path, default=OUT)
+    group(ap, OUTPUT).add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args()
     s, k = curvature_profile()
     v = speed_profile(k)

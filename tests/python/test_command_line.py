@@ -5,6 +5,7 @@ figures checked against the CSV, `--param` on the project's FMUs (checked agains
 Python API's run), and the one-line errors of bad options, places and files."""
 
 import csv
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -197,7 +198,7 @@ def test_every_help_opens_with_a_whole_paragraph(name):
     import importlib
 
     from eps import commands
-    from eps.cli import description
+    from eps.cli import GROUPS, description
 
     p = command(name, "--help", timeout=120)
     assert p.returncode == 0, p.stderr
@@ -217,6 +218,14 @@ def test_every_help_opens_with_a_whole_paragraph(name):
     if name == "eps-parking":
         flat = " ".join(p.stdout.split())
         assert "--fmi {2,3} default: 2" in flat and "--stop STOP default: 24.0" in flat, flat
+    # the options grouped: "options:" holds only --help, every other option is under a
+    # title of eps.cli.GROUPS, each title at most once
+    body = p.stdout[min(p.stdout.find(f"\n\n{t}:\n") % len(p.stdout) for t in ("options", "positional arguments")):]
+    sections = re.findall(r"^(\S[^\n]*):\n((?:(?: [^\n]*)?\n)*)", body + "\n", flags=re.M)
+    titles = [t for t, _ in sections]
+    assert re.findall(r"^  (-[^\s,]+)", dict(sections)["options"], flags=re.M) == ["-h"], p.stdout
+    assert set(titles) - {"options", "positional arguments"} <= set(GROUPS) and len(set(titles)) == len(titles), titles
+    assert len(titles) > 1, p.stdout
 
 
 def test_an_fmu_error_during_the_run_is_exit_1(tmp_path):
