@@ -21,6 +21,79 @@ PAGES = [ROOT / "README.md", *DOCS, *BLOCK_PAGES]
 LINK = re.compile(r"!?\[(?:[^\]\[]|\[[^\]]*\])*\]\(([^)\s]+)\)")
 
 
+# the jargon a page must link to the glossary at its first use: (pattern, the glossary's
+# heading anchor); acronyms and names by case, words in any case
+TERMS = [
+    (r"\bSSP\b", "ssp-osp"), (r"\bOSP\b", "ssp-osp"), (r"(?i)\bcannelloni\b", "cannelloni"),
+    (r"(?i)\bGauss-Seidel\b", "gauss-seidel-jacobi"), (r"\bJacobi\b", "gauss-seidel-jacobi"),
+    (r"(?i)\bfeedthrough\b", "feedthrough"), (r"(?i)\blockstep\b", "lockstep"),
+    (r"(?i)\bvirtual torque sensor\b", "virtual-torque-sensor"), (r"\bCJME\b", "the-papers-driver-cjme-gains"),
+    (r"\bsoftArm\b", "softarm"), (r"(?i)\balgebraic loops?\b", "algebraic-loop"),
+]
+GLOSSARY = ROOT / "docs" / "glossary.md"
+
+
+def masked(text: str) -> str:
+    """The text with what is not running prose blanked, positions kept: code blocks and
+    spans, headings, link targets, HTML comments and a block page's variable table (the
+    model description's words, eps-block-page's)."""
+    blank = lambda m: re.sub(r"[^\n]", " ", m.group(0))  # noqa: E731
+    for pattern in (r"^```.*?^```", r"`[^`\n]*`", r"^#{1,6} [^\n]*", r"\]\([^)\s]*\)", r"<!--.*?-->",
+                    r"^\| name \| causality \|.*?(?=\n(?!\|)|\Z)"):
+        text = re.sub(pattern, blank, text, flags=re.S | re.M)
+    return text
+
+
+def first_uses(page: Path):
+    """(term's pattern, anchor, offset of its first use in the prose, the link target
+    around it or None) for each term of TERMS the page uses."""
+    text = page.read_text()
+    prose_text = masked(text)
+    spans = [(m.start(), m.end(), m.group(1)) for m in LINK.finditer(text)]
+    for pattern, anchor in TERMS:
+        m = re.search(pattern, prose_text)
+        if m:
+            around = [t for a, b, t in spans if a < m.start() and m.end() <= b]
+            yield pattern, anchor, m.start(), (around[-1] if around else None)
+
+
+def test_each_page_links_a_term_of_the_glossary_at_its_first_use():
+    """A reader meets SSP, feedthrough, lockstep ... on any page first: there it is a link
+    to its entry of docs/glossary.md (whose headings the patterns' anchors are)."""
+    assert {a for _, a in TERMS} <= anchors(GLOSSARY)
+    unlinked = []
+    for page in PAGES:
+        if page == GLOSSARY:
+            continue
+        text = page.read_text()
+        for pattern, anchor, at, target in first_uses(page):
+            path, _, frag = (target or "").partition("#")
+            if not (target and (page.parent / path).resolve() == GLOSSARY and frag == anchor):
+                line = text.count("\n", 0, at) + 1
+                unlinked.append(f"{page.relative_to(ROOT)}:{line}: {pattern} (link it to glossary.md#{anchor})")
+    assert not unlinked, "\n".join(unlinked)
+
+
+COUNT = re.compile(r"\b\d+ (?:passed|skipped|failed|errors?\b|xfailed|(?:(?:unit|Rust|Python|integration) )?tests\b)")
+
+
+def test_no_page_gives_a_count_of_tests():
+    """The number of tests changes with every commit; a page that gave one (\"387 passed\")
+    would be stale by the next, so the pages give the command and not its count."""
+    found = [f"{p.relative_to(ROOT)}:{prose(p.read_text())[:m.start()].count(chr(10)) + 1}: {m.group(0)}"
+             for p in PAGES for m in COUNT.finditer(prose(p.read_text()))]
+    assert not found, found
+    assert COUNT.search("pytest: 535 passed, 1 skipped") and COUNT.search("the 12 unit tests")
+    assert not COUNT.search("the 0.2 Hz test of steering feel") and not COUNT.search("ISO 13674 test")
+
+
+def test_the_term_checker_finds_an_unlinked_first_use(tmp_path):
+    page = tmp_path / "p.md"
+    page.write_text("# SSP files\n\n`SSP` then the [SSP](../docs/glossary.md#ssp-osp) and a feedthrough.\n")
+    uses = {a: t for _, a, _, t in first_uses(page)}
+    assert uses == {"ssp-osp": "../docs/glossary.md#ssp-osp", "feedthrough": None}
+
+
 def test_fmpy_snippet_runs(monkeypatch, capsys):
     blocks = re.findall(r"```python\n(.*?)```", README, flags=re.S)
     snippet = [b for b in blocks if "fmpy" in b]
