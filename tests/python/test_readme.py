@@ -87,6 +87,24 @@ def test_no_page_gives_a_count_of_tests():
     assert not COUNT.search("the 0.2 Hz test of steering feel") and not COUNT.search("ISO 13674 test")
 
 
+def test_the_timings_page_is_the_scripts_and_in_step_with_it():
+    """docs/timings.md is what scripts/timings.py writes: its date and machine, and a row for
+    each command the script measures (a command added to the script and not re-measured
+    fails here)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("timings", ROOT / "scripts" / "timings.py")
+    timings = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(timings)
+    page = (ROOT / "docs" / "timings.md").read_text()
+    assert re.search(r"^- measured: 20\d\d-\d\d-\d\d \d\d:\d\d UTC", page, flags=re.M), page
+    assert re.search(r"^- machine: \d+ cores of .+, \d+ GiB, Linux ", page, flags=re.M), page
+    rows = re.findall(r"^\| ([^|]+) \| `([^`]+)` \| ([\d.]+) – ([\d.]+) \| ([\d.]+) \|", page, flags=re.M)
+    assert [(w, c) for w, c, *_ in rows] == [(w, " ".join(a.replace("{light}", "light.toml") for a in argv))
+                                             for w, argv, _ in timings.COMMANDS]
+    assert all(float(lo) <= float(med) <= float(hi) for *_, lo, hi, med in rows), rows
+
+
 def test_the_term_checker_finds_an_unlinked_first_use(tmp_path):
     page = tmp_path / "p.md"
     page.write_text("# SSP files\n\n`SSP` then the [SSP](../docs/glossary.md#ssp-osp) and a feedthrough.\n")
