@@ -1,7 +1,9 @@
 //! A rig described in `systems/<name>.toml`: its components (an instance name, a model and a
 //! step each), the connections (`"source.output -> target.input"`) and the parameter sets
 //! (values by `"component.parameter"`, a set possibly starting from another, `base`, and
-//! scaling some of the defaults, `scale` and `scaled`).
+//! scaling some of the defaults, `scale` and `scaled`; a set may step components at other
+//! rates, `steps`, where its values need it: the Observer at 1 ms for the virtual torque
+//! sensor).
 //!
 //! [`Description::parse`] reads the file and checks what needs no model: the steps, the
 //! names, the connections' form, one source per input. [`Description::resolve`] then checks
@@ -53,6 +55,9 @@ pub struct SetFile {
     pub scale: Option<f64>,
     #[serde(default)]
     pub scaled: Vec<String>,
+    /// components stepped at other rates in this set, {name: step}; a set keeps its base's
+    #[serde(default)]
+    pub steps: BTreeMap<String, f64>,
 }
 
 /// A value as the file writes it.
@@ -103,7 +108,13 @@ pub struct ParameterSet {
     pub description: String,
     /// (component index, parameter name, value), in component then declaration order.
     pub values: Vec<(usize, String, Value)>,
+    /// (component index, step) where the set steps a component at another rate than the
+    /// description's, in component order.
+    pub steps: Vec<(usize, f64)>,
 }
+
+/// The sets that do not fit the variables: (name, why), in the order they were tried.
+pub type Refused = Vec<(String, String)>;
 
 /// What a connection or a set needs to know of a variable.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -188,13 +199,7 @@ impl Description {
             if components.iter().any(|x| x.name == c.name) {
                 return Err(format!("component '{}' is declared twice", c.name));
             }
-            let ratio = c.step / f.base_step;
-            if !(ratio >= 1.0 && (ratio - ratio.round()).abs() <= 1e-9 * ratio) {
-                return Err(format!(
-                    "component '{}': step {} s is not a whole multiple of baseStep {} s",
-                    c.name, c.step, f.base_step
-                ));
-            }
+            check_step(&format!("component '{}'", c.name), c.step, f.base_step)?;
             components.push(Component {
                 name: c.name,
                 model: c.model,
@@ -229,6 +234,13 @@ impl Description {
                 input,
             });
         }
+        for (name, set) in &f.parameter_sets {
+            for (c, step) in &set.steps {
+                let what = format!("parameter set '{name}': steps.{c}");
+                find(&components, c, &what)?;
+                check_step(&what, *step, f.base_step)?;
+            }
+        }
         Ok(Description {
             name: f.name,
             description: f.description,
@@ -238,6 +250,37 @@ impl Description {
             connections,
             sets: f.parameter_sets,
         })
+    }
+
+    /// The steps of a set, its base's first, {component index: step}; None: no such set.
+    /// (A cycle of bases, which `resolve` refuses, ends the walk.)
+    pub fn set_steps(&self, name: &str) -> Option<Vec<(usize, f64)>> {
+        let mut chain = Vec::new();
+        let mut at = self.sets.get(name)?;
+        chain.push(at);
+        while let Some(b) = at.base.as_ref().and_then(|b| self.sets.get(b)) {
+            if chain.len() > self.sets.len() {
+                break;
+            }
+            chain.push(b);
+            at = b;
+        }
+        let mut steps: BTreeMap<usize, f64> = BTreeMap::new();
+        for s in chain.iter().rev() {
+            for (c, step) in &s.steps {
+                let i = self.component(c).expect("checked by from_file");
+                steps.insert(i, *step);
+            }
+        }
+        Some(steps.into_iter().collect())
+    }
+
+    /// The components stepped as the set `name` says (its `steps`, after its base's): what
+    /// a master runs with that set. An unknown set changes nothing.
+    pub fn step_as(&mut self, name: &str) {
+        for (i, step) in self.set_steps(name).unwrap_or_default() {
+            self.components[i].step = step;
+        }
     }
 
     /// A component's index by name.
@@ -258,6 +301,21 @@ impl Description {
     /// Checks the connections against the variables (an output to an input, Real to Real)
     /// and resolves every parameter set, each after the set it starts from.
     pub fn resolve(&self, vars: &dyn Interface) -> Result<Vec<ParameterSet>, String> {
+        let (sets, refused) = self.resolve_each(vars)?;
+        match refused.into_iter().next() {
+            Some((_, message)) => Err(message),
+            None => Ok(sets),
+        }
+    }
+
+    /// As [`Description::resolve`], but a set that does not fit the variables (one's own
+    /// FMU in a place, without a parameter the set gives the place's model) is refused on
+    /// its own: (the sets that fit, (name, why) of those that do not). A set based on a
+    /// refused one is refused too. The connections must fit.
+    pub fn resolve_each(
+        &self,
+        vars: &dyn Interface,
+    ) -> Result<(Vec<ParameterSet>, Refused), String> {
         for k in &self.connections {
             let what = format!(
                 "connection '{}.{} -> {}.{}'",
@@ -276,6 +334,7 @@ impl Description {
             }
         }
         let mut sets: Vec<ParameterSet> = Vec::new();
+        let mut refused: Refused = Vec::new();
         let mut pending: Vec<(&String, &SetFile)> = self.sets.iter().collect();
         while !pending.is_empty() {
             let before = pending.len();
@@ -283,25 +342,34 @@ impl Description {
             while i < pending.len() {
                 let (name, s) = pending[i];
                 let base = match &s.base {
-                    None => None,
+                    None => Ok(None),
                     Some(b) => match sets.iter().find(|x| &x.name == b) {
-                        Some(x) => Some(x),
-                        None if self.sets.contains_key(b) => {
-                            i += 1;
-                            continue;
-                        }
-                        None => return Err(format!("parameter set '{name}': no base set '{b}'")),
+                        Some(x) => Ok(Some(x)),
+                        None => match refused.iter().find(|(n, _)| n == b) {
+                            Some((_, why)) => Err(format!(
+                                "parameter set '{name}': its base '{b}' does not fit: {why}"
+                            )),
+                            None if self.sets.contains_key(b) => {
+                                i += 1;
+                                continue;
+                            }
+                            None => {
+                                return Err(format!("parameter set '{name}': no base set '{b}'"));
+                            }
+                        },
                     },
                 };
-                let set = self.parameter_set(name, s, base, vars)?;
-                sets.push(set);
+                match base.and_then(|base| self.parameter_set(name, s, base, vars)) {
+                    Ok(set) => sets.push(set),
+                    Err(why) => refused.push((name.clone(), why)),
+                }
                 pending.remove(i);
             }
             if pending.len() == before {
                 return Err("parameter sets: their bases form a cycle".into());
             }
         }
-        Ok(sets)
+        Ok((sets, refused))
     }
 
     fn variable(
@@ -388,8 +456,19 @@ impl Description {
             name: name.to_string(),
             description: s.description.clone(),
             values: values.into_iter().map(|(c, n, v, _)| (c, n, v)).collect(),
+            steps: self.set_steps(name).expect("a set of this description"),
         })
     }
+}
+
+fn check_step(what: &str, step: f64, base_step: f64) -> Result<(), String> {
+    let ratio = step / base_step;
+    if !(ratio >= 1.0 && (ratio - ratio.round()).abs() <= 1e-9 * ratio) {
+        return Err(format!(
+            "{what}: step {step} s is not a whole multiple of baseStep {base_step} s"
+        ));
+    }
+    Ok(())
 }
 
 fn find(components: &[Component], name: &str, what: &str) -> Result<usize, String> {
@@ -484,9 +563,14 @@ description = "the defaults but one"
 base = "nominal"
 scale = 1.5
 scaled = ["b.gain"]
+steps = { b = 0.002 }
 [parameterSets.heavy.values]
 "a.label" = "heavy"
 "a.on" = true
+
+[parameterSets.heavier]
+base = "heavy"
+steps = { a = 0.002 }
 "#;
 
     /// Every component's model: a first-order lag with a gain, a mode, a label and a switch.
@@ -525,8 +609,8 @@ scaled = ["b.gain"]
         assert_eq!(d.every(1), 5);
         let sets = d.resolve(&Lag).unwrap();
         let names: Vec<&str> = sets.iter().map(|s| s.name.as_str()).collect();
-        // heavy waits for its base
-        assert_eq!(names, ["nominal", "heavy"]);
+        // heavy waits for its base, heavier for heavy
+        assert_eq!(names, ["nominal", "heavy", "heavier"]);
         assert_eq!(
             sets[1].values,
             vec![
@@ -537,6 +621,77 @@ scaled = ["b.gain"]
                 (1, "mode".to_string(), Value::Integer(1)),
             ]
         );
+    }
+
+    /// Component a's own FMU, without the label and the switch the heavy set gives it.
+    struct Plain;
+
+    impl Interface for Plain {
+        fn variable(&self, component: usize, name: &str) -> Option<Variable> {
+            match (component, name) {
+                (0, "label" | "on") => None,
+                _ => Lag.variable(component, name),
+            }
+        }
+    }
+
+    /// A set that does not fit the variables is refused alone, with the sets based on it;
+    /// `resolve` refuses the description for it.
+    #[test]
+    fn a_set_that_does_not_fit_is_refused_on_its_own() {
+        let d = Description::parse(TEXT).unwrap();
+        let (sets, refused) = d.resolve_each(&Plain).unwrap();
+        let names: Vec<&str> = sets.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["nominal"]);
+        let refused: Vec<&str> = refused.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(refused, ["heavy", "heavier"]);
+        let err = d.resolve(&Plain).err().expect("heavy does not fit");
+        assert_eq!(
+            err,
+            "parameter set 'heavy': a (Lag) has no variable 'label'"
+        );
+        let (_, refused) = d.resolve_each(&Plain).unwrap();
+        assert!(
+            refused[1]
+                .1
+                .starts_with("parameter set 'heavier': its base 'heavy' does not fit: ")
+        );
+    }
+
+    /// A set's steps add to its base's; a master steps the components as the set says.
+    #[test]
+    fn a_set_steps_components_at_its_rates_after_its_bases() {
+        let mut d = Description::parse(TEXT).unwrap();
+        let sets = d.resolve(&Lag).unwrap();
+        let steps: Vec<_> = sets.iter().map(|s| s.steps.clone()).collect();
+        assert_eq!(
+            steps,
+            [vec![], vec![(1, 0.002)], vec![(0, 0.002), (1, 0.002)]]
+        );
+        assert_eq!(d.set_steps("nope"), None);
+        d.step_as("nominal");
+        assert_eq!((d.every(0), d.every(1)), (1, 5));
+        d.step_as("heavy");
+        assert_eq!((d.every(0), d.every(1)), (1, 2));
+        for (to, expected) in [
+            (
+                "steps = { c = 0.002 }",
+                "parameter set 'heavy': steps.c: no component 'c'",
+            ),
+            (
+                "steps = { b = 0.0015 }",
+                "parameter set 'heavy': steps.b: step 0.0015 s is not a whole multiple of baseStep 0.001 s",
+            ),
+            (
+                "steps = { b = -1.0 }",
+                "steps.b: step -1 s is not a whole multiple",
+            ),
+        ] {
+            let err = Description::parse(&TEXT.replacen("steps = { b = 0.002 }", to, 1))
+                .err()
+                .unwrap_or_else(|| panic!("{to} was accepted"));
+            assert!(err.contains(expected), "{to}: {err}");
+        }
     }
 
     /// The same structure as JSON (the Python layer's requests) reads the same, floats

@@ -23,19 +23,23 @@ pub struct Connection {
     pub input: &'static Var,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Value {
     Real(f64),
     Integer(i64),
+    Boolean(bool),
+    String(String),
 }
 
 impl Value {
-    /// `<{prefix}Real value="…"/>` or `<{prefix}Integer value="…"/>`: the value element of
-    /// an SSV parameter (prefix "ssv:") and of an OSP initial value (no prefix).
+    /// `<{prefix}Real value="…"/>` (or Integer, Boolean, String): the value element of an
+    /// SSV parameter (prefix "ssv:") and of an OSP initial value (no prefix).
     fn element(&self, prefix: &str) -> String {
         match self {
             Value::Real(r) => format!("<{prefix}Real value=\"{}\"/>", num(*r)),
             Value::Integer(n) => format!("<{prefix}Integer value=\"{n}\"/>"),
+            Value::Boolean(b) => format!("<{prefix}Boolean value=\"{b}\"/>"),
+            Value::String(t) => format!("<{prefix}String value=\"{}\"/>", esc(t)),
         }
     }
 }
@@ -45,6 +49,18 @@ pub struct ParameterSet {
     pub description: String,
     /// (component index, parameter, value), in component then declaration order.
     pub values: Vec<(usize, &'static Var, Value)>,
+    /// (component index, step) where the set steps a component at another rate
+    pub steps: Vec<(usize, f64)>,
+}
+
+impl ParameterSet {
+    /// A component's step under this set: its own where it has one, else the description's.
+    pub fn step(&self, i: usize, c: &Component) -> f64 {
+        self.steps
+            .iter()
+            .find(|(k, _)| *k == i)
+            .map_or(c.step, |(_, step)| *step)
+    }
 }
 
 /// The families of SSP importers, which disagree on what may stand inside a component:
@@ -97,8 +113,8 @@ impl System {
                 let v = match value {
                     eps_system::Value::Real(x) => Value::Real(x),
                     eps_system::Value::Integer(n) => Value::Integer(n),
-                    // Declarations gives no other type a set can hold
-                    other => return Err(format!("parameter set '{}': {name} = {other:?}", s.name)),
+                    eps_system::Value::Boolean(b) => Value::Boolean(b),
+                    eps_system::Value::String(t) => Value::String(t),
                 };
                 values.push((c, var(c, &name), v));
             }
@@ -106,6 +122,7 @@ impl System {
                 name: s.name,
                 description: s.description,
                 values,
+                steps: s.steps,
             });
         }
         let connections = d
@@ -333,7 +350,8 @@ impl System {
     }
 
     /// An OspSystemStructure.xml: the FMI 2 FMUs at `fmu_dir` (a URI reference relative
-    /// to the file), a step size per FMU, one parameter set as initial values.
+    /// to the file), a step size per FMU (the set's where it has its own), one parameter
+    /// set as initial values.
     pub fn osp(&self, set: &ParameterSet, fmu_dir: &str) -> String {
         let mut x = String::new();
         let _ = write!(
@@ -351,7 +369,7 @@ impl System {
                 "\n    <Simulator name=\"{}\" source=\"{fmu_dir}/{}.fmu\" stepSize=\"{}\">",
                 esc(&c.name),
                 c.model.name,
-                num(c.step)
+                num(set.step(i, c))
             );
             let values: Vec<_> = set.values.iter().filter(|(k, _, _)| *k == i).collect();
             if !values.is_empty() {
@@ -421,13 +439,14 @@ impl Interface for Declarations<'_> {
             ty: match v.ty {
                 VarType::Real => eps_system::Type::Real,
                 VarType::Integer => eps_system::Type::Integer,
+                VarType::Boolean => eps_system::Type::Boolean,
+                VarType::String => eps_system::Type::String,
                 VarType::Enumeration(e) => eps_system::Type::Enumeration(
                     e.items
                         .iter()
                         .map(|i| (i.name.to_string(), i64::from(i.value)))
                         .collect(),
                 ),
-                other => eps_system::Type::Other(other.name().to_string()),
             },
             start: Some(v.start),
             min: v.min,

@@ -98,7 +98,12 @@ pub fn prepare(r: Request, cache: &mut FmuCache) -> Result<(Rig, Setup), String>
             .contains(&"nominal")
             .then(|| "nominal".to_string()),
     };
-    let rig = Rig::new(r.description, r.fmi, &r.fmu_dir, &r.fmus, cache)?;
+    // the set's own steps (the Observer at 1 ms for the virtual torque sensor)
+    let mut description = r.description;
+    if let Some(name) = &set {
+        description.step_as(name);
+    }
+    let rig = Rig::new(description, r.fmi, &r.fmu_dir, &r.fmus, cache)?;
     let values = rig.values(set.as_deref(), &r.params, r.lenient)?;
     let mut param_from = Vec::new();
     for (target, source) in &r.param_from {

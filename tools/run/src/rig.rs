@@ -53,6 +53,9 @@ pub struct Rig {
     /// the FMU of each component, in the description's order
     pub fmus: Vec<Arc<Fmu>>,
     pub sets: Vec<ParameterSet>,
+    /// (name, why) of the sets that do not fit one's own FMUs (with the project's every
+    /// set must fit)
+    pub refused: Vec<(String, String)>,
     pub version: u32,
 }
 
@@ -113,13 +116,26 @@ impl Rig {
             opened.push(fmu);
         }
         let view = View(&opened);
-        let sets = description
-            .resolve(&view)
-            .map_err(|e| with_files(&e, &description, &opened))?;
+        // one's own FMU in a place may lack a parameter that a set gives the place's model
+        // (the assisted rigs' torque-source sets): only those sets are refused, when chosen
+        let (sets, refused) = if given.is_empty() {
+            (description.resolve(&view), Vec::new())
+        } else {
+            match description.resolve_each(&view) {
+                Ok((sets, refused)) => (Ok(sets), refused),
+                Err(e) => (Err(e), Vec::new()),
+            }
+        };
+        let sets = sets.map_err(|e| with_files(&e, &description, &opened))?;
+        let refused = refused
+            .into_iter()
+            .map(|(n, why)| (n, with_files(&why, &description, &opened)))
+            .collect();
         Ok(Rig {
             description,
             fmus: opened,
             sets,
+            refused,
             version,
         })
     }
@@ -204,6 +220,11 @@ impl Rig {
             given: vec![Vec::new(); self.components()],
         };
         if let Some(name) = set {
+            if let Some((_, why)) = self.refused.iter().find(|(n, _)| n == name) {
+                return Err(format!(
+                    "--set {name}: the set does not fit the FMUs given: {why} (choose another set, or --set none)"
+                ));
+            }
             let s = self.sets.iter().find(|s| s.name == name).ok_or_else(|| {
                 let names: Vec<&str> = self.sets.iter().map(|s| s.name.as_str()).collect();
                 format!(
