@@ -1,12 +1,13 @@
 """Case 2 under assistance laws, with both drivers: the paper's two-point visual driver
 (`pathFollowing`, the nominal set's) and the neuromuscular driver (`pathFollowingNeuromuscular`:
 a preview path controller giving an angle demand to a neuromuscular arm), each with one set
-of its parameters, on the rig of systems/cornering.toml (nominal, load motor):
+of its parameters, on the rig of systems/assisted_cornering.toml (nominal, load motor; the
+driver's mode and step as each driver needs):
 
 * laws: assist off; the shipped boost curve; the curve with boostScale 2; a linear boost of
   G = 1 and G = 3 (a table written into --out), all on the torque sensor; and the shipped
   curve on the virtual torque sensor (the torsion-bar torque of the Observer's state
-  estimate, with the Observer at 1 ms: parking.VIRTUAL_SENSOR_OBSERVER);
+  estimate, with the Observer at 1 ms: the rig's `virtual` set, eps.rig.VIRTUAL_SENSOR_OBSERVER);
 * FrontAssembly's rack friction smoothed over the nominal set's 20 mm/s, and over the FMU's
   own default of 2 mm/s.
 

@@ -1,5 +1,5 @@
-"""The paper's Case 1 with the assist motor on: the AssistController FMU between the
-HardwareAdapter's sensors and its assist current, on the torque sensor (as a production
+"""The paper's Case 1 with the assist motor on (systems/assisted_parking.toml): the
+AssistController FMU between the HardwareAdapter's sensors and its assist current, on the torque sensor (as a production
 EPS) or on the Observer's driver-torque estimate; the assist law's stability with and
 without its phase-lead filter.
 

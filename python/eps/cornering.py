@@ -60,7 +60,7 @@ import numpy as np
 
 
 from eps.fmu import ROOT
-from eps.rig import (CORNERING, ADAPTER_OUT, OBS_OUT, PLANT_OUT, TORQUE_SOURCES,
+from eps.rig import (ASSISTED_CORNERING, CORNERING, ADAPTER_OUT, OBS_OUT, PLANT_OUT, TORQUE_SOURCES,
                      VIRTUAL_SENSOR_OBSERVER, cornering_system, estimation_errors, linear_assist,
                      observer_instants, recorded_limits, rms, write_csv)
 from eps import law as lawfile
@@ -86,11 +86,14 @@ RECORD = {"driver": DRV_OUT, "vehicle": VEH_OUT, "frontAssembly": ["rackForceRef
           "loadController": ["loadCurrentReference"], "plant": PLANT_OUT, "observer": OBS_OUT,
           "hardwareAdapter": ADAPTER_OUT}
 ASSIST_OUT = ["assistCurrentReference", "assistTorque"]
-# the drivers: the paper's (pathFollowing, the nominal set's) and the neuromuscular one,
-# with the Driver's default parameters
+# the drivers: the paper's (pathFollowing, the nominal set's; this scenario's under any
+# law) and the neuromuscular one (the assisted rig's nominal set's), with the Driver's
+# default parameters
 DRIVERS = {"paper": 2, "neuromuscular": 3}
-# the neuromuscular driver's arm holds the wheel: it is stepped at the plant's rate
-ARM_STEP = 0.001
+# the neuromuscular driver's arm holds the wheel: it is stepped at the plant's rate (the
+# assisted rig's driver step); the paper's driver at the unassisted rig's
+ARM_STEP = ASSISTED_CORNERING.components["driver"].step
+PAPER_DRIVER_STEP = SYSTEM.components["driver"].step
 # the steering-feel figures are taken after the start-up
 FIGURES_FROM = 3.0
 
@@ -112,9 +115,12 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
     checked at every base step from `limits_from` (Gauss-Seidel only); leaving one raises
     eps.system.Diverged. `log`: the FMUs' message handler (eps.Slave). `assist`: None (assist
     off, as in the paper, unless `params` has values for "assistController") or the
-    AssistController's parameters (see `linear_assist`). With the Driver in
+    AssistController's parameters (see `linear_assist`): the rig of
+    systems/assisted_cornering.toml. The driver is the paper's (pathFollowing, 2) unless
+    `driver` or `params` give another mode, with the neuromuscular one or not; in
     pathFollowingNeuromuscular mode (3) the master steps it at the plant's rate (its arm
-    holds the wheel); an `observerStep` for the observer sets the observer's rate too.
+    holds the wheel), else at 10 ms. An `observerStep` for the observer sets the
+    observer's rate too.
     `fmus`: FMU files of one's own in components' places ({component: path};
     docs/swap_a_block.md); an own assistController adds the assist's place to the rig, with
     `assist` or no parameters of its own. `master`: "fmpy" or "native" (the compiled
@@ -139,16 +145,18 @@ def run(variant: str = "nominal", version: int = 2, stop: float = STOP, load: st
             raise ValueError(f"params for '{comp}': not a component of {sys_.name} "
                              f"({', '.join(sys_.components)})")
         extra[comp] = {**extra.get(comp, {}), **values}
-    steps = {}
-    if extra["driver"].get("driverMode") == DRIVERS["neuromuscular"]:
+    # the paper's driver unless asked for another (the assisted rig's own is the
+    # neuromuscular one)
+    extra["driver"] = {"driverMode": DRIVERS["paper"], **extra["driver"]}
+    steps = {"driver": PAPER_DRIVER_STEP}
+    if extra["driver"]["driverMode"] == DRIVERS["neuromuscular"]:
         # its arm at the plant's rate, and its angle demand recorded
         steps["driver"] = ARM_STEP
         record = {**record, "driver": DRV_OUT + ["steeringWheelAngleReference"]}
     if "observerStep" in extra["observer"]:
         # the master steps the observer at its own internal step
         steps["observer"] = extra["observer"]["observerStep"]
-    if steps:
-        sys_ = sys_.variant(steps=steps)
+    sys_ = sys_.variant(steps=steps)
     bounds = recorded_limits(limits or {}, record)
     if scheme == "jacobi":
         if bounds:

@@ -65,7 +65,7 @@ import numpy as np
 
 from eps.fmu import ROOT
 from eps import law as lawfile
-from eps.rig import (SOURCE_NAMES, TORQUE_SOURCES, VIRTUAL_SENSOR_OBSERVER, cornering_system, linear_assist,
+from eps.rig import (CORNERING, SOURCE_NAMES, TORQUE_SOURCES, VIRTUAL_SENSOR_OBSERVER, cornering_system, linear_assist,
                      recorded_limits, write_csv)
 from eps.rig import add_law_options, law_extras
 from eps.system import Diverged, add_master_option, add_param_option, params_of, simulate
@@ -250,8 +250,11 @@ def assist_parameters(kind: str, value: float | None, folder: Path, source: str 
 
 
 def system(load: str = "direct", assisted: bool = False):
-    """The rig of systems/cornering.toml without the path-following connections."""
-    return cornering_system(load, assisted).variant(remove=PATH_CONNECTIONS)
+    """The rig of systems/cornering.toml (`assisted`: systems/assisted_cornering.toml)
+    without the path-following connections, the driver (angle tracking) at the unassisted
+    rig's 10 ms."""
+    return cornering_system(load, assisted).variant(remove=PATH_CONNECTIONS,
+                                                    steps={"driver": CORNERING.components["driver"].step})
 
 
 def run(amplitude: float, version: int = 2, load: str = "direct", assist: dict | None = None,

@@ -51,7 +51,7 @@ from eps import law as lawfile
 from eps.parking_osp import run_jacobi
 from eps.parking_plots import plot
 from eps.parking_udp import run_udp
-from eps.rig import (ADAPTER_OUT, ASSIST_CASE_1, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, SOURCE_NAMES,
+from eps.rig import (ADAPTER_OUT, ASSISTED_PARKING, ASSIST_SOURCES, OBS_OUT, PLANT_OUT, SOURCE_NAMES,
                      VIRTUAL_SENSOR_OBSERVER, estimation_errors, force_error_limit, observer_instants, rms,
                      write_csv)
 from eps.rig import add_law_options, law_extras, linear_assist
@@ -292,15 +292,13 @@ LIMITED = {**{n: ("plant", n) for n in PLANT_OUT}, "driverTorque": ("driver", "d
 
 
 def described(front: str = "plant", assisted: bool = False, observer_step: float | None = None) -> System:
-    """systems/parking.toml, with FrontAssembly on the measured rack (`front`), the
-    AssistController (`assisted`) or the Observer at another rate."""
-    s = SYSTEM
+    """systems/parking.toml (`assisted`: systems/assisted_parking.toml, the AssistController
+    in), with FrontAssembly on the measured rack (`front`) or the Observer at another rate."""
+    s = ASSISTED_PARKING if assisted else SYSTEM
     if front == "measured":
         s = s.variant(**MEASURED_RACK)
     elif front != "plant":
         raise ValueError(f"front {front!r}: allowed plant, measured")
-    if assisted:
-        s = s.variant(**ASSIST_CASE_1)
     if observer_step is not None:
         s = s.variant(steps={"observer": observer_step})
     return s

@@ -1,7 +1,8 @@
 """The rig's pieces the scenarios share (a layer above the masters, below the scenarios):
-the two rigs of systems/*.toml and their variants (the AssistController's place, the rack
-load straight from FrontAssembly), the assistance-law variants and torque sources, the
-recorded outputs, the limits, and the figures and the CSV every scenario writes."""
+the four rigs of systems/*.toml (Cases 1 and 2, each unassisted and with the
+AssistController) and their variants (the rack load straight from FrontAssembly), the
+assistance laws' torque sources as the assisted rigs' sets give them, the recorded outputs,
+the limits, and the figures and the CSV every scenario writes."""
 
 from __future__ import annotations
 
@@ -12,10 +13,13 @@ import numpy as np
 
 from eps.cli import LAW, group
 from eps.fmu import start_values
-from eps.system import Component, Limit, System
+from eps.system import Limit, System
 
 PARKING = System.load("parking")
 CORNERING = System.load("cornering")
+# the same rigs with the AssistController in its place (systems/assisted_*.toml)
+ASSISTED_PARKING = System.load("assisted_parking")
+ASSISTED_CORNERING = System.load("assisted_cornering")
 # the observer's samples, in base steps (5 ms / 1 ms)
 OBSERVER_EVERY = PARKING.every("observer")
 
@@ -29,35 +33,23 @@ ADAPTER_OUT = ["loadCurrent", "assistCurrent", "steeringWheelAngleMeasured", "st
                "rackPositionMeasured", "rackSpeedMeasured", "torsionBarTorqueMeasured",
                "loadCurrentMeasured", "assistCurrentMeasured"]
 
-# ---- the AssistController's place and the rigs' variants ---------------------------------
+# ---- the rigs' variants ------------------------------------------------------------------
 
-# the AssistController between the adapter's sensors and its assist current reference,
-# sampled with the plant (the adapter's assistCurrent already feeds plant and observer)
-ASSIST_CASE_1 = {"components": [Component("assistController", "AssistController", PARKING.base_step)],
-          "add": ["hardwareAdapter.torsionBarTorqueMeasured -> assistController.torsionBarTorqueMeasured",
-                  "hardwareAdapter.steeringWheelSpeedMeasured -> assistController.steeringWheelSpeedMeasured",
-                  "hardwareAdapter.steeringWheelAngleMeasured -> assistController.steeringWheelAngleMeasured",
-                  "observer.driverTorqueEstimated -> assistController.driverTorqueEstimated",
-                  "observer.torsionBarTorqueEstimated -> assistController.torsionBarTorqueEstimated",
-                  "assistController.assistCurrentReference -> hardwareAdapter.assistCurrentReference"]}
 # the rack load without the load loop: FrontAssembly's reference itself on the rack
 DIRECT = {"add": ["frontAssembly.rackForceReference -> plant.rackForceExternal"],
           "values": {"plant.rackLoad": 2}}
-# the AssistController in Case 2: Case 1's, and the vehicle's speed for the curve's column
-ASSIST_CASE_2 = {"components": ASSIST_CASE_1["components"],
-          "add": ASSIST_CASE_1["add"] + ["vehicle.longitudinalSpeed -> assistController.longitudinalSpeed"]}
 
 
 def cornering_system(load: str = "motor", assisted: bool = False) -> System:
     """The rig of systems/cornering.toml (`motor`, the paper's), or with the rack load
-    straight from FrontAssembly (`direct`); `assisted` adds the AssistController."""
-    if load == "motor":
-        s = CORNERING
-    elif load == "direct":
-        s = CORNERING.variant(**DIRECT)
-    else:
+    straight from FrontAssembly (`direct`); `assisted`: systems/assisted_cornering.toml's
+    (the AssistController in, the driver stepped at 1 ms for its neuromuscular arm)."""
+    s = ASSISTED_CORNERING if assisted else CORNERING
+    if load == "direct":
+        return s.variant(**DIRECT)
+    if load != "motor":
         raise ValueError(f"load '{load}': expected motor or direct")
-    return s.variant(**ASSIST_CASE_2) if assisted else s
+    return s
 
 
 def linear_assist(gain: float, folder: Path, adapted: bool = True) -> tuple[dict, dict]:
@@ -78,13 +70,25 @@ def linear_assist(gain: float, folder: Path, adapted: bool = True) -> tuple[dict
 
 # ---- assistance laws and torque sources --------------------------------------------------
 
-ASSIST_SOURCES = {"off": None, "sensor": {}, "estimate": {"torqueSource": 2}, "virtual": {"torqueSource": 3}}
-# The virtual torque sensor needs the Observer at the assist's rate: at its 5 ms the estimate
-# lags the twist by 5-10 ms, and the linearised hands-free loop then holds a boost slope of
-# 3 at most (assisted_parking.py), against the shipped curve's 24; at 1 ms, 33. Its angle
-# differentiator's gain M1 is raised from 2e4 to 5e4: with 2e4 the state estimate trails
-# the wheel by up to 0.9 rad in the first boosted transient, and the boost runs away.
-VIRTUAL_SENSOR_OBSERVER = {"observerStep": 0.001, "differentiatorGainAngle": 5e4}
+def _set_values(name: str) -> dict[str, dict]:
+    """An assisted-parking set's own values, by component."""
+    out: dict[str, dict] = {}
+    for key, v in ASSISTED_PARKING.parameter_sets[name].get("values", {}).items():
+        comp, _, par = key.partition(".")
+        out.setdefault(comp, {})[par] = v
+    return out
+
+
+# The torque sources as the assisted rigs' sets give them (sensor: nominal, the default).
+# The virtual torque sensor needs the Observer at the assist's rate (its set's `steps`,
+# with its reasons): at its 5 ms the estimate lags the twist by 5-10 ms, and the linearised
+# hands-free loop then holds a boost slope of 3 at most (assisted_parking.py), against the
+# shipped curve's 24; at 1 ms, 33.
+ASSIST_SOURCES = {"off": None, "sensor": {}, "estimate": _set_values("estimate")["assistController"],
+                  "virtual": _set_values("virtual")["assistController"]}
+VIRTUAL_SENSOR_OBSERVER = _set_values("virtual")["observer"]
+if ASSISTED_PARKING.set_steps("virtual") != {"observer": VIRTUAL_SENSOR_OBSERVER["observerStep"]}:
+    raise ValueError("systems/assisted_parking.toml: the virtual set steps the observer at its observerStep")
 SOURCE_NAMES = {"sensor": "torque sensor", "estimate": "driver-torque estimate",
                 "virtual": "virtual torque sensor"}
 # AssistController's torqueSource items, as the scenarios name them (1, the sensor, is the default)

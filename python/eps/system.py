@@ -84,6 +84,9 @@ class System:
     components: dict[str, Component]
     connections: tuple[Connection, ...]
     parameter_sets: dict[str, dict]
+    # the components a variant stepped at a rate of its own (`variant(steps=)`), which a
+    # set's `steps` leave alone
+    stepped: frozenset[str] = frozenset()
 
     @staticmethod
     def load(name_or_path: str | Path) -> "System":
@@ -101,6 +104,15 @@ class System:
     def check(self):
         for c in self.components.values():
             self.every(c.name)
+        for name in self.parameter_sets:
+            for comp, step in self.set_steps(name).items():
+                if comp not in self.components:
+                    raise ValueError(f"{self.name}: parameter set '{name}' steps the unknown component '{comp}'"
+                                     f"{did_you_mean(comp, self.components)}")
+                k = step / self.base_step
+                if not (round(k) >= 1 and abs(k - round(k)) <= 1e-9 * k):
+                    raise ValueError(f"{self.name}: parameter set '{name}' steps {comp} at {step} s, not a "
+                                     f"whole multiple of the base step {self.base_step} s")
         fed = set()
         for c in self.connections:
             for name in (c.source, c.target):
@@ -149,9 +161,29 @@ class System:
         if values:
             sets[parameter_set] = {**sets[parameter_set],
                                    "values": {**sets[parameter_set].get("values", {}), **values}}
-        v = replace(self, components=comps, connections=conns, parameter_sets=sets)
+        v = replace(self, components=comps, connections=conns, parameter_sets=sets,
+                    stepped=self.stepped | set(steps or {}))
         v.check()
         return v
+
+    def set_steps(self, set_name: str) -> dict[str, float]:
+        """{component: step} of a set that steps components at rates of its own (`steps`),
+        its base's first (the virtual torque sensor's Observer at 1 ms)."""
+        chain, at = [], set_name
+        while at is not None and at in self.parameter_sets and len(chain) <= len(self.parameter_sets):
+            chain.append(self.parameter_sets[at])
+            at = self.parameter_sets[at].get("base")
+        out: dict[str, float] = {}
+        for s in reversed(chain):
+            out.update({c: float(v) for c, v in s.get("steps", {}).items()})
+        return out
+
+    def stepped_as(self, set_name: str) -> "System":
+        """The system as a master runs it with the set `set_name`: the components stepped as
+        the set says, but for those a variant stepped itself."""
+        steps = {c: v for c, v in self.set_steps(set_name).items() if c not in self.stepped}
+        comps = {n: (replace(c, step=steps[n]) if n in steps else c) for n, c in self.components.items()}
+        return replace(self, components=comps)
 
     def parameters(self, set_name: str, start) -> dict[str, dict[str, float]]:
         """{component: {parameter: value}} of a parameter set. `start(component, name)` is
@@ -177,12 +209,14 @@ class System:
         return {f"{c}.{k}": v for c, p in self.parameters(set_name, start).items() for k, v in p.items()}
 
     def file(self) -> dict:
-        """The description as systems/*.toml writes it (the compiled master's request)."""
+        """The description as systems/*.toml writes it (the compiled master's request), the
+        sets without their `steps`: the components' steps are those to run with (`stepped_as`)."""
         return {"name": self.name, "description": self.description, "baseStep": self.base_step,
                 "stopTime": self.stop_time, "connections": [str(c) for c in self.connections],
                 "components": [{"name": c.name, "model": c.model, "step": c.step}
                                for c in self.components.values()],
-                "parameterSets": self.parameter_sets}
+                "parameterSets": {n: {k: v for k, v in s.items() if k != "steps"}
+                                  for n, s in self.parameter_sets.items()}}
 
 
 def fmu_file(path: str | Path, component: str) -> Path:
@@ -350,6 +384,7 @@ def simulate(system: System, version: int = 2, parameter_set: str = "nominal", e
     Error raises fmpy's FMICallException (the native master's names the time and the
     component in a note); `log(status, message)` receives the FMUs' messages."""
     stop = system.stop_time if stop is None else stop
+    system = system.stepped_as(parameter_set)
     if scheme not in ("gauss-seidel", "jacobi"):
         raise ValueError(f"scheme '{scheme}': expected gauss-seidel or jacobi")
     if master == "native":

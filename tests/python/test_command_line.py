@@ -130,7 +130,7 @@ def test_a_failed_rig_or_run_is_one_line_and_traceback_shows_the_trace(tmp_path)
                     "--out", tmp_path / "a")
     assert wrong.returncode == 2 and "Traceback" not in wrong.stderr, wrong.stderr
     (line,) = wrong.stderr.strip().splitlines()
-    assert line.startswith("eps-parking: error: Parking: assistController (") and "needs the input" in line
+    assert line.startswith("eps-parking: error: AssistedParking: assistController (") and "needs the output" in line
     refused = command("eps-parking", "--assist", "sensor", "--param", "assistController.leadZeroFrequency=100",
                       "--stop", 1, "--out", tmp_path / "b")
     assert refused.returncode == 2 and "Traceback" not in refused.stderr

@@ -23,6 +23,7 @@ from eps.system import Diverged, simulate
 
 RUN = Path(sys.executable).with_name("eps-run")
 PARKING = ROOT / "systems" / "parking.toml"
+ASSISTED_PARKING = ROOT / "systems" / "assisted_parking.toml"
 
 
 def same(a: dict, b: dict) -> bool:
@@ -105,6 +106,48 @@ def test_an_assisted_case_1_with_a_users_fmu_in_the_assists_place(linear_assist)
     # sensor's value of the same step was set
     assert np.array_equal(b["assistCurrentReference"], b["torsionBarTorqueMeasured"])
     assert np.max(np.abs(b["assistCurrentReference"])) > 5.0
+
+
+@pytest.mark.parametrize("set_name", ["nominal", "estimate", "virtual", "linear"])
+def test_the_assisted_descriptions_sets_are_the_scenarios_laws(tmp_path, set_name):
+    """`eps-run systems/assisted_*.toml --set S` runs what the scenarios run for that law
+    (the torque source, the Observer's settings and its 1 ms for the virtual sensor, a
+    linear boost of 1 from the FMU's resource against one written by linear_assist): Case 1
+    as eps-parking --assist runs it, Case 2 along the track as eps-assisted-cornering runs
+    it with the neuromuscular driver; bit for bit."""
+    law = {"nominal": {}, "estimate": parking.ASSIST_SOURCES["estimate"], "virtual": parking.ASSIST_SOURCES["virtual"],
+           "linear": parking.linear_assist(1.0, tmp_path, adapted=False)[0]}[set_name]
+    observer = dict(parking.VIRTUAL_SENSOR_OBSERVER) if set_name == "virtual" else {}
+    names = ["plant.steeringWheelAngle", "driver.driverTorque", "assistController.assistCurrentReference",
+             "observer.driverTorqueEstimated"]
+    record = [a for n in names for a in ("--record", n)]
+    eps_run(ASSISTED_PARKING, "--set", set_name, *record, "--out", tmp_path / "p.npy")
+    ours, _ = parking.run("nominal", 2, assist=law, params={"observer": observer} if observer else None,
+                          master="native")
+    got = np.load(tmp_path / "p.npy")
+    for n in names:
+        assert np.array_equal(got[n], ours[n.split(".")[1]]), n
+    until = f"driver.trackDistance>={cornering.TRACK_LENGTH - 1.0!r}"
+    eps_run(ROOT / "systems" / "assisted_cornering.toml", "--set", set_name, *record, "--record", "driver.lateralError",
+            "--until", until, "--out", tmp_path / "c.npy")
+    ours, _ = cornering.run("nominal", 2, driver={"driverMode": cornering.DRIVERS["neuromuscular"]}, assist=law,
+                            observer=observer, master="native")
+    got = np.load(tmp_path / "c.npy")
+    assert ours["trackDistance"][-1] >= cornering.TRACK_LENGTH - 1.0
+    for n in [*names, "driver.lateralError"]:
+        assert np.array_equal(got[n], ours[n.split(".")[1]]), n
+
+
+def test_ones_own_law_runs_the_assisted_rig_with_the_sets_that_fit_it(tmp_path, linear_assist):
+    """The assisted rig with a law of one's own in the assist's place: the sets that give
+    the place's model nothing it lacks run (nominal, softArm), as the fmpy master runs them."""
+    for set_name in ("nominal", "softArm"):
+        eps_run(ASSISTED_PARKING, "--fmu", f"assistController={linear_assist}", "--set", set_name, "--stop", 2,
+                "--record", "assistController.assistCurrentReference", "--out", tmp_path / "r.npy")
+        rig = parking.ASSISTED_PARKING.variant(fmus={"assistController": linear_assist})
+        ours, _ = simulate(rig, 2, set_name, stop=2.0, record={"assistController": ["assistCurrentReference"]})
+        got = np.load(tmp_path / "r.npy")["assistController.assistCurrentReference"]
+        assert np.array_equal(got, ours["assistCurrentReference"]) and np.max(np.abs(got)) > 1.0, set_name
 
 
 def test_an_output_without_dependencies_depends_on_every_input(tmp_path):
@@ -327,6 +370,9 @@ def no_binary(tmp_path):
     (["--fmu", "observer={broken}"], "is not an FMU: not a zip archive"),
     (["--fmu", "observer={empty}"], "has no binary for this platform: binaries/linux64/LinearAssist.so is missing"),
     (["--fmi", "3", "--fmu", "assistController={linear}"], "is an FMI 2.0 FMU, where the run is FMI 3"),
+    (["--fmu", "assistController={linear}", "--set", "virtual"],
+     "--set virtual: the set does not fit the FMUs given: parameter set 'virtual': assistController "
+     "(LinearAssist.fmu) has no variable 'torqueSource' (choose another set, or --set none)"),
     (["--fmu", "observer=/no/such.fmu"], "/no/such.fmu does not exist"),
     (["--frobnicate"], "unknown option '--frobnicate'"),
 ])
@@ -338,7 +384,7 @@ def test_each_bad_input_is_refused_before_any_step_with_what_is_wrong(tmp_path, 
              "peer": build_peer(peer)}
     args = [a.format(**subst) for a in args]
     # the assist's place is in the assisted rig
-    system = assisted_description(tmp_path) if any("ssistcontroller" in a.lower() for a in args) else PARKING
+    system = ASSISTED_PARKING if any("ssistcontroller" in a.lower() for a in args) else PARKING
     p = eps_run(system, "--fmus", ROOT / "fmus", *args, check=None)
     out = p.stdout + p.stderr
     assert p.returncode == 2, out
@@ -355,20 +401,6 @@ def build_peer(folder: Path) -> Path:
         pytest.skip("../shared/perf is not beside this checkout")
     p = subprocess.run(["bash", str(script), str(headers), str(folder)], capture_output=True, text=True, check=True)
     return Path(p.stdout.strip().splitlines()[-1])
-
-
-def assisted_description(tmp_path: Path) -> Path:
-    """systems/parking.toml with parking.py's assist place, as a file."""
-    s = parking.described(assisted=True)
-    lines = [f'name = "{s.name}"', f'description = "{s.description}"', f"baseStep = {s.base_step!r}",
-             f"stopTime = {s.stop_time!r}", "connections = ["]
-    lines += [f'  "{c}",' for c in s.connections] + ["]"]
-    for c in s.components.values():
-        lines += ["[[components]]", f'name = "{c.name}"', f'model = "{c.model}"', f"step = {c.step!r}"]
-    path = tmp_path / "systems" / "assisted.toml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("\n".join(lines) + "\n")
-    return path
 
 
 def test_real_time_paces_and_reports_its_lateness():

@@ -1,8 +1,11 @@
-"""The Case 2 rig for other masters, written by the packaging command from
-systems/cornering.toml: the SSP 1.0 package (fmus/Cornering.ssp) and the OSP system
-structures (fmus/osp/cornering/). The SSP files validate against the SSP 1.0 schema, fmpy
-reads and runs the package, and libcosim runs the OSP file along the whole track with the
-same result as the fmpy master under the same (Jacobi) schedule."""
+"""The rigs for other masters, written by the packaging command from systems/*.toml: the
+SSP 1.0 packages (fmus/<Name>.ssp, fmus/osp/<Name>.ssp) and the OSP system structures
+(fmus/osp/<rig>/). The SSP files validate against the SSP 1.0 schema and hold the
+description (components, connections, steps, every set's values of their types); fmpy
+reads and runs the Case 2 package, and libcosim runs the OSP files (Case 2 along the whole
+track, the assisted rigs) with the same result as the fmpy or compiled master under the
+same (Jacobi) schedule. The assisted descriptions are the unassisted ones plus the
+assist; a set's own steps are honoured by both readers and both masters."""
 
 import json
 import os
@@ -41,7 +44,10 @@ def packages(name: str) -> dict[str, Path]:
     return {"standard": ROOT / "fmus" / f"{stem}.ssp", "osp": ROOT / "fmus" / "osp" / f"{stem}.ssp"}
 
 
-@pytest.mark.parametrize("rig", ["cornering", "parking"])
+RIGS = ["cornering", "parking", "assisted_cornering", "assisted_parking"]
+
+
+@pytest.mark.parametrize("rig", RIGS)
 @pytest.mark.parametrize("family", ["standard", "osp"])
 def test_the_ssp_files_validate_against_the_ssp_1_0_schema(rig, family):
     from lxml import etree
@@ -59,7 +65,7 @@ def test_the_ssp_files_validate_against_the_ssp_1_0_schema(rig, family):
     assert not schema("SystemStructureDescription.xsd").validate(etree.fromstring(bad))
 
 
-@pytest.mark.parametrize("rig", ["cornering", "parking"])
+@pytest.mark.parametrize("rig", RIGS)
 def test_the_ssd_is_the_description(rig):
     """Every component, FMU, connection, step and parameter set of systems/<rig>.toml, and
     nothing else, in both packages: the standard one with nothing inside a component but
@@ -98,12 +104,16 @@ def test_the_ssd_is_the_description(rig):
 
 @pytest.mark.parametrize("rig, set_name", [("cornering", "nominal"), ("cornering", "uncertain"),
                                            ("parking", "nominal"), ("parking", "uncertain"), ("parking", "noise"),
-                                           ("parking", "softArm")])
+                                           ("parking", "softArm"), ("assisted_parking", "uncertain"),
+                                           ("assisted_parking", "virtual"), ("assisted_parking", "linear"),
+                                           ("assisted_cornering", "nominal"), ("assisted_cornering", "virtual")])
 def test_the_parameter_files_hold_the_sets(rig, set_name):
     """The .ssv files (the system's, and in the OSP family's package each component's share)
     and the OSP initial values hold each set of the description, with the scaled parameters
-    computed from the FMUs' own defaults; the load PI's gains are the plant's own
-    loadForceGain (and, in cornering, load-side mass and damping) under that set."""
+    computed from the FMUs' own defaults, each value of its type (Real, Integer, String);
+    the load PI's gains are the plant's own loadForceGain (and, in cornering, load-side
+    mass and damping) under that set; the OSP file steps each component as the set does
+    (the virtual set's Observer at 1 ms)."""
     from lxml import etree
 
     system = System.load(rig)
@@ -117,17 +127,22 @@ def test_the_parameter_files_hold_the_sets(rig, set_name):
     finally:
         plant.close()
     assert expected["loadController.loadForceGain"] == gain
-    if rig == "cornering":
+    if rig.endswith("cornering"):
         assert expected["loadController.inertiaCompensation"] == mass
         assert expected["loadController.dampingCompensation"] == damping
 
+    def value(e):
+        kind, text = etree.QName(e).localname, e.get("value")
+        return {"Real": float, "Integer": int, "String": str}[kind](text)
+
     def values(ssv, prefix=""):
-        return {prefix + e.get("name"): float(e[0].get("value")) for e in ssv.findall("ssv:Parameters/ssv:Parameter", NS)}
+        return {prefix + e.get("name"): value(e[0]) for e in ssv.findall("ssv:Parameters/ssv:Parameter", NS)}
 
     for family, path in packages(rig).items():
         z = zipfile.ZipFile(path)
         got = values(etree.fromstring(z.read(f"resources/{set_name}.ssv")))
-        assert got == pytest.approx(expected, rel=0, abs=0), family
+        assert got == expected, family
+        assert all(type(got[k]) is type(v) for k, v in expected.items()), family
     z = zipfile.ZipFile(packages(rig)["osp"])
     parts = {}
     for c in system.components:
@@ -141,11 +156,14 @@ def test_the_parameter_files_hold_the_sets(rig, set_name):
     osp_file = osp_dir / ("OspSystemStructure.xml" if set_name == "nominal" else f"OspSystemStructure.{set_name}.xml")
     osp = etree.parse(str(osp_file)).getroot()
     ns = {"o": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
-    init = {f"{s.get('name')}.{i.get('variable')}": float(i[0].get("value"))
+    init = {f"{s.get('name')}.{i.get('variable')}": value(i[0])
             for s in osp.findall("o:Simulators/o:Simulator", ns) for i in s.findall("o:InitialValues/o:InitialValue", ns)}
     assert init == expected
+    assert all(type(init[k]) is type(v) for k, v in expected.items())
     steps = {s.get("name"): float(s.get("stepSize")) for s in osp.findall("o:Simulators/o:Simulator", ns)}
-    assert steps == {c.name: c.step for c in system.components.values()}
+    assert steps == {c.name: c.step for c in system.stepped_as(set_name).components.values()}
+    if set_name == "virtual":
+        assert steps["observer"] == 0.001 != system.components["observer"].step
 
 
 def test_fmpy_reads_and_runs_the_ssp_package():
@@ -180,10 +198,10 @@ def test_fmpy_reads_and_runs_the_ssp_package():
     assert np.max(np.abs(a - b)) > 1e-5  # the uncertain plant is another plant
 
 
-def run_osp(tmp_path, xml: Path, stop: float, sample: int):
+def run_osp(tmp_path, xml: Path, stop: float, sample: int, record: dict | None = None):
     out = tmp_path / "osp.json"
     proc = subprocess.run([sys.executable, "-m", "eps.osp_run", str(xml), str(out), str(stop),
-                           str(sample), json.dumps(cornering.RECORD)],
+                           str(sample), json.dumps(record or cornering.RECORD)],
                           capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     d = json.loads(out.read_text())
@@ -241,3 +259,113 @@ def test_libcosim_runs_the_osp_familys_ssp_package_as_its_osp_file(tmp_path):
     for name, ref in xml.items():
         assert np.array_equal(ssp[name], ref), name
     assert ssp["positionX"][-1] > 200.0  # the nominal set: the driver follows the track
+
+
+@pytest.mark.parametrize("rig", ["parking", "cornering"])
+def test_an_assisted_rig_is_its_unassisted_rig_with_the_assist(rig):
+    """systems/assisted_<rig>.toml repeats systems/<rig>.toml: the same components at the
+    same steps (Case 2's driver at 1 ms, for its neuromuscular arm), the same connections
+    first and in order, then only the assist's (the adapter's sensors, the observer's two
+    estimates and Case 2's speed in, the current reference out); each set of the
+    unassisted rig with the same values (Case 2's driver neuromuscular), and the sets of
+    the laws on the nominal one."""
+    plain, assisted = System.load(rig), System.load(f"assisted_{rig}")
+    assert assisted.base_step == plain.base_step and assisted.stop_time == plain.stop_time
+    assert list(assisted.components) == [*plain.components, "assistController"]
+    assert assisted.components["assistController"].model == "AssistController"
+    assert assisted.components["assistController"].step == plain.base_step
+    steps = {n: c.step for n, c in plain.components.items()}
+    if rig == "cornering":
+        steps["driver"] = cornering.ARM_STEP
+    assert {n: c.step for n, c in assisted.components.items() if n in plain.components} == steps
+    for n, c in plain.components.items():
+        assert assisted.components[n].model == c.model, n
+    n = len(plain.connections)
+    assert assisted.connections[:n] == plain.connections
+    extra = assisted.connections[n:]
+    assert extra and all("assistController" in (c.source, c.target) for c in extra)
+    ins = {c.input for c in extra if c.target == "assistController"}
+    wanted = {"torsionBarTorqueMeasured", "steeringWheelSpeedMeasured", "steeringWheelAngleMeasured",
+              "driverTorqueEstimated", "torsionBarTorqueEstimated"} | ({"longitudinalSpeed"} if rig == "cornering" else set())
+    assert ins == wanted
+    assert [str(c) for c in extra if c.source == "assistController"] == \
+        ["assistController.assistCurrentReference -> hardwareAdapter.assistCurrentReference"]
+    for name, s in plain.parameter_sets.items():
+        a = assisted.parameter_sets[name]
+        values = dict(s.get("values", {}))
+        if rig == "cornering" and name == "nominal":
+            values["driver.driverMode"] = cornering.DRIVERS["neuromuscular"]
+        assert a.get("values", {}) == values, name
+        assert {k: v for k, v in a.items() if k not in ("values", "description")} == \
+            {k: v for k, v in s.items() if k not in ("values", "description")}, name
+    laws = set(assisted.parameter_sets) - set(plain.parameter_sets)
+    assert laws == {"estimate", "virtual", "linear"}
+    assert all(assisted.parameter_sets[k]["base"] == "nominal" for k in laws)
+
+
+def test_a_set_steps_components_at_rates_of_its_own(tmp_path):
+    """The virtual set's `steps`: the Observer at 1 ms under that set (and a set based on
+    it), at the description's 5 ms under the others, unless a variant steps it itself;
+    both masters step it so (its estimate changes every 1 ms, not every 5). A step for no
+    component, or not a whole number of base steps, is refused by both readers."""
+    from dataclasses import replace
+
+    from eps.system import simulate
+
+    rig = System.load("assisted_parking")
+    assert rig.set_steps("virtual") == {"observer": 0.001} and rig.set_steps("nominal") == {}
+    based = replace(rig, parameter_sets={**rig.parameter_sets, "mine": {"base": "virtual"}})
+    assert based.set_steps("mine") == {"observer": 0.001}
+    assert rig.stepped_as("virtual").every("observer") == 1 and rig.stepped_as("nominal").every("observer") == 5
+    assert rig.variant(steps={"observer": 0.01}).stepped_as("virtual").every("observer") == 10
+    record = {"observer": ["torsionBarTorqueEstimated"]}
+    runs = {(s, m): simulate(rig, 2, s, stop=0.2, record=record, master=m)[0]
+            for s in ("nominal", "virtual") for m in ("fmpy", "native")}
+    for s in ("nominal", "virtual"):
+        a, b = runs[s, "fmpy"], runs[s, "native"]
+        assert all(np.array_equal(a[k], b[k]) for k in a), s
+    for s, every in (("nominal", 5), ("virtual", 1)):
+        k = np.flatnonzero(np.diff(runs[s, "fmpy"]["torsionBarTorqueEstimated"]) != 0) + 1
+        assert len(k) >= 0.9 * 200 / every and len(set(k % every)) == 1, (s, len(k))
+    text = (ROOT / "systems" / "assisted_parking.toml").read_text()
+    for bad, message in (("steps = { observr = 0.001 }", "steps the unknown component 'observr'"),
+                         ("steps = { observer = 0.0015 }", "not a whole multiple of the base step")):
+        path = tmp_path / "systems" / "bad.toml"
+        path.parent.mkdir(exist_ok=True)
+        path.write_text(text.replace("steps = { observer = 0.001 }", bad, 1))
+        with pytest.raises(ValueError, match=message):
+            System.load(path)
+        p = subprocess.run([str(Path(sys.executable).with_name("eps-run")), str(path), "--fmus", str(ROOT / "fmus"),
+                            "--stop", "0.01"], capture_output=True, text=True, timeout=120)
+        assert p.returncode == 2 and "parameter set 'virtual': steps." in p.stderr, p.stderr
+
+
+# what the assisted rigs' runs in libcosim are compared on
+ASSISTED_RECORD = {"driver": ["driverTorque", "lateralError", "trackDistance"], "plant": ["steeringWheelAngle", "rackForce"],
+                   "observer": ["torsionBarTorqueEstimated", "rackForceEstimated"],
+                   "hardwareAdapter": ["assistCurrent"], "assistController": ["assistCurrentReference"]}
+
+
+@pytest.mark.parametrize("rig, set_name, stop", [("assisted_cornering", "nominal", cornering.JACOBI_STOP),
+                                                 ("assisted_cornering", "virtual", 20.0),
+                                                 ("assisted_parking", "softArm", 24.0)])
+def test_libcosim_runs_the_assisted_rigs_as_the_jacobi_master_does(tmp_path, rig, set_name, stop):
+    """The assisted rigs' OSP files through libcosim: every recorded output equals the
+    compiled master's under the same (Jacobi) schedule, the set's own steps included (the
+    virtual set's Observer at 1 ms). Case 1 takes the softened arm there, as unassisted
+    (the Jacobi schedule's extra 10 ms in the stiff arm's loop is unstable); its figures
+    against the scenario's are test_ssp_importers.py's."""
+    from eps.system import simulate
+
+    system = System.load(rig)
+    record = {c: [n for n in names if not (rig == "assisted_parking" and n in ("lateralError", "trackDistance"))]
+              for c, names in ASSISTED_RECORD.items()}
+    name = "OspSystemStructure.xml" if set_name == "nominal" else f"OspSystemStructure.{set_name}.xml"
+    cosim, wall = run_osp(tmp_path, ROOT / "fmus" / "osp" / rig / name, stop, 10, record)
+    ours, _ = simulate(system, 2, set_name, stop=stop, record=record, scheme="jacobi", sample=10, master="native")
+    assert np.allclose(cosim["time"], ours["time"], rtol=0, atol=1e-9)
+    err, worst = largest_difference(ours, cosim)
+    print(f"libcosim vs the compiled master's Jacobi, {rig} {set_name}, {stop:g} s: largest relative "
+          f"difference {err:.1e} ({worst}); libcosim wall {wall:.1f} s")
+    assert err <= 1e-12, worst
+    assert np.max(np.abs(cosim["assistCurrentReference"])) > 1.0

@@ -80,12 +80,19 @@ pub static MODEL_TYPE: ModelType = ModelType {
         curve of boostTable, odd in T, bilinear, held outside the table; w: smoothstep fade \
         over assistFadeTime following assistEnabled, from 0 at the start. Sampled every \
         controllerStep; the output is held between samples.</p>",
-    // the default boostTable is a file of the resources folder
+    // the default boostTable is a file of the resources folder; the linear boost (G = 1)
+    // is the assisted rigs' `linear` set's
     defaults_need_resources: true,
-    resources: &[(
-        "assist/boost_curve.csv",
-        include_bytes!("../../../resources/assist/boost_curve.csv"),
-    )],
+    resources: &[
+        (
+            "assist/boost_curve.csv",
+            include_bytes!("../../../resources/assist/boost_curve.csv"),
+        ),
+        (
+            "assist/linear_boost.csv",
+            include_bytes!("../../../resources/assist/linear_boost.csv"),
+        ),
+    ],
 };
 
 /// The phase-lead filter (1 + s/ωz)/(1 + s/ωp) by the bilinear (Tustin) transform.
