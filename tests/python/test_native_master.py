@@ -245,8 +245,11 @@ def test_param_from_and_until(tmp_path):
                 "--param-from", "loadController.loadForceGain=plant.loadForceGain", "--record", "driver.trackDistance",
                 "--out", tmp_path / "c.csv")
     assert "stopped at t = " in p.stdout and "driver.trackDistance >= 300" in p.stdout, p.stdout
-    d = read_csv(tmp_path / "c.csv")["driver.trackDistance"]
+    c = read_csv(tmp_path / "c.csv")
+    d = c["driver.trackDistance"]
     assert d[-1] >= 300 > d[-2]
+    # the simulated time as the step's instant, to the nanosecond (not 12.341000000000001)
+    assert p.stdout.startswith(f"Cornering: {round(float(c['time'][-1]), 9)!r} s simulated in "), p.stdout
 
 
 def test_a_limit_crossed_ends_the_run_as_diverged():

@@ -87,6 +87,24 @@ def test_no_page_gives_a_count_of_tests():
     assert not COUNT.search("the 0.2 Hz test of steering feel") and not COUNT.search("ISO 13674 test")
 
 
+# what a clone's reader cannot open: the team's design notes beside the checkout, and the
+# tracker's issues (another project's issue, named with its repository, is a citation)
+UNSEEN = re.compile(r"DOMAIN\.md|DESIGN\.md|\.\./shared/(?!peers|perf|data|rig|paper)|the issue's|this issue|"
+                    r"(?<!its )\bissues? #?\d+")
+
+
+def test_no_page_leans_on_what_a_clone_does_not_have():
+    """The pages stand on their own: no design note beside the checkout, no issue of the
+    tracker (their facts are in docs/sources.md; the optional peers of ../shared are named
+    as such)."""
+    found = [f"{p.relative_to(ROOT)}: {m.group(0)}" for p in [*PAGES, ROOT / "fmus" / "README.md"]
+             for m in UNSEEN.finditer(p.read_text())]
+    assert not found, found
+    assert UNSEEN.search("see ../shared/DOMAIN.md §6.4") and UNSEEN.search("as issue 36 asks")
+    assert UNSEEN.search("the issue's targets")
+    assert not UNSEEN.search("libcosim (its issue 246)") and not UNSEEN.search("../shared/peers/OMSimulator")
+
+
 def test_the_timings_page_is_the_scripts_and_in_step_with_it():
     """docs/timings.md is what scripts/timings.py writes: its date and machine, and a row for
     each command the script measures (a command added to the script and not re-measured

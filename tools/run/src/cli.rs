@@ -419,6 +419,8 @@ fn summary(
         | End::Terminated { time, .. } => *time,
         End::Failed { time, .. } => time.unwrap_or(0.0),
     };
+    // to the nanosecond: the step count times the base step is 102.09100000000001
+    let shown = (simulated * 1e9).round() / 1e9;
     let wall = o.loop_wall.as_secs_f64();
     let ratio = if wall > 0.0 && simulated > 0.0 {
         if setup.realtime {
@@ -483,7 +485,7 @@ fn summary(
         ),
     };
     format!(
-        "{}: {simulated} s simulated in {wall:.4} s ({ratio}; setup {:.1} ms), FMI {fmi}, {}, set {set}: {how}",
+        "{}: {shown} s simulated in {wall:.4} s ({ratio}; setup {:.1} ms), FMI {fmi}, {}, set {set}: {how}",
         rig.description.name,
         o.setup_wall.as_secs_f64() * 1e3,
         match scheme {
