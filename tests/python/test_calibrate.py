@@ -9,10 +9,8 @@ import json
 import math
 import os
 import re
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -196,18 +194,12 @@ def test_a_resumed_calibration_ends_where_an_uninterrupted_one_ends(tmp_path):
     args = ["--targets", targets, "--budget", 48, "--seed", 7]
     whole = tmp_path / "whole"
     calibrate_cli(*args, "--out", whole, check=False)
+    from interrupt import interrupted
+
     cut = tmp_path / "cut"
-    proc = subprocess.Popen([str(BIN / "eps-calibrate"), *map(str, args), "--out", str(cut), "--no-progress"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and proc.poll() is None:
-        f = cut / "evaluations.csv"
-        if f.exists() and len(f.read_text().splitlines()) >= 15:
-            break
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 1 and "interrupted:" in stderr and "Traceback" not in stderr, stderr
+    code, stdout, stderr = interrupted([BIN / "eps-calibrate", *args, "--out", cut, "--no-progress"], cut,
+                                       "evaluations.csv", 14)
+    assert code == 1 and "interrupted:" in stderr and "Traceback" not in stderr, stderr
     first = len(rows_of(cut / "evaluations.csv"))
     assert 14 <= first < 48
     p = calibrate_cli(*args, "--out", cut, check=False)

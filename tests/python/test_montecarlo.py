@@ -8,7 +8,6 @@ import os
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -353,23 +352,14 @@ def test_ctrl_c_stops_the_study_cleanly_and_resume_completes_it(study, tmp_path)
     """SIGINT to the whole process group, as Ctrl-C in a terminal, once two rows are
     written: the study stops with a message and no worker traceback; --resume runs the
     rest, and the table is the uninterrupted study's."""
-    import signal
+    from interrupt import interrupted
 
     out, _ = study
     cut = tmp_path / "cut"
     args = ["--runs", N, "--workers", 2, "--out", cut, "--no-progress", "--no-plots",
             "--override", f"{UNSTABLE}:loadController.proportionalGain=5"]
-    p = subprocess.Popen([PY, str(SCRIPT), *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, start_new_session=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and p.poll() is None:
-        f = cut / "runs.csv"
-        if f.exists() and len(f.read_text().splitlines()) >= 3:
-            break
-        time.sleep(0.05)
-    os.killpg(p.pid, signal.SIGINT)
-    stdout, stderr = p.communicate(timeout=60)
-    assert p.returncode == 1, (stdout, stderr)
+    code, stdout, stderr = interrupted([PY, SCRIPT, *args], cut, "runs.csv", 2)
+    assert code == 1, (stdout, stderr)
     assert "interrupted:" in stderr and "--resume continues" in stderr
     assert "Traceback" not in stderr, stderr
     written = len(table(cut / "runs.csv"))

@@ -45,20 +45,37 @@ def package(rig: str, family: str = "standard") -> Path:
     return ROOT / "fmus" / (f"{name}.ssp" if family == "standard" else f"osp/{name}.ssp")
 
 
-def omsimulator(ssp: Path, stop: float, tmp_path: Path) -> dict:
+def omsimulator(ssp: Path, stop: float, tmp_path: Path, keep: tuple[str, ...] = ()) -> dict:
     """Runs OMSimulator on the package; returns its result file's columns by
-    component.variable (each time once: OMSimulator writes some instants twice)."""
-    result = tmp_path / "result.csv"
+    component.variable (each time once: OMSimulator writes some instants twice). With
+    `keep`, only time and those, from a MAT result file: a whole track's CSV file is 400 MB
+    and takes longer to read than to write."""
+    result = tmp_path / ("result.mat" if keep else "result.csv")
     p = subprocess.run([str(OMSIMULATOR), f"--stopTime={stop:g}", f"--resultFile={result}", str(ssp)],
                        capture_output=True, text=True, timeout=900, cwd=tmp_path)
     out = p.stdout + p.stderr
     complaints = [line for line in out.splitlines() if line.startswith(("error", "warning"))]
     assert p.returncode == 0 and not complaints, out[-3000:]
-    with open(result, newline="") as f:
-        rows = list(csv.reader(f))
     prefix = f"{ssp.stem}.{ssp.stem}."
-    names = [n[len(prefix):] if n.startswith(prefix) else n for n in rows[0]]
-    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    if keep:
+        from scipy.io import loadmat
+
+        # OpenModelica's result format: names by column, dataInfo (matrix, signed 1-based
+        # row) per name, the series in data_2 (a row per variable)
+        m = loadmat(str(result), chars_as_strings=False)
+        full = ["".join(m["name"][:, i]).rstrip() for i in range(m["name"].shape[1])]
+        names = ["time", *keep]
+        rows = []
+        for n in names:
+            which, row = m["dataInfo"][:2, full.index(n if n == "time" else prefix + n)]
+            assert which in (0, 2), n  # a series, not a parameter
+            rows.append(np.sign(row) * m["data_2"][abs(row) - 1])
+        data = np.array(rows).T
+    else:
+        with open(result, newline="") as f:
+            rows = list(csv.reader(f))
+        names = [n[len(prefix):] if n.startswith(prefix) else n for n in rows[0]]
+        data = np.array([[float(x) for x in r] for r in rows[1:]])
     _, last = np.unique(data[::-1, 0], return_index=True)
     data = data[len(data) - 1 - last]
     return {n: data[:, i] for i, n in enumerate(names)}
@@ -242,10 +259,12 @@ def test_omsimulator_runs_the_assisted_rigs_as_shipped(tmp_path):
     described, which the figures hardly see."""
     (tmp_path / "p").mkdir()
     (tmp_path / "c").mkdir()
-    r = omsimulator(package("assisted_parking"), parking.STOP, tmp_path / "p")
+    r = omsimulator(package("assisted_parking"), parking.STOP, tmp_path / "p",
+                    keep=("plant.steeringWheelAngle", "driver.driverTorque", "hardwareAdapter.assistCurrent"))
     check_case_1("OMSimulator", r["time"], r["plant.steeringWheelAngle"], r["driver.driverTorque"],
                  r["hardwareAdapter.assistCurrent"])
-    r = omsimulator(package("assisted_cornering"), cornering.JACOBI_STOP, tmp_path / "c")
+    r = omsimulator(package("assisted_cornering"), cornering.JACOBI_STOP, tmp_path / "c",
+                    keep=("driver.trackDistance", "driver.lateralError"))
     check_case_2("OMSimulator", r["time"], r["driver.trackDistance"], r["driver.lateralError"])
 
 
