@@ -1,5 +1,5 @@
 """Ctrl-C in the middle of a command, for the tests of resuming: SIGINT to the command's
-process group once its output file has some rows. A fast command can end between two
+process group once its output file has some rows, SIGINT's default action restored in it. A fast command can end between two
 looks at the file; such a try proves nothing, and is made again from an empty folder."""
 
 import os
@@ -16,8 +16,11 @@ def interrupted(cmd: list[str], out: Path, table: str, rows: int, attempts: int 
     going when interrupted."""
     for _ in range(attempts):
         shutil.rmtree(out, ignore_errors=True)
+        # SIGINT as a terminal's user has it: a test run started in the background of a
+        # shell without job control inherits it ignored
         p = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True, start_new_session=True)
+                             text=True, start_new_session=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         deadline = time.monotonic() + 120
         f = out / table
         while time.monotonic() < deadline and p.poll() is None:
