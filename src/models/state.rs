@@ -32,6 +32,21 @@ impl<'a> StateReader<'a> {
         Ok(self.slice(N)?.try_into().expect("N values"))
     }
 
+    /// The next `N` values, which must be finite (`what` names them in the refusal): for
+    /// the states a healthy model never leaves NaN or infinite.
+    pub fn finite<const N: usize>(&mut self, what: &str) -> Result<[f64; N], String> {
+        let at = self.read;
+        let values: [f64; N] = self.array()?;
+        match values.iter().position(|x| !x.is_finite()) {
+            Some(k) => Err(format!(
+                "the saved model state's value {} ({what}) is {}; it must be finite",
+                at + k,
+                values[k]
+            )),
+            None => Ok(values),
+        }
+    }
+
     /// The next value.
     pub fn value(&mut self) -> Result<f64, String> {
         Ok(self.slice(1)?[0])

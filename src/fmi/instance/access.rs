@@ -3,7 +3,7 @@
 
 use std::ffi::CString;
 
-use crate::variables::{Causality, VarType};
+use crate::variables::{Causality, Var, VarType};
 
 use super::super::phase::{Phase, READABLE, SETTABLE};
 use super::super::status::Status;
@@ -133,40 +133,10 @@ impl Instance {
                 self.phase.name(self.version)
             )));
         }
-        if !value.is_finite() {
-            return Err(self.error(format_args!(
-                "{func}: {value} is not allowed for '{}': values must be finite",
-                var.name
-            )));
+        match refused_value(var, value) {
+            Some(why) => Err(self.error(format_args!("{func}: {why}"))),
+            None => Ok(()),
         }
-        let (lo, hi) = var.bounds();
-        if value < lo || value > hi {
-            let unit = var.unit.map(|u| u.name).unwrap_or("");
-            // a space before the unit only when there is one
-            let sp = if unit.is_empty() { "" } else { " " };
-            return Err(self.error(format_args!(
-                "{func}: {value}{sp}{unit} is out of range for '{}': allowed [{lo}, {hi}]{sp}{unit}",
-                var.name
-            )));
-        }
-        match var.ty {
-            VarType::Enumeration(e) if e.item(value as i64).is_none() => {
-                return Err(self.error(format_args!(
-                    "{func}: {value} is not an item of enumeration {} for '{}'; allowed: {}",
-                    e.name,
-                    var.name,
-                    e.allowed()
-                )));
-            }
-            VarType::Integer | VarType::Enumeration(_) if value.fract() != 0.0 => {
-                return Err(self.error(format_args!(
-                    "{func}: {value} is not an integer ('{}')",
-                    var.name
-                )));
-            }
-            _ => {}
-        }
-        Ok(())
     }
 
     /// Sets numeric variables from `vals` (as long as `vrs`); all values are validated
@@ -269,5 +239,39 @@ impl Instance {
         }
         self.dirty = true;
         Status::Ok
+    }
+}
+
+/// Why `value` is not allowed for `var`, or None: it must be finite, within the variable's
+/// range, and an integer (an item, for an enumeration) where the type says so. The setters
+/// and a restored state's parameters and inputs are held to the same.
+pub(super) fn refused_value(var: &Var, value: f64) -> Option<String> {
+    if !value.is_finite() {
+        return Some(format!(
+            "{value} is not allowed for '{}': values must be finite",
+            var.name
+        ));
+    }
+    let (lo, hi) = var.bounds();
+    if value < lo || value > hi {
+        let unit = var.unit.map(|u| u.name).unwrap_or("");
+        // a space before the unit only when there is one
+        let sp = if unit.is_empty() { "" } else { " " };
+        return Some(format!(
+            "{value}{sp}{unit} is out of range for '{}': allowed [{lo}, {hi}]{sp}{unit}",
+            var.name
+        ));
+    }
+    match var.ty {
+        VarType::Enumeration(e) if e.item(value as i64).is_none() => Some(format!(
+            "{value} is not an item of enumeration {} for '{}'; allowed: {}",
+            e.name,
+            var.name,
+            e.allowed()
+        )),
+        VarType::Integer | VarType::Enumeration(_) if value.fract() != 0.0 => {
+            Some(format!("{value} is not an integer ('{}')", var.name))
+        }
+        _ => None,
     }
 }

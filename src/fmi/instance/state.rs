@@ -2,10 +2,12 @@
 //! length- and checksum-verified format.
 
 use crate::models::{Config, Model, ModelType, StateReader};
+use crate::variables::Causality;
 
 use super::super::phase::Phase;
 use super::super::status::Status;
 use super::Instance;
+use super::access::refused_value;
 
 impl Instance {
     /// Serializes everything that determines future behaviour.
@@ -126,6 +128,16 @@ impl Instance {
             return Err(format!("{n} values, expected {}", self.values.len()));
         }
         let values = (0..n).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
+        // the parameters and inputs as a setter would take them: a model is built from them,
+        // and one out of range can hang or break it (a column damping of 2e58 kept
+        // EpsPlant's matrix exponential from ending; found by fuzz/, state target)
+        for (var, &x) in self.model_type.variables.iter().zip(&values) {
+            if matches!(var.causality, Causality::Parameter | Causality::Input)
+                && let Some(why) = refused_value(var, x)
+            {
+                return Err(format!("a saved value is refused: {why}"));
+            }
+        }
         let ns = r.u32()? as usize;
         if ns != self.strings.len() {
             return Err(format!("{ns} strings, expected {}", self.strings.len()));
@@ -247,6 +259,49 @@ mod tests {
         let sum = fnv1a(&out);
         out.extend_from_slice(&sum.to_le_bytes());
         out
+    }
+
+    /// A state whose parameter is out of its range (resealed, as a master could hand it
+    /// back) is refused as the setter would refuse the value, before a model is built from
+    /// it (a column damping of 2e58 kept EpsPlant's matrix exponential from ending).
+    #[test]
+    fn a_saved_parameter_out_of_its_range_is_refused() {
+        let plant = crate::models::model_type("EpsPlant").unwrap();
+        let mut inst = Instance::new(
+            Version::Fmi2,
+            plant,
+            Logger::new(Callback::None, c"p".into(), false),
+            None,
+        );
+        assert_eq!(inst.enter_initialization("t"), Status::Ok);
+        assert_eq!(inst.exit_initialization("t"), Status::Ok);
+        let bytes = inst.save();
+        let i = plant.var_index("columnDamping").unwrap();
+        // magic, format, hash, phase, three times, the count
+        let at = 8 + 4 + 8 + 1 + 24 + 4 + 8 * i;
+        for (x, why) in [
+            (
+                2500.0,
+                "2500 N.m.s/rad is out of range for 'columnDamping': allowed [0, 100] N.m.s/rad",
+            ),
+            (
+                f64::NAN,
+                "NaN is not allowed for 'columnDamping': values must be finite",
+            ),
+        ] {
+            let mut body = bytes[..bytes.len() - 8].to_vec();
+            body[at..at + 8].copy_from_slice(&x.to_le_bytes());
+            let sum = fnv1a(&body);
+            body.extend_from_slice(&sum.to_le_bytes());
+            assert_eq!(inst.restore("t", &body), Status::Error);
+            let got = inst.logger.last_error.borrow().clone();
+            assert!(
+                got.ends_with(&format!(
+                    "t: rejected FMU state: a saved value is refused: {why}"
+                )),
+                "{got}"
+            );
+        }
     }
 
     #[test]

@@ -160,7 +160,8 @@ impl BoostCurve {
 /// grid, the last point (fraction 0) above it.
 fn locate(grid: &[f64], x: f64) -> (usize, f64) {
     let n = grid.len();
-    if n == 1 || x <= grid[0] {
+    // a NaN takes the first point too, rather than an index before the grid
+    if n == 1 || x.is_nan() || x <= grid[0] {
         return (0, 0.0);
     }
     if x >= grid[n - 1] {
@@ -195,6 +196,15 @@ mod tests {
         assert_eq!(c.at(10.0, 50.0), 2.0);
         assert_eq!(c.at(-10.0, 50.0), -2.0);
         assert_eq!(c.max_slope(), 4.0);
+    }
+
+    /// A NaN input or speed takes the curve's first point instead of indexing before the
+    /// grid (the panic fuzz/ found behind a restored state).
+    #[test]
+    fn a_nan_takes_the_first_point() {
+        let c = BoostCurve::parse("small.csv", SMALL).unwrap();
+        assert_eq!(c.at(f64::NAN, 0.0), c.at(0.0, 0.0));
+        assert_eq!(c.at(1.0, f64::NAN), c.at(1.0, 0.0));
     }
 
     #[test]

@@ -301,12 +301,14 @@ impl Model for AssistController {
 
     fn restore_state(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
         // the lead filter's values are saved (as zeros) also when it is off
-        let [u, y] = saved.array()?;
+        // finite, as a run leaves them: a NaN would reach the boost curve (found by fuzz/,
+        // state target)
+        let [u, y] = saved.finite("the lead filter's input and output")?;
         let started = saved.flag()?;
         if let Some(lead) = &mut self.lead {
             (lead.u, lead.y, lead.started) = (u, y, started);
         }
-        [self.fade, self.input, self.output] = saved.array()?;
+        [self.fade, self.input, self.output] = saved.finite("the fade, the input torque and the current")?;
         self.limited = saved.flag()?;
         self.grid.restore(saved)
     }

@@ -21,15 +21,14 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 use documentation::{documentation_html, html_escape};
+use eps_package::system::{Importers, System};
 use eps_testbed::fmi::Version;
 use eps_testbed::fmi::description::model_description;
 use eps_testbed::models::MODEL_TYPES;
-use system::{Importers, System};
 use zip::write::SimpleFileOptions;
 
 mod documentation;
 mod elf;
-mod system;
 
 fn main() -> ExitCode {
     match run() {
