@@ -29,15 +29,20 @@ for t in "${targets[@]}"; do
   mkdir -p "fuzz/work/$t" "fuzz/artifacts/$t"
   log="fuzz/work/$t.log"
   status=0
+  began=$(date +%s)
   cargo +nightly fuzz run --fuzz-dir fuzz --features libfuzzer "$t" "fuzz/work/$t" "fuzz/corpus/$t" -- \
     -max_total_time="$seconds" -print_final_stats=1 -detect_leaks=1 -rss_limit_mb=4096 -timeout=10 \
     -artifact_prefix="fuzz/artifacts/$t/" >"$log" 2>&1 || status=$?
-  runs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)
-  rate=$(grep -o 'stat::average_exec_per_sec: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)
+  took=$(($(date +%s) - began))
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)
+  rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)
+  if [ -z "$rate" ] && [ -n "$runs" ] && [ "$took" -gt 0 ]; then
+    rate=$((runs / took))
+  fi
   cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' "$log" | tail -1 || true)
   corpus=$(find "fuzz/work/$t" -type f | wc -l)
   crashes=$(find "fuzz/artifacts/$t" -type f | wc -l)
-  line="$t: ${runs:-?} executions (${rate:-?}/s) in ${seconds} s, ${cov:-no coverage line}, corpus $corpus new inputs, crashes $crashes, exit $status"
+  line="$t: ${runs:-?} executions (${rate:-?}/s) in ${took} s (the build included), ${cov:-no coverage line}, corpus $corpus new inputs, crashes $crashes, exit $status"
   echo "$line"
   summary+=("$line")
   if [ "$status" -ne 0 ]; then

@@ -18,7 +18,7 @@ mod state;
 pub use files::files;
 pub use fmi::fmi;
 pub use rig::rig;
-pub use state::state;
+pub use state::{PRESETS, state, stepped};
 
 /// A harness: the fuzzer's bytes in, a panic for a finding.
 pub type Harness = fn(&[u8]);

@@ -11,9 +11,10 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 
 use arbitrary::{Arbitrary, Unstructured};
+use eps_testbed::fmi::instance::Access;
 use eps_testbed::fmi::logger::{Callback, Logger};
 use eps_testbed::fmi::{Instance, Status, Version};
-use eps_testbed::models::MODEL_TYPES;
+use eps_testbed::models::{Exported, MODEL_TYPES};
 
 use crate::seal::sealed_state;
 
@@ -49,7 +50,59 @@ struct Input {
     model: u8,
     fmi3: bool,
     steps: u8,
+    /// the model's parameters before the state is made (`PRESETS`)
+    preset: u8,
     changes: Vec<Change>,
+}
+
+/// Parameters that give a model other parts to save (and so other state readers): the
+/// Driver's path-following modes, whose followers save their own states.
+pub const PRESETS: &[(&str, &[(&str, i32)])] = &[
+    ("Driver", &[("driverMode", 2)]),
+    ("Driver", &[("driverMode", 3)]),
+];
+
+/// An instance of `model` with `preset` (an index into the model's presets, 0: its
+/// defaults), initialised and stepped `steps` times of 1 ms.
+pub fn stepped(model: &'static Exported, version: Version, preset: u8, steps: u8) -> Instance {
+    let logger = Logger::new(Callback::None, c"fuzz".into(), false);
+    let mut inst = Instance::new(version, model, logger, Some(resources()));
+    let mine: Vec<_> = PRESETS.iter().filter(|(m, _)| *m == model.name).collect();
+    if preset > 0 && !mine.is_empty() {
+        let access = if version == Version::Fmi3 {
+            Access::Enumeration
+        } else {
+            Access::IntegerOrEnum
+        };
+        for (name, value) in mine[usize::from(preset - 1) % mine.len()].1 {
+            let vr = model.var_index(name).expect("a preset's variable") as u32;
+            assert_eq!(
+                inst.set_numeric("fuzz", &[vr], access, &[*value], f64::from),
+                Status::Ok
+            );
+        }
+    }
+    assert_eq!(
+        inst.enter_initialization("fuzz"),
+        Status::Ok,
+        "{}",
+        model.name
+    );
+    assert_eq!(
+        inst.exit_initialization("fuzz"),
+        Status::Ok,
+        "{}",
+        model.name
+    );
+    for k in 0..u32::from(steps) {
+        assert_eq!(
+            inst.do_step("fuzz", f64::from(k) * 1e-3, 1e-3),
+            Status::Ok,
+            "{}",
+            model.name
+        );
+    }
+    inst
 }
 
 /// The parts of a saved state, at their offsets (the format of Instance::save).
@@ -92,7 +145,7 @@ fn layout(body: &[u8]) -> Layout {
     }
 }
 
-type Saved = HashMap<(&'static str, bool, u8), Vec<u8>>;
+type Saved = HashMap<(&'static str, bool, u8, u8), Vec<u8>>;
 
 thread_local! {
     static SAVED: RefCell<Saved> = RefCell::new(HashMap::new());
@@ -176,6 +229,7 @@ pub fn state(data: &[u8]) {
             model: rest[0],
             fmi3: rest[1] == 1,
             steps: 0,
+            preset: 0,
             changes: vec![Change::Raw(rest[2..].to_vec())],
         }
     } else {
@@ -193,35 +247,14 @@ pub fn state(data: &[u8]) {
     let logger = || Logger::new(Callback::None, c"fuzz".into(), false);
     let h = 1e-3;
     let steps = input.steps % 8;
-    // the model's saved state after `steps` steps, made once per model, version and count
-    let key = (model.name, input.fmi3, steps);
+    // the model's saved state after `steps` steps, made once per model, version, preset
+    // and count
+    let preset = input.preset % 3;
+    let key = (model.name, input.fmi3, preset, steps);
     let saved = SAVED.with_borrow_mut(|cache| {
         cache
             .entry(key)
-            .or_insert_with(|| {
-                let mut inst = Instance::new(version, model, logger(), Some(resources()));
-                assert_eq!(
-                    inst.enter_initialization("fuzz"),
-                    Status::Ok,
-                    "{}",
-                    model.name
-                );
-                assert_eq!(
-                    inst.exit_initialization("fuzz"),
-                    Status::Ok,
-                    "{}",
-                    model.name
-                );
-                for k in 0..u32::from(steps) {
-                    assert_eq!(
-                        inst.do_step("fuzz", f64::from(k) * h, h),
-                        Status::Ok,
-                        "{}",
-                        model.name
-                    );
-                }
-                inst.save()
-            })
+            .or_insert_with(|| stepped(model, version, preset, steps).save())
             .clone()
     });
     for change in input.changes.iter().take(4) {

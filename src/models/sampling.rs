@@ -49,12 +49,20 @@ impl Grid {
     }
 
     pub fn restore(&mut self, saved: &mut StateReader<'_>) -> Result<(), String> {
-        let [start, k] = saved.array()?;
-        if !k.is_finite() || start.is_infinite() {
-            return Err("state holds non-finite values".into());
+        let start = saved.value()?;
+        let k = saved.count("the sampling grid")?;
+        if start.is_infinite() {
+            return Err("the sampling grid: its saved start is infinite".into());
+        }
+        if !start.is_nan() {
+            saved.next_sample(
+                "the sampling grid",
+                start + k as f64 * self.period,
+                self.period,
+            )?;
         }
         self.start = (!start.is_nan()).then_some(start);
-        self.k = k as u64;
+        self.k = k;
         Ok(())
     }
 }
@@ -63,4 +71,56 @@ impl Grid {
 pub fn smoothstep(x: f64) -> f64 {
     let s = x.clamp(0.0, 1.0);
     s * s * (3.0 - 2.0 * s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A grid stepped to a communication point restores there; one whose next sample
+    /// contradicts the saved time, or whose count is no count, is refused (a start far
+    /// behind the time made a block catch up one sample at a time without end).
+    #[test]
+    fn a_restored_grid_must_follow_the_saved_time() {
+        let mut g = Grid::new(5e-3);
+        let (mut t, h) = (0.0, 1e-3);
+        for _ in 0..12 {
+            while g.due(t, h) {
+                g.k += 1;
+            }
+            t += h;
+        }
+        let saved = g.save();
+        let mut back = Grid::new(5e-3);
+        back.restore(&mut StateReader::new(&saved).at(t)).unwrap();
+        assert_eq!(back, g);
+        // a fresh grid (no start yet) restores at any time
+        Grid::new(5e-3)
+            .restore(&mut StateReader::new(&Grid::new(5e-3).save()).at(7.0))
+            .unwrap();
+        for (state, why) in [
+            (
+                [-1e6, 3.0],
+                "the saved next sample at -999999.985 s does not follow the saved time",
+            ),
+            (
+                [0.0, 1e6],
+                "the saved next sample at 5000 s does not follow the saved time",
+            ),
+            (
+                [0.0, -1.0],
+                "the saved count -1 is not a whole number of samples",
+            ),
+            (
+                [0.0, 2.5],
+                "the saved count 2.5 is not a whole number of samples",
+            ),
+            ([f64::INFINITY, 1.0], "its saved start is infinite"),
+        ] {
+            let err = Grid::new(5e-3)
+                .restore(&mut StateReader::new(&state).at(t))
+                .unwrap_err();
+            assert!(err.contains(why), "{state:?}: {err}");
+        }
+    }
 }

@@ -6,11 +6,56 @@
 pub struct StateReader<'a> {
     data: &'a [f64],
     read: usize,
+    /// the instance's time the state was saved at, where known
+    time: Option<f64>,
 }
 
 impl<'a> StateReader<'a> {
     pub fn new(data: &'a [f64]) -> StateReader<'a> {
-        StateReader { data, read: 0 }
+        StateReader {
+            data,
+            read: 0,
+            time: None,
+        }
+    }
+
+    /// The same, for a state saved at the instance's time `time`: a sampled block's next
+    /// sample is then checked against it ([`StateReader::next_sample`]).
+    pub fn at(self, time: f64) -> StateReader<'a> {
+        StateReader {
+            time: Some(time),
+            ..self
+        }
+    }
+
+    /// Checks a sampled block's next sample time against the saved time: a block that has
+    /// taken every sample before its time has its next one within a period after it. One
+    /// elsewhere contradicts the time (a sample far behind would be caught up one period
+    /// at a time, without end; found by fuzz/, state target).
+    pub fn next_sample(&self, what: &str, next: f64, period: f64) -> Result<(), String> {
+        let Some(now) = self.time else {
+            return Ok(());
+        };
+        let tol = 1e-6 * period + 1e-12 * now.abs();
+        if next.is_finite() && next >= now - tol && next <= now + period + tol {
+            Ok(())
+        } else {
+            Err(format!(
+                "{what}: the saved next sample at {next} s does not follow the saved time {now} s (a sample every {period} s)"
+            ))
+        }
+    }
+
+    /// The next value, as a count of samples: a whole number from 0 to 2^53.
+    pub fn count(&mut self, what: &str) -> Result<u64, String> {
+        let k = self.value()?;
+        if k >= 0.0 && k.fract() == 0.0 && k <= 9_007_199_254_740_992.0 {
+            Ok(k as u64)
+        } else {
+            Err(format!(
+                "{what}: the saved count {k} is not a whole number of samples"
+            ))
+        }
     }
 
     /// The next `n` values.

@@ -1,6 +1,7 @@
 //! Writes the seed corpora (fuzz/corpus/<target>/): the rig's answers as rig-emulator
 //! sends them (the shipped codec, a run of periods with realistic values and counters), a
-//! saved state of every model in both FMI versions (after five steps), the shipped files
+//! saved state of every model in both FMI versions (after five steps; the Driver in each
+//! of its modes), the shipped files
 //! (the tyre file, the boost tables, the head of the track, the DBC, the rig
 //! descriptions), and call sequences from fixed pseudo-random bytes.
 //!
@@ -9,8 +10,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use eps_testbed::fmi::logger::{Callback, Logger};
-use eps_testbed::fmi::{Instance, Status, Version};
+use eps_testbed::fmi::Version;
 use eps_testbed::models::MODEL_TYPES;
 use eps_testbed::rig::cannelloni::{self, MAX_DATAGRAM};
 use eps_testbed::rig::codec::{Analog, Encoders, RIG_DBC, RigCodec};
@@ -51,28 +51,23 @@ fn main() {
     }
     write(&corpus.join("rig"), "emulator-periods", &seed);
 
-    // a saved state of every model, FMI 2 and FMI 3
+    // a saved state of every model, FMI 2 and FMI 3, and of the Driver in its
+    // path-following modes (eps_fuzz::PRESETS)
     for (i, m) in MODEL_TYPES.iter().enumerate() {
-        for (v, version) in [(0u8, Version::Fmi2), (1, Version::Fmi3)] {
-            let logger = Logger::new(Callback::None, c"seeds".into(), false);
-            let mut inst = Instance::new(version, m, logger, Some(repo.join("resources")));
-            assert_eq!(inst.enter_initialization("seeds"), Status::Ok);
-            assert_eq!(inst.exit_initialization("seeds"), Status::Ok);
-            for k in 0..5 {
-                assert_eq!(
-                    inst.do_step("seeds", f64::from(k) * 1e-3, 1e-3),
-                    Status::Ok,
-                    "{}",
-                    m.name
-                );
+        let presets = 1 + eps_fuzz::PRESETS
+            .iter()
+            .filter(|(name, _)| *name == m.name)
+            .count();
+        for preset in 0..presets as u8 {
+            for (v, version) in [(0u8, Version::Fmi2), (1, Version::Fmi3)] {
+                let mut bytes = vec![0u8, i as u8, v];
+                bytes.extend_from_slice(&eps_fuzz::stepped(m, version, preset, 5).save());
+                let name = match preset {
+                    0 => format!("{}-fmi{}", m.name, v + 2),
+                    p => format!("{}-preset{p}-fmi{}", m.name, v + 2),
+                };
+                write(&corpus.join("state"), &name, &bytes);
             }
-            let mut bytes = vec![0u8, i as u8, v];
-            bytes.extend_from_slice(&inst.save());
-            write(
-                &corpus.join("state"),
-                &format!("{}-fmi{}", m.name, v + 2),
-                &bytes,
-            );
         }
     }
 

@@ -69,7 +69,7 @@ impl Instance {
                             ));
                         }
                     };
-                    let mut saved = StateReader::new(&st.model_state);
+                    let mut saved = StateReader::new(&st.model_state).at(st.time);
                     if let Err(e) = m.restore_state(&mut saved).and_then(|()| saved.finish()) {
                         return self.error(format_args!("{func}: {e}"));
                     }
@@ -238,6 +238,20 @@ mod tests {
     use super::*;
     use crate::fmi::logger::{Callback, Logger};
     use crate::fmi::phase::Version;
+    use crate::models::Exported;
+
+    /// An instance of `model` after its initialisation, messages kept in its logger.
+    fn initialised(model: &'static Exported) -> Instance {
+        let mut inst = Instance::new(
+            Version::Fmi2,
+            model,
+            Logger::new(Callback::None, c"p".into(), false),
+            None,
+        );
+        assert_eq!(inst.enter_initialization("t"), Status::Ok);
+        assert_eq!(inst.exit_initialization("t"), Status::Ok);
+        inst
+    }
 
     /// A saved EpsPlant state with `change` applied to its model values, checksummed again
     /// (as a state made by another build of the model would be).
@@ -267,14 +281,7 @@ mod tests {
     #[test]
     fn a_saved_parameter_out_of_its_range_is_refused() {
         let plant = crate::models::model_type("EpsPlant").unwrap();
-        let mut inst = Instance::new(
-            Version::Fmi2,
-            plant,
-            Logger::new(Callback::None, c"p".into(), false),
-            None,
-        );
-        assert_eq!(inst.enter_initialization("t"), Status::Ok);
-        assert_eq!(inst.exit_initialization("t"), Status::Ok);
+        let mut inst = initialised(plant);
         let bytes = inst.save();
         let i = plant.var_index("columnDamping").unwrap();
         // magic, format, hash, phase, three times, the count
@@ -324,14 +331,7 @@ mod tests {
             "{why}"
         );
 
-        let mut inst = Instance::new(
-            Version::Fmi2,
-            plant,
-            Logger::new(Callback::None, c"p".into(), false),
-            None,
-        );
-        assert_eq!(inst.enter_initialization("t"), Status::Ok);
-        assert_eq!(inst.exit_initialization("t"), Status::Ok);
+        let mut inst = initialised(plant);
         let long = resealed(&mut inst, |v| v.push(0.0));
         assert_eq!(inst.restore("t", &long), Status::Error);
         let why = inst.logger.last_error.borrow().clone();

@@ -678,26 +678,29 @@ impl Model for HardwareAdapter {
         if let Some(why) = self.restore_refusal() {
             return Err(why);
         }
-        let s = saved.slice(18)?;
-        self.k = s[0] as u64;
-        self.previous = (!s[1].is_nan()).then_some((s[1], s[2]));
+        let k = saved.count("the rig's periods")?;
+        let s = saved.slice(17)?;
+        // the periods' grid as a sampled block's (StateReader::next_sample)
+        saved.next_sample("the rig's periods", s[13] + k as f64 * self.ts, self.ts)?;
+        self.k = k;
+        self.previous = (!s[0].is_nan()).then_some((s[0], s[1]));
         self.out = Outputs {
-            load_current: s[3],
-            assist_current: s[4],
-            angle: s[5],
-            angle_speed: s[6],
-            rack: s[7],
-            rack_speed: s[8],
-            torque: s[9],
-            load_measured: s[10],
-            assist_measured: s[11],
-            fault: s[12] != 0.0,
+            load_current: s[2],
+            assist_current: s[3],
+            angle: s[4],
+            angle_speed: s[5],
+            rack: s[6],
+            rack_speed: s[7],
+            torque: s[8],
+            load_measured: s[9],
+            assist_measured: s[10],
+            fault: s[11] != 0.0,
         };
-        self.failed = s[13] != 0.0;
-        self.start = s[14];
-        self.clip_logged = s[15] != 0.0;
-        self.late_logged = s[16] != 0.0;
-        self.overrun_logged = s[17] != 0.0;
+        self.failed = s[12] != 0.0;
+        self.start = s[13];
+        self.clip_logged = s[14] != 0.0;
+        self.late_logged = s[15] != 0.0;
+        self.overrun_logged = s[16] != 0.0;
         if let Backend::Simulated(rig) = &mut self.backend {
             rig.restore(saved)?;
         }
