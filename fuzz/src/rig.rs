@@ -172,6 +172,10 @@ fn datagram(codec: &RigCodec, d: &Datagram, counter: u8) -> Vec<u8> {
                 .take(64)
                 .map(|f| frame(codec, f, counter))
                 .collect();
+            // what the rig would see of these frames: the emulator's side of the codec
+            for f in &frames {
+                let _ = codec.decode_command(f);
+            }
             let mut out = vec![0u8; MAX_DATAGRAM];
             let n = cannelloni::encode(*seq, &frames, &mut out);
             out.truncate(n);
@@ -228,14 +232,6 @@ pub fn rig(data: &[u8]) {
     let modulus = codec.counter_modulus();
     for (k, period) in periods.iter().take(32).enumerate() {
         let counter = (k as u64 % modulus) as u8;
-        // what the rig would see of these frames: the emulator's side of the codec
-        for d in period {
-            if let Datagram::Frames { frames, .. } = d {
-                for f in frames.iter().take(64) {
-                    let _ = codec.decode_command(&frame(codec, f, counter));
-                }
-            }
-        }
         let mut pending: Vec<Vec<u8>> =
             period.iter().map(|d| datagram(codec, d, counter)).collect();
         pending.reverse();

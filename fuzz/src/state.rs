@@ -119,9 +119,15 @@ fn u32_at(b: &[u8], at: usize) -> usize {
     u32::from_le_bytes(b[at..at + 4].try_into().expect("4 bytes")) as usize
 }
 
+/// The header's offsets: magic 8, format 4, model hash 8, then the phase (1 byte) and the
+/// time, start and stop times (8 each).
+const PHASE: usize = 8 + 4 + 8;
+const TIME: usize = PHASE + 1;
+const START: usize = TIME + 8;
+const STOP: usize = START + 8;
+
 fn layout(body: &[u8]) -> Layout {
-    // magic 8, format 4, model hash 8, phase 1, time, start, stop 3 × 8
-    let mut at = 8 + 4 + 8 + 1 + 24;
+    let mut at = STOP + 8;
     let n = u32_at(body, at);
     let values = at + 4;
     at = values + 8 * n;
@@ -190,10 +196,10 @@ fn apply(saved: &[u8], change: &Change) -> Vec<u8> {
             stop,
             has_model,
         } => {
-            body[20] = *phase;
-            put(&mut body, 21, *time);
-            put(&mut body, 29, *start);
-            put(&mut body, 37, *stop);
+            body[PHASE] = *phase;
+            put(&mut body, TIME, *time);
+            put(&mut body, START, *start);
+            put(&mut body, STOP, *stop);
             body[l.has_model] = u8::from(*has_model);
         }
         Change::Bytes { at, bytes, reseal } => {

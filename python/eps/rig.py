@@ -71,12 +71,8 @@ def linear_assist(gain: float, folder: Path, adapted: bool = True) -> tuple[dict
 # ---- assistance laws and torque sources --------------------------------------------------
 
 def _set_values(name: str) -> dict[str, dict]:
-    """An assisted-parking set's own values, by component."""
-    out: dict[str, dict] = {}
-    for key, v in ASSISTED_PARKING.parameter_sets[name].get("values", {}).items():
-        comp, _, par = key.partition(".")
-        out.setdefault(comp, {})[par] = v
-    return out
+    """An assisted-parking set's values, by component (its base's under its own)."""
+    return ASSISTED_PARKING.parameters(name, lambda c, n: start_values(ASSISTED_PARKING.components[c].model)[n])
 
 
 # The torque sources as the assisted rigs' sets give them (sensor: nominal, the default).

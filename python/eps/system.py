@@ -109,8 +109,7 @@ class System:
                 if comp not in self.components:
                     raise ValueError(f"{self.name}: parameter set '{name}' steps the unknown component '{comp}'"
                                      f"{did_you_mean(comp, self.components)}")
-                k = step / self.base_step
-                if not (round(k) >= 1 and abs(k - round(k)) <= 1e-9 * k):
+                if self._base_steps(step) is None:
                     raise ValueError(f"{self.name}: parameter set '{name}' steps {comp} at {step} s, not a "
                                      f"whole multiple of the base step {self.base_step} s")
         fed = set()
@@ -122,11 +121,16 @@ class System:
                 raise ValueError(f"{self.name}: {c.target}.{c.input} has more than one source")
             fed.add((c.target, c.input))
 
+    def _base_steps(self, step: float) -> int | None:
+        """`step` in base steps, None where it is not a whole multiple of the base step."""
+        ratio = step / self.base_step
+        k = round(ratio)
+        return k if k >= 1 and abs(ratio - k) <= 1e-9 * k else None
+
     def every(self, name: str) -> int:
         """A component's step in base steps."""
-        ratio = self.components[name].step / self.base_step
-        k = round(ratio)
-        if k < 1 or abs(ratio - k) > 1e-9 * k:
+        k = self._base_steps(self.components[name].step)
+        if k is None:
             raise ValueError(f"{self.name}: {name}'s step {self.components[name].step} s is not a "
                              f"whole multiple of the base step {self.base_step} s")
         return k

@@ -281,20 +281,14 @@ def test_ecos_runs_the_assisted_rigs_with_the_nominal_set(tmp_path):
 def test_libcosim_runs_the_assisted_rigs_osp_files(tmp_path):
     """The OSP files of the nominal set (Case 2) and of the softened arm (Case 1, as
     unassisted: the stiff arm's loop is unstable in libcosim's Jacobi schedule)."""
-    def osp(rig, name, stop, sample, record):
-        out = tmp_path / f"{rig}.json"
-        p = subprocess.run([sys.executable, "-m", "eps.osp_run", str(ROOT / "fmus" / "osp" / rig / name), str(out),
-                            str(stop), str(sample), json.dumps(record)], capture_output=True, text=True, timeout=900)
-        assert p.returncode == 0, p.stderr[-3000:]
-        d = json.loads(out.read_text())
-        rows = np.array(d["rows"])
-        return {n: rows[:, i] for i, n in enumerate(d["names"])}
+    from test_systems import run_osp
 
-    r = osp("assisted_parking", "OspSystemStructure.softArm.xml", parking.STOP, 1,
-            {"plant": ["steeringWheelAngle"], "driver": ["driverTorque"], "hardwareAdapter": ["assistCurrent"]})
+    osp = ROOT / "fmus" / "osp"
+    r, _ = run_osp(tmp_path, osp / "assisted_parking" / "OspSystemStructure.softArm.xml", parking.STOP, 1,
+                   {"plant": ["steeringWheelAngle"], "driver": ["driverTorque"], "hardwareAdapter": ["assistCurrent"]})
     check_case_1("libcosim", r["time"], r["steeringWheelAngle"], r["driverTorque"], r["assistCurrent"])
-    r = osp("assisted_cornering", "OspSystemStructure.xml", cornering.JACOBI_STOP, 10,
-            {"driver": ["trackDistance", "lateralError"]})
+    r, _ = run_osp(tmp_path, osp / "assisted_cornering" / "OspSystemStructure.xml", cornering.JACOBI_STOP, 10,
+                   {"driver": ["trackDistance", "lateralError"]})
     check_case_2("libcosim", r["time"], r["trackDistance"], r["lateralError"])
 
 
@@ -366,6 +360,7 @@ def test_ones_own_law_in_the_osp_files_place_runs_in_libcosim(tmp_path):
     runs what the compiled master runs with `--fmu assistController=...`, bit for bit."""
     import foreign_fmu
     from eps.system import simulate
+    from test_systems import run_osp
 
     fmu = foreign_fmu.linear_assist(tmp_path)
     shipped = ROOT / "fmus" / "osp" / "assisted_parking" / "OspSystemStructure.softArm.xml"
@@ -376,13 +371,7 @@ def test_ones_own_law_in_the_osp_files_place_runs_in_libcosim(tmp_path):
     xml = tmp_path / "OspSystemStructure.xml"
     xml.write_text(text.replace(old, f'source="{fmu.resolve()}"').replace('source="../../fmi2/', f'source="{fmi2}/'))
     record = {"plant": ["steeringWheelAngle"], "driver": ["driverTorque"], "assistController": ["assistCurrentReference"]}
-    out = tmp_path / "osp.json"
-    p = subprocess.run([sys.executable, "-m", "eps.osp_run", str(xml), str(out), "6", "1", json.dumps(record)],
-                       capture_output=True, text=True, timeout=900)
-    assert p.returncode == 0, p.stderr[-3000:]
-    d = json.loads(out.read_text())
-    rows = np.array(d["rows"])
-    cosim = {n: rows[:, i] for i, n in enumerate(d["names"])}
+    cosim, _ = run_osp(tmp_path, xml, 6.0, 1, record)
     rig = System.load("assisted_parking").variant(fmus={"assistController": fmu})
     ours, _ = simulate(rig, 2, "softArm", stop=6.0, record=record, scheme="jacobi", master="native")
     for name in ("steeringWheelAngle", "driverTorque", "assistCurrentReference"):
